@@ -1,0 +1,160 @@
+"""The run datasets: every variable declared once, stamped on write. Only this module writes netCDF.
+
+Schema (one netCDF file per run, CF-style attributes)
+-----------------------------------------------------
+Dimensions: ``step`` (load steps in path order), ``x`` (material grid ``x_i = i/(beta n)``).
+Coordinates: ``step``, ``x``, ``X = beta x``.
+
+See :data:`VARIABLES` for names, dims, units and long names. Global attributes: :data:`REQUIRED_ATTRS`.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import functools
+import subprocess
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+# name -> (dims, units, long_name). Units "1" means non-dimensional (eq. 14 of the paper).
+VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    # coordinates
+    "x": (("x",), "1", "material radius in the stretched-flat reference, r/Rf"),
+    "X": (("x",), "1", "stretched material radius X = beta x"),
+    "step": (("step",), "1", "load step index along the path"),
+    # per load step
+    "p": (("step",), "1", "pressure P Rf/(C1 h)"),
+    "t0": (("step",), "1", "pole height eta(0)"),
+    "lam0": (("step",), "1", "pole stretch lam1(0) = lam2(0)"),
+    "rho_star": (("step",), "1", "contact radius (0 before contact)"),
+    "x_star": (("step",), "1", "material radius of the contact edge (0 before contact)"),
+    "kind": (("step",), "1", "state kind: 0 path, 1 listed pressure, 2 contact onset, 3 flat"),
+    "iterations": (("step",), "1", "solver iterations (Newton) or outer halvings (paper)"),
+    "residual": (("step",), "1", "max-norm of the edge residual at convergence"),
+    # per (step, x)
+    "rho": (("step", "x"), "1", "deformed radius rho/Rf"),
+    "eta": (("step", "x"), "1", "deformed height eta/Rf"),
+    "lam1": (("step", "x"), "1", "meridional principal stretch"),
+    "lam2": (("step", "x"), "1", "circumferential principal stretch"),
+    "t1": (("step", "x"), "1", "meridional stress resultant T1/(C1 h)"),
+    "t2": (("step", "x"), "1", "circumferential stress resultant T2/(C1 h)"),
+    "sigma": (("step", "x"), "1", "contact stress -k (eta - l) on the contact zone (eq. 26)"),
+}
+
+REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "tol", "n_grid",
+                  "package_version", "git_commit", "Conventions", "p_onset", "run")
+
+KIND_NAMES = {0: "path", 1: "listed", 2: "onset", 3: "flat"}
+
+
+@functools.lru_cache(maxsize=1)
+def package_version() -> str:
+    try:
+        return metadata.version("membrane-contact")
+    except metadata.PackageNotFoundError:  # running from a source tree
+        return "0+unknown"
+
+
+@functools.lru_cache(maxsize=1)
+def git_commit() -> str:
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, timeout=10)
+        commit = out.stdout.strip() if out.returncode == 0 else "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=here,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return commit + ("-dirty" if dirty and commit != "unknown" else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def stamp(ds: xr.Dataset) -> xr.Dataset:
+    """Attach units and long_name from :data:`VARIABLES` to every declared variable of ``ds``."""
+    for name in list(ds.variables):
+        if name in VARIABLES:
+            dims, units, long_name = VARIABLES[name]
+            if tuple(ds[name].dims) != dims:
+                raise ValueError(f"variable {name!r} has dims {ds[name].dims}, declared {dims}")
+            ds[name].attrs.update(units=units, long_name=long_name)
+        elif "units" not in ds[name].attrs or "long_name" not in ds[name].attrs:
+            raise ValueError(f"variable {name!r} is not declared in datasets.VARIABLES")
+    return ds
+
+
+def build(data: dict[str, np.ndarray], coords: dict[str, np.ndarray], attrs: dict,
+          extra: dict[str, tuple[tuple[str, ...], np.ndarray, str, str]] | None = None
+          ) -> xr.Dataset:
+    """Assemble a dataset from declared variables; ``extra`` adds (dims, values, units, long_name)."""
+    data_vars = {name: (VARIABLES[name][0], np.asarray(v)) for name, v in data.items()}
+    for name, (dims, values, units, long_name) in (extra or {}).items():
+        data_vars[name] = (dims, np.asarray(values), {"units": units, "long_name": long_name})
+    crd = {name: (VARIABLES[name][0], np.asarray(v)) for name, v in coords.items()}
+    ds = xr.Dataset(data_vars, coords=crd)
+    base = {
+        "Conventions": "CF-1.10",
+        "title": "Membrane inflated against a Winkler substrate (Patil, DasGupta & Eriksson 2015)",
+        "package_version": package_version(),
+        "git_commit": git_commit(),
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+    base.update(attrs)
+    ds.attrs.update({k: _attr(v) for k, v in base.items()})
+    return stamp(ds)
+
+
+def _attr(v):
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, (list, tuple)):
+        return np.asarray(v, dtype=float)
+    if v is None:
+        return "none"
+    return v
+
+
+def check(ds: xr.Dataset) -> None:
+    """Raise ``ValueError`` unless ``ds`` follows the schema (declared vars, units, attributes)."""
+    missing = [a for a in REQUIRED_ATTRS if a not in ds.attrs]
+    if missing:
+        raise ValueError(f"dataset lacks attributes {missing}")
+    for name in ds.variables:
+        if "units" not in ds[name].attrs or "long_name" not in ds[name].attrs:
+            raise ValueError(f"variable {name!r} lacks units/long_name")
+    for name, var in ds.data_vars.items():
+        if var.dtype.kind == "f" and not np.all(np.isfinite(var.values)):
+            raise ValueError(f"variable {name!r} has non-finite values")
+
+
+def write(ds: xr.Dataset, path) -> Path:
+    """Check and write ``ds`` to netCDF (atomically: a failed write leaves no file)."""
+    check(ds)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".part")
+    ds.to_netcdf(tmp, engine="netcdf4")
+    tmp.replace(path)
+    return path
+
+
+def read(path) -> xr.Dataset:
+    """Open a run dataset fully into memory."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()
+
+
+def listed(ds: xr.Dataset) -> xr.Dataset:
+    """The states at the listed pressures (``kind == 1``), in path order."""
+    return ds.isel(step=np.flatnonzero(ds["kind"].values == 1))
+
+
+def at_pressure(ds: xr.Dataset, p: float, rtol: float = 1e-9) -> xr.Dataset:
+    """The listed state at pressure ``p`` (raises ``KeyError`` if the run did not list it)."""
+    sel = listed(ds)
+    i = np.flatnonzero(np.isclose(sel["p"].values, p, rtol=rtol, atol=0.0))
+    if i.size == 0:
+        raise KeyError(f"run {ds.attrs.get('run')!r} has no listed state at p={p}; "
+                       f"listed: {sel['p'].values.tolist()}")
+    return sel.isel(step=int(i[0]))

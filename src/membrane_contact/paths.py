@@ -1,0 +1,140 @@
+"""Load paths: continuation in pole height that passes pressure maxima and lands on listed pressures.
+
+The path starts from the flat state ``(lam0, t0, p) = (beta, 0, 0)`` and advances by a secant
+predictor with a step ``ds`` measured in the scaled plane ``(t0 / l, p / p_end)``. Each corrector
+fixes whichever of ``t0`` and ``p`` moves faster along the secant (natural-parameter switching), so
+a pressure maximum, where ``dp/dt0 = 0``, is passed at fixed ``t0``. The paper's method is always
+run at fixed ``t0``, as the paper does.
+
+Between two accepted states the tracer looks for the first crossing of every listed pressure and
+of the contact onset ``t0 = l`` and solves for that state exactly. The path ends at the first state
+with ``p >= p_end`` (landed exactly on ``p_end``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .physics import dw_dlam1
+from .solvers import MembraneSolver, SolveError, State
+
+KIND_PATH, KIND_LISTED, KIND_ONSET, KIND_FLAT = 0, 1, 2, 3
+
+
+@dataclass
+class PathPoint:
+    state: State
+    kind: int  # KIND_*
+
+
+def cap_guess(beta: float, alpha: float, t0: float) -> tuple[float, float, float]:
+    """Spherical-cap estimate of ``(lam0, t0, p)`` for a small pole height ``t0``."""
+    R = (1.0 + t0 * t0) / (2.0 * t0)
+    lam = beta * R * math.asin(1.0 / R)
+    t = dw_dlam1(lam, lam, alpha) / lam
+    return lam, t0, 2.0 * t / R
+
+
+def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = None,
+                    ds: float = 0.03, ds_max: float = 0.06, max_points: int = 20000,
+                    t0_limit: float = 3.0, progress=None) -> list[PathPoint]:
+    """Trace the inflation path of ``solver.case`` up to ``p_end`` (default: max of pressures).
+
+    Returns path points in path order, including one exact state per listed pressure (first
+    crossing), the contact onset ``t0 = l`` and the flat start. Raises :class:`SolveError` naming
+    the case if a listed pressure lies beyond what the path reaches.
+    """
+    case = solver.case
+    pressures = sorted(float(p) for p in pressures)
+    p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
+    if p_end <= 0.0:
+        raise SolveError(f"{case.describe()}: nothing to trace (p_end = {p_end})")
+    fixed_t0_only = solver.settings.method == "paper"
+    tscale, pscale = case.l, p_end
+
+    pts = [PathPoint(State(case.beta, 0.0, 0.0, 0, 0, 0.0), KIND_FLAT)]
+    remaining = [p for p in pressures if p > 0.0]
+    if any(p == 0.0 for p in pressures):
+        pts[0] = PathPoint(pts[0].state, KIND_LISTED)
+    onset_done = False
+
+    t0 = min(0.02, 0.1 * case.l)
+    cur = solver.solve_at_t0(t0, cap_guess(case.beta, case.alpha, t0))
+    prev = pts[0].state
+
+    def z(s):
+        return np.array([s.lam0, s.t0, s.p])
+
+    def crossings(a: State, b: State):
+        """Exact states between accepted neighbours a -> b, in path order."""
+        found = []
+        for p in list(remaining):
+            if (a.p - p) * (b.p - p) <= 0.0 and a.p != b.p:
+                f = (p - a.p) / (b.p - a.p)
+                g = tuple(z(a) + f * (z(b) - z(a)))
+                st = solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
+                found.append((f, PathPoint(st, KIND_LISTED)))
+                remaining.remove(p)
+        nonlocal onset_done
+        if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
+            f = (case.l - a.t0) / (b.t0 - a.t0)
+            g = tuple(z(a) + f * (z(b) - z(a)))
+            found.append((f, PathPoint(solver.solve_at_t0(case.l, g), KIND_ONSET)))
+            onset_done = True
+        return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
+
+    def dist(a: State, b: State):
+        return math.hypot((b.t0 - a.t0) / tscale, (b.p - a.p) / pscale)
+
+    pts.extend(crossings(prev, cur))
+    pts.append(PathPoint(cur, KIND_PATH))
+    p_max = cur.p
+    while len(pts) < max_points:
+        if cur.p >= p_end and not remaining:
+            break
+        d_prev = dist(prev, cur)
+        step = z(cur) - z(prev)
+        dt_hat, dp_hat = step[1] / tscale, step[2] / pscale
+        fix_p = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat)
+        new = None
+        while new is None:
+            guess = z(cur) + step * (ds / d_prev)
+            try:
+                if fix_p:
+                    new = solver.solve_at_p(guess[2], tuple(guess))
+                else:
+                    new = solver.solve_at_t0(guess[1], tuple(guess))
+            except SolveError:
+                ds *= 0.5
+                if ds < 1e-7:
+                    raise
+        if new.t0 > t0_limit:
+            break
+        pts.extend(crossings(cur, new))
+        pts.append(PathPoint(new, KIND_PATH))
+        prev, cur = cur, new
+        p_max = max(p_max, cur.p)
+        # step control from the predictor error (method independent)
+        err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
+        ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+        if progress is not None:
+            progress(len(pts), cur)
+    if remaining:
+        raise SolveError(f"{case.describe()}: pressure p={remaining[0]:.6g} is not reached on the "
+                         f"inflation path (maximum p={p_max:.6g} up to t0={cur.t0:.4g}); "
+                         f"lower it below the maximum")
+    # trim the overshoot beyond p_end: the path ends exactly at p_end
+    out = []
+    for pp in pts:
+        out.append(pp)
+        if pp.kind == KIND_LISTED and abs(pp.state.p - p_end) <= 1e-8 * p_end:
+            break
+        if pp.state.p > p_end:
+            out.pop()
+            out.append(PathPoint(solver.solve_at_p(p_end, tuple(z(out[-1].state)),
+                                                   t0_bracket=(out[-1].state.t0, pp.state.t0)),
+                                 KIND_PATH))
+            break
+    return out

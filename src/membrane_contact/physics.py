@@ -1,0 +1,182 @@
+r"""Physics of an axisymmetric Mooney-Rivlin membrane against a Winkler substrate.
+
+Everything is non-dimensional (Patil, DasGupta & Eriksson 2015, eq. 14): lengths over the stretched
+radius ``Rf``, pressure ``p = P Rf / (C1 h)``, substrate stiffness ``k = K Rf^2 / (C1 h)``, stress
+resultants ``t_i = T_i / (C1 h)``.
+
+Kinematics (eqs. 1, 11)
+-----------------------
+Material radius ``x in [0, 1/beta]``; deformed radius ``rho(x)`` and height ``eta(x)``::
+
+    lam1 = sqrt(rho'^2 + eta'^2),   lam2 = rho / x,   ' = d/dx.
+
+Energy (eqs. 2, 7, 8, 10), divided by ``2 pi C1 h Rf^2``::
+
+    Pi = int_0^{1/beta} [ w(lam1, lam2) x + (p/2) rho^2 eta' + (k/2) (eta - l)^2 H rho rho' ] dx
+    w  = (lam1^2 + lam2^2 + 1/(lam1^2 lam2^2) - 3) + alpha (1/lam1^2 + 1/lam2^2 + lam1^2 lam2^2 - 3)
+
+with ``W1 = dw/dlam1``, ``W2 = dw/dlam2`` and the stress resultants of eq. 3,
+``t1 = W1 / lam2``, ``t2 = W2 / lam1``.
+
+Equilibrium (eq. 12)
+--------------------
+With ``q = p - k (eta - l) H`` the Euler-Lagrange equations of ``Pi`` with respect to ``rho`` and
+``eta`` are (derivation: ``d/drho`` of the substrate term cancels against the ``x``-derivative of
+its ``rho'``-part except for ``k (eta - l) rho eta'``)::
+
+    (x W1 rho'/lam1)' = W2 + q rho eta'          (radial)
+    (x W1 eta'/lam1)' = -q rho rho'              (vertical)
+
+Regular first-order state (replaces eqs. 15-19)
+-----------------------------------------------
+Write ``rho' = lam1 cos(th)``, ``eta' = lam1 sin(th)`` (``th`` is the meridian slope angle). Projecting
+the two equations on the tangent and the normal of the meridian gives, for the state
+``y = (rho, eta, lam1, th)``::
+
+    rho'  = lam1 cos th
+    eta'  = lam1 sin th
+    lam1' = [W2 cos th - W1 - W12 (lam1 cos th - lam2)] / (x W11)      ((x W1)' = W2 cos th)
+    th'   = -(W2 sin th + q rho lam1) / (x W1)                          (normal balance)
+
+using ``lam2' = (rho' - lam2)/x``. Boundary conditions (eqs. 13, 20-23): ``rho(0) = 0``,
+``th(0) = 0``, ``rho(1/beta) = 1`` (i.e. ``lam2 = beta`` at the clamped edge) and ``eta(1/beta) = 0``.
+
+Pole series
+-----------
+The pole ``x = 0`` is a regular singular point. With ``lam1 = lam2 = lam0`` there, write
+``W0 = W1 = W2``, ``a = W11 = W22``, ``b = W12`` (isotropic symmetry) and ``q0 = q(t0)``::
+
+    th   = th1 x + O(x^3),            th1 = -q0 lam0^2 / (2 W0)
+    rho  = lam0 x + d2 x^3 + O(x^5),  d2  = -th1^2 (W0 + (3a - b) lam0) / (16 a)
+    lam1 = lam0 + c2 x^2 + O(x^4),    c2  = 3 d2 + lam0 th1^2 / 2
+    eta  = t0 + b2 x^2 + O(x^4),      b2  = lam0 th1 / 2 = -q0 lam0^3 / (4 W0)
+
+(``th1`` from the normal balance at O(1); ``d2`` from ``(x W1)' = W2 cos th`` at O(x^2).)
+The numerics start at a small ``x0`` from this series; tests check that results do not depend on
+``x0``.
+
+Adhesive (locked) zone: PHYSICS.md section 4
+--------------------------------------------
+On ``[0, x*]`` the deformed radius is prescribed, ``rho = rho_lock(x)``, and only the vertical
+equation holds, with the spring acting in tension and compression (``q = p - k (eta - l)``)::
+
+    (x W1 eta'/lam1)' = -q rho_lock rho_lock'.
+
+All functions here are plain scalar functions compiled by numba so that the integrator can call
+them; they are equally callable from Python.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = [
+    "strain_energy",
+    "dw_dlam1",
+    "dw_dlam2",
+    "d2w_dlam1dlam1",
+    "d2w_dlam1dlam2",
+    "d2w_dlam2dlam2",
+    "stress_resultants",
+    "load_q",
+    "rhs_free",
+    "pole_series",
+]
+
+
+@njit(cache=True)
+def strain_energy(lam1, lam2, alpha):
+    """Mooney-Rivlin strain energy ``w`` per ``C1 h`` per reference area (eq. 2)."""
+    i1 = lam1 * lam1 + lam2 * lam2 + 1.0 / (lam1 * lam1 * lam2 * lam2)
+    i2 = 1.0 / (lam1 * lam1) + 1.0 / (lam2 * lam2) + lam1 * lam1 * lam2 * lam2
+    return (i1 - 3.0) + alpha * (i2 - 3.0)
+
+
+@njit(cache=True)
+def dw_dlam1(lam1, lam2, alpha):
+    """``W1 = dw/dlam1``."""
+    return 2.0 * lam1 - 2.0 / (lam1**3 * lam2**2) + alpha * (-2.0 / lam1**3 + 2.0 * lam1 * lam2**2)
+
+
+@njit(cache=True)
+def dw_dlam2(lam1, lam2, alpha):
+    """``W2 = dw/dlam2``."""
+    return 2.0 * lam2 - 2.0 / (lam1**2 * lam2**3) + alpha * (-2.0 / lam2**3 + 2.0 * lam1**2 * lam2)
+
+
+@njit(cache=True)
+def d2w_dlam1dlam1(lam1, lam2, alpha):
+    """``W11 = d^2 w / dlam1^2``."""
+    return 2.0 + 6.0 / (lam1**4 * lam2**2) + alpha * (6.0 / lam1**4 + 2.0 * lam2**2)
+
+
+@njit(cache=True)
+def d2w_dlam1dlam2(lam1, lam2, alpha):
+    """``W12 = d^2 w / dlam1 dlam2``."""
+    return 4.0 / (lam1**3 * lam2**3) + 4.0 * alpha * lam1 * lam2
+
+
+@njit(cache=True)
+def d2w_dlam2dlam2(lam1, lam2, alpha):
+    """``W22 = d^2 w / dlam2^2``."""
+    return 2.0 + 6.0 / (lam1**2 * lam2**4) + alpha * (6.0 / lam2**4 + 2.0 * lam1**2)
+
+
+@njit(cache=True)
+def stress_resultants(lam1, lam2, alpha):
+    """Return ``(t1, t2)`` of eq. 3: ``t1 = W1/lam2``, ``t2 = W2/lam1``.
+
+    Equivalently ``t1 = 2 (lam1/lam2 - 1/(lam1^3 lam2^3)) (1 + alpha lam2^2)``.
+    """
+    return dw_dlam1(lam1, lam2, alpha) / lam2, dw_dlam2(lam1, lam2, alpha) / lam1
+
+
+@njit(cache=True)
+def load_q(p, eta, k, l, spring):
+    """Net normal load ``q = p - k (eta - l)`` where the spring acts (``spring = 1``), else ``p``."""
+    if spring:
+        return p - k * (eta - l)
+    return p
+
+
+@njit(cache=True)
+def rhs_free(x, rho, eta, lam1, th, p, alpha, k, l, spring):
+    """Right-hand side ``dy/dx`` of the regular state ``y = (rho, eta, lam1, th)``.
+
+    Valid for ``x > 0`` wherever the full (radial and vertical) equations hold: free membrane and
+    frictionless contact. ``spring`` selects whether the Winkler term acts on this segment; the
+    caller splits the integration where ``eta = l`` instead of switching inside a step.
+    Returns ``(drho_dx, deta_dx, dlam1_dx, dth_dx)``.
+    """
+    lam2 = rho / x
+    c = math.cos(th)
+    s = math.sin(th)
+    w1 = dw_dlam1(lam1, lam2, alpha)
+    w2 = dw_dlam2(lam1, lam2, alpha)
+    w11 = d2w_dlam1dlam1(lam1, lam2, alpha)
+    w12 = d2w_dlam1dlam2(lam1, lam2, alpha)
+    q = load_q(p, eta, k, l, spring)
+    drho = lam1 * c
+    deta = lam1 * s
+    dlam1 = (w2 * c - w1 - w12 * (lam1 * c - lam2)) / (x * w11)
+    dth = -(w2 * s + q * rho * lam1) / (x * w1)
+    return drho, deta, dlam1, dth
+
+
+@njit(cache=True)
+def pole_series(x0, lam0, t0, q0, alpha):
+    """State ``(rho, eta, lam1, th)`` at ``x0`` from the pole series (module docstring).
+
+    ``q0`` is the net normal load at the pole. Truncation errors are ``O(x0^3)`` in ``th`` and
+    ``O(x0^4)`` in ``eta`` and ``lam1``.
+    """
+    w0 = dw_dlam1(lam0, lam0, alpha)
+    a = d2w_dlam1dlam1(lam0, lam0, alpha)
+    b = d2w_dlam1dlam2(lam0, lam0, alpha)
+    th1 = -q0 * lam0 * lam0 / (2.0 * w0)
+    d2 = -th1 * th1 * (w0 + (3.0 * a - b) * lam0) / (16.0 * a)
+    c2 = 3.0 * d2 + 0.5 * lam0 * th1 * th1
+    b2 = 0.5 * lam0 * th1
+    x2 = x0 * x0
+    return lam0 * x0 + d2 * x2 * x0, t0 + b2 * x2, lam0 + c2 * x2, th1 * x0
