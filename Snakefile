@@ -1,0 +1,31 @@
+# Patil, DasGupta & Eriksson (2015), "Contact mechanics of a circular membrane inflated against a
+# deformable substrate": every figure, from config/config.yaml. Table of contents only; the stages
+# are in workflow/rules/, the work in src/membrane_contact/.
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # run from a source tree without install
+from membrane_contact import config as mcconfig
+
+configfile: "config/config.yaml"
+
+# Schema + physics validation, before any rule runs: one line, non-zero exit, nothing written.
+try:
+    CFG = mcconfig.validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
+    RUNS = mcconfig.runs_for(CFG, list(CFG["figures"]))  # every figure can be targeted
+except mcconfig.ConfigError as err:
+    print(err, file=sys.stderr)
+    sys.exit(1)
+
+
+include: "workflow/rules/grid.smk"
+include: "workflow/rules/inflation.smk"
+include: "workflow/rules/deflation.smk"
+include: "workflow/rules/peel.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        "results/grid/runs.json",
+        expand("results/figures/{fig}.{ext}", fig=CFG["targets"], ext=["pdf", "png"]),

@@ -1,0 +1,162 @@
+# Configuration of the figure pipeline (Patil, DasGupta & Eriksson 2015).
+# Every key is documented (type, units, allowed range) in workflow/schemas/config.schema.yaml.
+# All quantities are non-dimensional (eq. 14 of the paper).
+
+# Physical defaults, used by every panel that does not set them.
+defaults:
+  k: 50      # substrate stiffness K Rf^2/(C1 h)
+  l: 0.5     # substrate height L/Rf
+
+# Numerical settings (membrane_contact.solvers.Settings; unknown keys are passed through).
+solver:
+  method: fast      # fast (Newton shooting) | paper (nested bisection, sec. 3.1)
+  n: 100            # intervals of the material grid on [0, 1/beta]
+  tol: 1.0e-12
+  x0_frac: 0.01
+  max_iter: 40
+
+# The figures `snakemake` (rule all) builds.
+targets: [fig01, fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig09, fig10, fig11, fig12]
+
+# One entry per figure, one per panel (FIGURES.md). Each panel (or each curve of fig06) is one run,
+# named <figure><panel>[_<curve>]; deflation and peel runs get a parent run <name>_inflation.
+figures:
+  fig01:
+    paper_figure: 1
+    caption: >-
+      Schematic of the problem, drawn from computed profiles (MR, alpha = 0.1, beta = 2, k = 50,
+      l = 0.5): (a) undeformed membrane of radius 1/beta, (b) pre-stretched to radius 1, (c) inflated
+      in adhesive contact with the substrate (p = 8.49), (d) deflated with the contact zone held
+      (p = 2.2).
+    panels:
+      c: {alpha: 0.1, beta: 2, contact: adhesive, stage: inflation, pressures: [8.49]}
+      d: {alpha: 0.1, beta: 2, contact: adhesive, stage: deflation, p_start: 8.49, pressures: [2.2]}
+  fig02:
+    paper_figure: 2
+    caption: >-
+      Local geometry at the contact edge during an infinitesimal peel: the membrane section OABC
+      before peeling and O'A'B'C after, drawn from a computed adhesive deflation state (MR,
+      alpha = 0.1, beta = 1, p = 1.4, deflated from p = 3.477).
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477, pressures: [1.4]}
+  fig03:
+    paper_figure: 3
+    caption: >-
+      Frictionless inflation against the substrate (MR, alpha = 0.1, k = 50, l = 0.5): profiles
+      eta(rho) at the listed pressures, dotted paths of material points, undeformed substrate dashed.
+      (a) beta = 1, (b) beta = 2.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: frictionless, stage: inflation,
+          pressures: [0.409, 1.659, 4.83, 7.10]}
+      b: {alpha: 0.1, beta: 2, contact: frictionless, stage: inflation,
+          pressures: [2.66, 4.49, 6.81, 8.63]}
+  fig04:
+    paper_figure: 4
+    caption: >-
+      Adhesive inflation (MR, alpha = 0.1, k = 50, l = 0.5): profiles eta(rho) at the listed
+      pressures and paths of material points. (a) beta = 1, (b) beta = 2.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: inflation,
+          pressures: [0.408, 2.094, 2.833, 3.477]}
+      b: {alpha: 0.1, beta: 2, contact: adhesive, stage: inflation,
+          pressures: [2.66, 4.49, 6.16, 8.49]}
+  fig05:
+    paper_figure: 5
+    caption: >-
+      Adhesive deflation without peeling (MR, alpha = 0.1, k = 50, l = 0.5) from the end state of
+      Fig. 4: profiles eta(rho), paths of material points, contact boundary marked.
+      (a) beta = 1 from p = 3.477, (b) beta = 2 from p = 8.49.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477,
+          pressures: [3.2, 2.4, 1.4, 0.6]}
+      b: {alpha: 0.1, beta: 2, contact: adhesive, stage: deflation, p_start: 8.49,
+          pressures: [6.43, 4.2, 2.2, 0.2]}
+  fig06:
+    paper_figure: 6
+    caption: >-
+      Profiles at one pressure, beta = 1 and 2, frictionless and adhesive inflation (k = 50,
+      l = 0.5): (a) NH, alpha = 0, p = 4; (b) MR, alpha = 0.1, p = 6.
+    panels:
+      a:
+        alpha: 0
+        stage: inflation
+        pressures: [4]
+        curves:
+          - {name: b1_frictionless, beta: 1, contact: frictionless}
+          - {name: b1_adhesive, beta: 1, contact: adhesive}
+          - {name: b2_frictionless, beta: 2, contact: frictionless}
+          - {name: b2_adhesive, beta: 2, contact: adhesive}
+      b:
+        alpha: 0.1
+        stage: inflation
+        pressures: [6]
+        curves:
+          - {name: b1_frictionless, beta: 1, contact: frictionless}
+          - {name: b1_adhesive, beta: 1, contact: adhesive}
+          - {name: b2_frictionless, beta: 2, contact: frictionless}
+          - {name: b2_adhesive, beta: 2, contact: adhesive}
+  fig07:
+    paper_figure: 7
+    caption: >-
+      Frictionless inflation, MR, alpha = 0.1, beta = 1, k = 50, l = 0.5: (a) principal stretches
+      lam1 (solid) and lam2 (dashed) vs X = beta x at the listed pressures; (b) radius X_iso of the
+      isotropic zone around the pole (abs(lam1 - lam2) <= 1e-4) vs pressure, contact onset marked.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: frictionless, stage: inflation,
+          pressures: [0, 1.64, 4.82, 5.95]}
+      b: {alpha: 0.1, beta: 1, contact: frictionless, stage: inflation, pressures: [], p_end: 7}
+  fig08:
+    paper_figure: 8
+    caption: >-
+      Adhesive inflation, MR, alpha = 0.1, beta = 1, k = 50, l = 0.5: (a) lam1 and (b) lam2 vs
+      X = beta x at the listed pressures.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: inflation,
+          pressures: [0.95, 2.83, 3.26, 3.47]}
+      b: {alpha: 0.1, beta: 1, contact: adhesive, stage: inflation,
+          pressures: [0.95, 2.83, 3.26, 3.47]}
+  fig09:
+    paper_figure: 9
+    caption: >-
+      Adhesive deflation from p = 3.477, MR, alpha = 0.1, beta = 1, k = 50, l = 0.5: (a) lam1 and
+      (b) lam2 vs X = beta x at the listed pressures.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477,
+          pressures: [0.6, 1.4, 2.4, 3.2]}
+      b: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477,
+          pressures: [0.6, 1.4, 2.4, 3.2]}
+  fig10:
+    paper_figure: 10
+    caption: >-
+      Contact stress sigma (eq. 26) vs X = beta x over the contact zone, MR, alpha = 0.1, beta = 1,
+      k = 50, l = 0.5: (a) frictionless inflation, (b) adhesive inflation, (c) adhesive deflation
+      from p = 3.477.
+    panels:
+      a: {alpha: 0.1, beta: 1, contact: frictionless, stage: inflation,
+          pressures: [2.79, 3.74, 4.83, 5.281, 5.963]}
+      b: {alpha: 0.1, beta: 1, contact: adhesive, stage: inflation,
+          pressures: [2.591, 2.887, 3.059, 3.238, 3.726]}
+      c: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477,
+          pressures: [0.4, 1, 1.4, 2.8, 3.2]}
+  fig11:
+    paper_figure: 11
+    caption: >-
+      Energy release rate G (eq. 25) vs contact radius rho* for peeling on deflation, one curve per
+      pressure, pull-off point q marked (beta = 1, k = 50, l = 0.5, inflated adhesively to
+      p = 3.477): (a) NH, alpha = 0; (b) MR, alpha = 0.1.
+    panels:
+      a: {alpha: 0, beta: 1, contact: adhesive, stage: peel, p_inflate: 3.477, n_extent: 40,
+          pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}
+      b: {alpha: 0.1, beta: 1, contact: adhesive, stage: peel, p_inflate: 3.477, n_extent: 40,
+          pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}
+  fig12:
+    paper_figure: 12
+    caption: >-
+      Energy release rate G vs contact radius rho*, MR, alpha = 0.1, l = 0.5, pull-off point q
+      marked: (a) stiffer substrate k = 100, beta = 1, inflated to p = 3.477; (b) pre-stretched
+      membrane beta = 2, k = 50, inflated to p = 8.49.
+    panels:
+      a: {alpha: 0.1, beta: 1, k: 100, contact: adhesive, stage: peel, p_inflate: 3.477,
+          n_extent: 40, pressures: [1.4, 1.6, 1.8, 2.3, 2.7]}
+      b: {alpha: 0.1, beta: 2, contact: adhesive, stage: peel, p_inflate: 8.49, n_extent: 40,
+          pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}

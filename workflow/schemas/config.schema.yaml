@@ -1,0 +1,199 @@
+# JSON schema of config/config.yaml. Every key: type, default, description, units.
+# All physical quantities are non-dimensional (eq. 14 of the paper), units "1".
+# To add a key: add it under the right `properties` (with type/default/description/units);
+# unknown keys are rejected (additionalProperties: false) so typos fail before any solve.
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: membrane-contact pipeline configuration
+type: object
+additionalProperties: false
+required: [figures]
+properties:
+  defaults:
+    description: physical defaults, used by every panel that does not set them
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      k:
+        description: substrate stiffness K Rf^2/(C1 h)
+        units: "1"
+        type: number
+        minimum: 0
+        default: 50
+      l:
+        description: substrate height L/Rf above the clamped edge
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+  solver:
+    description: numerical settings (membrane_contact.solvers.Settings; keys it does not accept are passed on to the run functions in params)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      method:
+        description: "fast: damped Newton shooting on the edge conditions; paper: nested bisection of sec. 3.1"
+        units: "-"
+        type: string
+        enum: [fast, paper]
+        default: fast
+      n:
+        description: intervals of the uniform material grid on [0, 1/beta] (RK4 steps, output grid)
+        units: "1"
+        type: integer
+        minimum: 4
+        default: 100
+      tol:
+        description: "fast: max-norm of the edge residual; paper: relative bracket width"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-12
+      x0_frac:
+        description: pole start x0 = x0_frac / (beta n), as a fraction of the first grid cell
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.01
+      max_iter:
+        description: Newton iterations (fast) or bisection halvings per level (paper)
+        units: "1"
+        type: integer
+        minimum: 1
+        default: 40
+  targets:
+    description: the figures `snakemake` (rule all) builds; names of entries of `figures`
+    units: "-"
+    type: array
+    items: {type: string, pattern: "^fig[0-9]{2}$"}
+    default: [fig01, fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig09, fig10, fig11, fig12]
+  figures:
+    description: one entry per figure of the paper, keyed figNN
+    type: object
+    propertyNames: {pattern: "^fig[0-9]{2}$"}
+    additionalProperties: {$ref: "#/$defs/figure"}
+
+$defs:
+  figure:
+    type: object
+    additionalProperties: false
+    required: [caption, panels]
+    properties:
+      paper_figure:
+        description: figure number in the paper
+        units: "-"
+        type: integer
+        minimum: 1
+      caption:
+        description: what is plotted, with parameters (for the report)
+        units: "-"
+        type: string
+      panels:
+        description: panels keyed by letter; each panel (or each of its curves) is one run
+        type: object
+        propertyNames: {pattern: "^[a-z]{1,2}$"}
+        minProperties: 1
+        additionalProperties: {$ref: "#/$defs/panel"}
+
+  # physical keys shared by a panel and a curve (a curve overrides its panel)
+  physics: &physics
+    alpha:
+      description: Mooney-Rivlin ratio C2/C1 (0 neo-Hookean)
+      units: "1"
+      type: number
+      minimum: 0
+    beta:
+      description: pre-stretch Rf/R0 (1 none)
+      units: "1"
+      type: number
+      minimum: 1
+    k:
+      description: substrate stiffness (overrides defaults.k)
+      units: "1"
+      type: number
+      minimum: 0
+    l:
+      description: substrate height (overrides defaults.l)
+      units: "1"
+      type: number
+      exclusiveMinimum: 0
+    contact:
+      description: "contact model: none (free membrane), frictionless (sec. 3.1), adhesive (no-slip, secs. 3.2-3.3)"
+      units: "-"
+      type: string
+      enum: [none, frictionless, adhesive]
+
+  panel:
+    type: object
+    additionalProperties: false
+    required: [stage, pressures]
+    properties:
+      <<: *physics
+      stage:
+        description: "load path: inflation from flat; deflation from the adhesive inflation state at p_start; peel on deflation from the adhesive inflation state at p_inflate"
+        units: "-"
+        type: string
+        enum: [inflation, deflation, peel]
+      pressures:
+        description: pressures p = P Rf/(C1 h) whose states are listed (plotted); may be empty with p_end
+        units: "1"
+        type: array
+        items: {type: number, minimum: 0}
+      p_end:
+        description: "inflation only: end of the path (default: the largest listed pressure)"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+      p_start:
+        description: "deflation only: pressure of the adhesive inflation state the deflation starts from"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+      p_inflate:
+        description: "peel only: pressure of the adhesive inflation end state whose locked zone is peeled"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+      n_extent:
+        description: "peel only: number of contact extents x* per pressure at which G is evaluated"
+        units: "1"
+        type: integer
+        minimum: 2
+        default: 40
+      xlim:
+        description: plot range of the horizontal axis (plotting only; default as printed in the paper)
+        units: "1"
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+      ylim:
+        description: plot range of the vertical axis (plotting only; default as printed in the paper)
+        units: "1"
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+      curves:
+        description: several runs in one panel (fig06); each curve overrides the panel's physical keys
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/curve"}
+
+  curve:
+    type: object
+    additionalProperties: false
+    required: [name]
+    properties:
+      <<: *physics
+      name:
+        description: curve name, part of the run name <figure><panel>_<name>
+        units: "-"
+        type: string
+        pattern: "^[A-Za-z0-9]+(_[A-Za-z0-9]+)*$"
+      label:
+        description: legend label (default derived from beta and contact)
+        units: "-"
+        type: string
