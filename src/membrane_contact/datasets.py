@@ -41,6 +41,10 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "t1": (("step", "x"), "1", "meridional stress resultant T1/(C1 h)"),
     "t2": (("step", "x"), "1", "circumferential stress resultant T2/(C1 h)"),
     "sigma": (("step", "x"), "1", "contact stress -k (eta - l) on the contact zone (eq. 26)"),
+    # adhesive runs: the locked map of the end state (deflation and peeling start from it)
+    "lock_x": (("lock",), "1", "material radius of the locked-map nodes"),
+    "lock_s": (("lock",), "1", "slope d rho_lock/dx at the locked-map nodes"),
+    "rho_lock": (("lock",), "1", "locked deformed radius rho_lock at the nodes"),
 }
 
 REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "tol", "n_grid",

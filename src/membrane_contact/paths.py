@@ -39,12 +39,16 @@ def cap_guess(beta: float, alpha: float, t0: float) -> tuple[float, float, float
 
 def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = None,
                     ds: float = 0.03, ds_max: float = 0.06, max_points: int = 20000,
-                    t0_limit: float = 3.0, progress=None) -> list[PathPoint]:
+                    t0_limit: float = 3.0, progress=None,
+                    stop_at_onset: bool = False) -> list[PathPoint]:
     """Trace the inflation path of ``solver.case`` up to ``p_end`` (default: max of pressures).
 
     Returns path points in path order, including one exact state per listed pressure (first
     crossing), the contact onset ``t0 = l`` and the flat start. Raises :class:`SolveError` naming
     the case if a listed pressure lies beyond what the path reaches.
+
+    With ``stop_at_onset`` the path ends at the contact onset ``t0 = l`` (the start of an adhesive
+    run); listed pressures above the onset are then left to the caller.
     """
     case = solver.case
     pressures = sorted(float(p) for p in pressures)
@@ -113,6 +117,8 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         if new.t0 > t0_limit:
             break
         pts.extend(crossings(cur, new))
+        if stop_at_onset and onset_done:
+            return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == KIND_ONSET)]
         pts.append(PathPoint(new, KIND_PATH))
         prev, cur = cur, new
         p_max = max(p_max, cur.p)

@@ -64,6 +64,8 @@ class Settings:
     x0_frac : pole start ``x0 = x0_frac / (beta n)`` (a fraction of the first cell).
     tol : fast: max-norm of the edge residual; paper: bracket width of the bisections.
     max_iter : Newton iterations (fast) or bisection halvings per level (paper).
+    lock_points : adhesive contact: nodes of the backward stencil of the locked map's slope
+        (order of the history scheme in the edge advance; 1 = one strip locked per step).
     """
 
     method: str = "fast"
@@ -71,10 +73,11 @@ class Settings:
     x0_frac: float = 1e-2
     tol: float = 1e-12
     max_iter: int = 40
+    lock_points: int = 4
 
     def as_attrs(self) -> dict:
         return {"method": self.method, "n_grid": self.n, "x0_frac": self.x0_frac,
-                "tol": self.tol, "max_iter": self.max_iter}
+                "tol": self.tol, "max_iter": self.max_iter, "lock_points": self.lock_points}
 
 
 class State(NamedTuple):
