@@ -1,0 +1,377 @@
+"""One function per figure of the paper: ``figNN(runs, spec) -> Figure``. They only draw.
+
+``runs`` maps run names to datasets (:mod:`membrane_contact.datasets` schema), ``spec`` is the
+resolved figure entry (:func:`membrane_contact.config.figure_spec`): ``spec['panels'][letter]`` has
+the panel's config keys plus ``run`` (or ``curves``, each with ``run``). Axis ranges default to the
+ones printed in the paper (:data:`AXES`) and can be overridden per panel by ``xlim`` / ``ylim``.
+"""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
+
+from .. import analysis
+from .style import label, panels, style
+
+# (xlim, ylim) as printed in the paper (FIGURES.md); per figure, or per (figure, panel)
+AXES = {
+    "fig03": ((0, 1.2), (0, 1)), "fig04": ((0, 1.2), (0, 1)), "fig05": ((0, 1.2), (0, 1)),
+    "fig06": ((0, 1.2), (0, 1)),
+    ("fig07", "a"): ((0, 1), (0.8, 1.6)), ("fig07", "b"): ((0, 7), (0, 0.35)),
+    ("fig08", "a"): ((0, 1), (1.0, 1.6)), ("fig08", "b"): ((0, 1), (1.0, 1.3)),
+    ("fig09", "a"): ((0, 1), (0.6, 1.8)), ("fig09", "b"): ((0, 1), (1.0, 1.3)),
+    ("fig10", "a"): ((0, 1), (-8, 0)), ("fig10", "b"): ((0, 1), (-6, 0)),
+    ("fig10", "c"): ((0, 1), (-10, 15)),
+    ("fig11", "a"): ((0, 0.6), (0, 0.4)), ("fig11", "b"): ((0, 0.6), (0, 0.4)),
+    ("fig12", "a"): ((0, 0.6), (0, 0.5)), ("fig12", "b"): ((0, 0.6), (0, 0.4)),
+}
+
+LINESTYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2))]
+MODEL = {0.0: "NH", 0.1: "MR"}
+
+
+def _axes(ax, spec, letter, panel):
+    xl, yl = AXES.get((spec["name"], letter), AXES.get(spec["name"], (None, None)))
+    xl, yl = panel.get("xlim", xl), panel.get("ylim", yl)
+    if xl is not None:
+        ax.set_xlim(*xl)
+    if yl is not None:
+        ax.set_ylim(*yl)
+
+
+def _params(panel) -> str:
+    a = panel.get("alpha")
+    model = MODEL.get(float(a), f"alpha = {a}") if a is not None else ""
+    bits = [f"{model} ($\\alpha$ = {a:g})" if a is not None else None,
+            f"$\\beta$ = {panel['beta']:g}" if "beta" in panel else None]
+    return ", ".join(b for b in bits if b)
+
+
+def _p(p) -> str:
+    return f"p = {float(p):g}"
+
+
+def _colors(ax, n):
+    """``n`` colours of the style's colour cycle (repeating)."""
+    cyc = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return [cyc[i % len(cyc)] for i in range(n)]
+
+
+# ----------------------------------------------------------------------------------------------
+# profiles: figs 3, 4, 5, 6
+
+
+def _profiles(ax, ds, panel, mark_edge=False):
+    states = analysis.listed_states(ds, panel["pressures"])
+    cols = _colors(ax, len(states))
+    # dotted paths of material points through every step of the run
+    for i in analysis.material_points(ds):
+        ax.plot(ds["rho"].values[:, i], ds["eta"].values[:, i], ls=":", lw=0.6, color="0.45")
+    for st, c, ls in zip(states, cols, LINESTYLES):
+        ax.plot(st["rho"].values, st["eta"].values, color=c, ls=ls, label=_p(st["p"]))
+        if mark_edge and float(st["rho_star"]) > 0:
+            ax.plot([float(st["rho_star"])], [ds.attrs["l"]], "o", color=c, ms=3.5)
+    ax.axhline(ds.attrs["l"], color="0.3", ls="--", lw=0.7)
+    ax.set_xlabel(r"$\rho$")
+    ax.set_ylabel(r"$\eta$")
+    handles, labels = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], ls=":", lw=0.6, color="0.45"))
+    labels.append("material points")
+    ax.legend(handles, labels, loc="upper right")
+
+
+def _profile_figure(runs, spec, mark_edge=False):
+    with style():
+        letters = list(spec["panels"])
+        fig, axes = panels(len(letters))
+        for ax, letter in zip(axes, letters):
+            panel = spec["panels"][letter]
+            _profiles(ax, runs[panel["run"]], panel, mark_edge)
+            _axes(ax, spec, letter, panel)
+            label(ax, letter, _params(panel))
+    return fig
+
+
+def fig03(runs, spec):
+    """Frictionless inflation: profiles, material point paths, substrate."""
+    return _profile_figure(runs, spec)
+
+
+def fig04(runs, spec):
+    """Adhesive inflation: profiles, material point paths, substrate."""
+    return _profile_figure(runs, spec)
+
+
+def fig05(runs, spec):
+    """Adhesive deflation: profiles, material point paths, contact boundary marked."""
+    return _profile_figure(runs, spec, mark_edge=True)
+
+
+def fig06(runs, spec):
+    """Four profiles per panel at one pressure: beta 1/2 x frictionless/adhesive."""
+    with style():
+        letters = list(spec["panels"])
+        fig, axes = panels(len(letters))
+        for ax, letter in zip(axes, letters):
+            panel = spec["panels"][letter]
+            p = panel["pressures"][0]
+            for curve in panel["curves"]:
+                st = analysis.listed_states(runs[curve["run"]], [p])[0]
+                adh = curve["contact"] == "adhesive"
+                ax.plot(st["rho"].values, st["eta"].values,
+                        color="k" if adh else "#c0392b", ls="-" if curve["beta"] == 1 else "--",
+                        label=curve.get("label") or
+                        f"$\\beta$ = {curve['beta']:g}, {curve['contact']}")
+            ax.axhline(runs[panel["curves"][0]["run"]].attrs["l"], color="0.3", ls=":", lw=0.7)
+            ax.set_xlabel(r"$\rho$")
+            ax.set_ylabel(r"$\eta$")
+            ax.legend(loc="upper right")
+            _axes(ax, spec, letter, panel)
+            a = panel["alpha"]
+            label(ax, letter, f"{MODEL.get(float(a), '')} ($\\alpha$ = {a:g}), {_p(p)}")
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# stretches and stresses along X: figs 7a, 8, 9, 10
+
+
+def _along_X(ax, ds, panel, names, ylabel, contact_only=False):
+    states = analysis.listed_states(ds, panel["pressures"])
+    cols = _colors(ax, len(states))
+    for st, c in zip(states, cols):
+        X = st["X"].values
+        for name, ls in zip(names, ("-", "--")):
+            y = st[name].values
+            if contact_only:
+                m = analysis.contact_zone(st)
+                if not m.any():
+                    continue
+                X_, y = X[m], y[m]
+            else:
+                X_ = X
+            ax.plot(X_, y, color=c, ls=ls, label=_p(st["p"]) if ls == "-" else None)
+    ax.set_xlabel(r"$X = \beta x$")
+    ax.set_ylabel(ylabel)
+    handles, labels = ax.get_legend_handles_labels()
+    if len(names) == 2:
+        handles += [Line2D([], [], color="k", ls="-"), Line2D([], [], color="k", ls="--")]
+        labels += [r"$\lambda_1$", r"$\lambda_2$"]
+    ax.legend(handles, labels, loc="best")
+
+
+def fig07(runs, spec):
+    """(a) lam1, lam2 vs X at listed pressures; (b) X_iso vs p with the contact onset marked."""
+    with style():
+        fig, (ax_a, ax_b) = panels(2)
+        pa, pb = spec["panels"]["a"], spec["panels"]["b"]
+        _along_X(ax_a, runs[pa["run"]], pa, ("lam1", "lam2"), r"$\lambda_1,\ \lambda_2$")
+        _axes(ax_a, spec, "a", pa)
+        label(ax_a, "a", _params(pa))
+        ds = runs[pb["run"]]
+        p, xi = analysis.x_iso_path(ds)
+        ax_b.plot(p, xi, color="k")
+        p_on = float(ds.attrs.get("p_onset", -1.0))
+        if p_on > 0:
+            xi_on = np.interp(p_on, p, xi)
+            ax_b.axvline(p_on, color="0.4", ls=":", lw=0.7)
+            ax_b.plot([p_on], [xi_on], "o", color="#c0392b", ms=4,
+                      label=f"contact onset, p = {p_on:.3f}")
+            ax_b.legend(loc="upper right")
+        ax_b.set_xlabel("p")
+        ax_b.set_ylabel(r"$X_{iso}$")
+        _axes(ax_b, spec, "b", pb)
+        label(ax_b, "b", _params(pb) + r", $|\lambda_1-\lambda_2| \leq 10^{-4}$")
+    return fig
+
+
+def _stretch_pair(runs, spec):
+    with style():
+        fig, axes = panels(2)
+        for ax, letter, name, sym in zip(axes, "ab", ("lam1", "lam2"), (r"$\lambda_1$",
+                                                                          r"$\lambda_2$")):
+            panel = spec["panels"][letter]
+            _along_X(ax, runs[panel["run"]], panel, (name,), sym)
+            _axes(ax, spec, letter, panel)
+            label(ax, letter, _params(panel))
+    return fig
+
+
+def fig08(runs, spec):
+    """Adhesive inflation: (a) lam1, (b) lam2 vs X."""
+    return _stretch_pair(runs, spec)
+
+
+def fig09(runs, spec):
+    """Adhesive deflation: (a) lam1, (b) lam2 vs X."""
+    return _stretch_pair(runs, spec)
+
+
+def fig10(runs, spec):
+    """Contact stress sigma vs X over the contact zone, one panel per contact model/stage."""
+    titles = {"a": "frictionless inflation", "b": "adhesive inflation",
+              "c": "adhesive deflation"}
+    with style():
+        letters = list(spec["panels"])
+        fig, axes = panels(len(letters))
+        for ax, letter in zip(axes, letters):
+            panel = spec["panels"][letter]
+            _along_X(ax, runs[panel["run"]], panel, ("sigma",), r"$\sigma$", contact_only=True)
+            ax.axhline(0.0, color="0.5", lw=0.5)
+            _axes(ax, spec, letter, panel)
+            label(ax, letter, titles.get(letter, panel["stage"]))
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# energy release rate: figs 11, 12
+
+
+def _peel_figure(runs, spec):
+    with style():
+        letters = list(spec["panels"])
+        fig, axes = panels(len(letters))
+        for ax, letter in zip(axes, letters):
+            panel = spec["panels"][letter]
+            curves = analysis.peel_curves(runs[panel["run"]])
+            cols = _colors(ax, len(curves))
+            for cv, c, ls in zip(curves, cols, LINESTYLES):
+                ax.plot(cv["rho_star"], cv["G"], color=c, ls=ls, label=_p(cv["p"]))
+                if cv["q"] is not None:
+                    ax.plot(*cv["q"], "o", color=c, ms=4)
+                    ax.annotate("q", cv["q"], textcoords="offset points", xytext=(3, 3),
+                                fontsize=7)
+            ax.set_xlabel(r"$\rho^*$")
+            ax.set_ylabel("G")
+            ax.legend(loc="upper right")
+            _axes(ax, spec, letter, panel)
+            extra = f", k = {panel['k']:g}" if panel.get("k", 50) != 50 else ""
+            label(ax, letter, _params(panel) + extra)
+    return fig
+
+
+def fig11(runs, spec):
+    """G vs rho* on deflation, NH (a) and MR (b); pull-off points marked."""
+    return _peel_figure(runs, spec)
+
+
+def fig12(runs, spec):
+    """G vs rho*: stiffer substrate (a), pre-stretched membrane (b)."""
+    return _peel_figure(runs, spec)
+
+
+# ----------------------------------------------------------------------------------------------
+# schematics from computed profiles: figs 1, 2
+
+
+def _substrate(ax, l, x0, x1, depth=0.12):
+    ax.add_patch(Rectangle((x0, l), x1 - x0, depth, facecolor="0.85", edgecolor="0.3",
+                           hatch="////", lw=0.6))
+
+
+def _clamps(ax, r):
+    for s in (-1, 1):
+        ax.add_patch(Rectangle((s * r - 0.03, -0.06), 0.06, 0.06, facecolor="0.4",
+                               edgecolor="none"))
+
+
+def _mirror(ax, st, **kw):
+    rho, eta = st["rho"].values, st["eta"].values
+    ax.plot(np.concatenate([-rho[::-1], rho]), np.concatenate([eta[::-1], eta]), **kw)
+
+
+def fig01(runs, spec):
+    """(a) undeformed, (b) pre-stretched, (c) inflated against the substrate, (d) deflated.
+
+    (c), (d) are the listed states of the runs of panels ``c`` and ``d``; (a), (b) follow from
+    ``beta`` (flat membrane of radius ``1/beta``, then ``1``).
+    """
+    pc, pd = spec["panels"]["c"], spec["panels"]["d"]
+    dc, dd = runs[pc["run"]], runs[pd["run"]]
+    beta, l = float(dc.attrs["beta"]), float(dc.attrs["l"])
+    with style():
+        fig, axes = panels(4, ncols=2, width=3.0, height=1.7)
+        flat = [(r"undeformed, radius $R_0 = R_f/\beta$", 1.0 / beta),
+                (r"pre-stretched to $R_f$", 1.0)]
+        for ax, (title, r) in zip(axes[:2], flat):
+            ax.plot([-r, r], [0, 0], color="k", lw=1.4)
+            _clamps(ax, r)
+            ax.set_title(title, fontsize=7)
+        for ax, panel, ds in ((axes[2], pc, dc), (axes[3], pd, dd)):
+            st = analysis.listed_states(ds, panel["pressures"])[-1]
+            _mirror(ax, st, color="k", lw=1.2)
+            rs = float(st["rho_star"])
+            if rs > 0:
+                ax.plot([-rs, rs], [l, l], "o", color="#c0392b", ms=3)
+            _clamps(ax, 1.0)
+            stage = "inflated" if ds.attrs.get("stage") == "inflation" else "deflated"
+            ax.set_title(f"{stage}, {_p(st['p'])}, contact radius $\\rho^*$ = {rs:.3f}",
+                         fontsize=7)
+        for ax, letter in zip(axes, "abcd"):
+            _substrate(ax, l, -1.25, 1.25)
+            ax.set_xlim(-1.3, 1.3)
+            ax.set_ylim(-0.1, l + 0.15)
+            ax.set_aspect("equal")
+            ax.set_axis_off()
+            ax.text(-1.28, l + 0.05, f"({letter})", fontsize=8)
+    return fig
+
+
+def fig02(runs, spec):
+    """Zoom at the contact edge: section OABC before an infinitesimal peel, O'A'B'C after.
+
+    Drawn from the listed state of panel ``a``; the peeled configuration is a construction (the
+    free meridian translated by one peeled segment dS) until peel runs store both profiles of a
+    pair.
+    """
+    pa = spec["panels"]["a"]
+    ds = runs[pa["run"]]
+    st = analysis.listed_states(ds, pa["pressures"])[-1]
+    rho, eta = st["rho"].values, st["eta"].values
+    l = float(ds.attrs["l"])
+    xs, rs = float(st["x_star"]), float(st["rho_star"])
+    x = st["x"].values
+    with style():
+        fig, (ax,) = panels(1, width=3.6, height=2.6)
+        if rs <= 0:  # no contact: nothing to zoom on
+            ax.plot(rho, eta, color="k")
+            ax.set_title("no contact in this state", fontsize=7)
+            return fig
+        i_e = int(np.searchsorted(x, xs))
+        dS = 0.04
+        w = 0.2
+        _substrate(ax, l, rs - w, rs + 0.35 * w, depth=0.05)
+        ax.plot(rho, eta, color="k", lw=1.2, label="before peeling (OABC)")
+        # after: the free part translated inwards by dS along the substrate, starting at A'
+        free = x >= xs
+        rho_after = np.concatenate([rho[~free & (rho <= rs - dS)], rho[free] - dS])
+        eta_after = np.concatenate([eta[~free & (rho <= rs - dS)], eta[free]])
+        # blend back to the clamped far point C over the zoom window
+        blend = np.clip((rho_after - (rs - dS)) / w, 0.0, 1.0)
+        rho_after = rho_after + dS * blend
+        ax.plot(rho_after, eta_after, color="#c0392b", ls="--", lw=1.0,
+                label="after peeling (O'A'B'C)")
+        pts = {"O": (rs - 0.6 * w, l), "A": (rs - dS, l), "B": (rs, l)}
+        j_c = min(len(rho) - 1, int(np.searchsorted(rho, rs + 0.3 * w)))
+        pts["C"] = (rho[min(j_c, len(rho) - 1)], eta[min(j_c, len(rho) - 1)])
+        for name, (px, py) in pts.items():
+            ax.plot([px], [py], "o", color="k", ms=3)
+            ax.annotate(name, (px, py), textcoords="offset points", xytext=(-4, -10))
+        o_p = (rs - 0.6 * w, l)
+        for name, (px, py) in {"O'": o_p, "A'": (rs - dS, l)}.items():
+            ax.annotate(name, (px, py), textcoords="offset points", xytext=(-4, 5),
+                        color="#c0392b")
+        ax.annotate(r"$\Delta S$", ((rs - dS / 2), l), textcoords="offset points",
+                    xytext=(-6, -20))
+        ax.set_xlim(rs - w, rs + 0.35 * w)
+        ax.set_ylim(l - 0.6 * w * 0.5, l + 0.6 * w * 0.5)
+        ax.set_xlabel(r"$\rho$")
+        ax.set_ylabel(r"$\eta$")
+        ax.legend(loc="upper right")
+        label(ax, "a", f"contact edge $\\rho^*$ = {rs:.3f}, {_p(st['p'])} (node {i_e})")
+    return fig
+
+
+FIGURES = {f"fig{i:02d}": globals()[f"fig{i:02d}"] for i in range(1, 13)}
