@@ -55,7 +55,6 @@ from .integrator import _rhs_u
 from .paths import KIND_LISTED, KIND_ONSET, KIND_PATH, trace_inflation
 from .physics import (
     d2w_dlam1dlam1,
-    d2w_dlam1dlam2,
     dw_dlam1,
     strain_energy,
     stress_resultants,
@@ -185,74 +184,6 @@ class LockedMap:
 
 
 @njit(cache=True)
-def _rhs_lock_u(u, eta, T, p, alpha, k, l, h, coef, R, xa, m):
-    """``d(eta, T, Pi)/du`` in the locked zone (module docstring)."""
-    x = math.sqrt(u)
-    r, s, sp = _lock_eval(x, h, coef, R, xa, m)
-    lam2 = r / x
-    th = x * T
-    c = math.cos(th)
-    sn = math.sin(th)
-    if abs(th) < 1e-4:
-        sn_over_x = T * (1.0 - th * th / 6.0)
-    else:
-        sn_over_x = sn / x
-    lam1 = s / c
-    w1 = dw_dlam1(lam1, lam2, alpha)
-    w11 = d2w_dlam1dlam1(lam1, lam2, alpha)
-    w12 = d2w_dlam1dlam2(lam1, lam2, alpha)
-    q = p - k * (eta - l)
-    num = -q * lam2 * s - w1 * sn_over_x - sn_over_x * (x * w11 * sp / c + w12 * (s - lam2))
-    den = w1 * c + w11 * lam1 * sn * sn / c
-    dth = num / den  # th' (num and den both divided by x)
-    deta_dx = s * sn / c
-    two_u = 2.0 * u
-    dT = (dth - T) / two_u
-    deta = 0.5 * s * sn_over_x / c
-    dpi = 0.5 * strain_energy(lam1, lam2, alpha) + 0.25 * p * r * lam2 * deta_dx \
-        + 0.25 * k * (eta - l) ** 2 * lam2 * s
-    return deta, dT, dpi
-
-
-@njit(cache=True)
-def _rk4_lock(u, H, eta, T, p, alpha, k, l, h, coef, R, xa, m):
-    a0, a1, a2 = _rhs_lock_u(u, eta, T, p, alpha, k, l, h, coef, R, xa, m)
-    h2 = 0.5 * H
-    b0, b1, b2 = _rhs_lock_u(u + h2, eta + h2 * a0, T + h2 * a1, p, alpha, k, l, h, coef, R, xa, m)
-    c0, c1, c2 = _rhs_lock_u(u + h2, eta + h2 * b0, T + h2 * b1, p, alpha, k, l, h, coef, R, xa, m)
-    d0, d1, d2 = _rhs_lock_u(u + H, eta + H * c0, T + H * c1, p, alpha, k, l, h, coef, R, xa, m)
-    f = H / 6.0
-    return (eta + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0), T + f * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
-            f * (a2 + 2.0 * b2 + 2.0 * c2 + d2))
-
-
-@njit(cache=True)
-def _rhs_free_energy_u(u, z0, z1, z2, z3, p, alpha, k, l):
-    """Free-zone ``dz/du`` (integrator._rhs_u, no spring) and ``dPi/du = w/2 + (p/4) rho lam2 eta'``."""
-    d0, d1, d2, d3 = _rhs_u(u, z0, z1, z2, z3, p, alpha, k, l, False)
-    x = math.sqrt(u)
-    deta_dx = 2.0 * x * d1
-    dpi = 0.5 * strain_energy(z2, z0, alpha) + 0.25 * p * x * z0 * z0 * deta_dx
-    return d0, d1, d2, d3, dpi
-
-
-@njit(cache=True)
-def _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l):
-    a0, a1, a2, a3, a4 = _rhs_free_energy_u(u, z0, z1, z2, z3, p, alpha, k, l)
-    h2 = 0.5 * H
-    b0, b1, b2, b3, b4 = _rhs_free_energy_u(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2,
-                                            z3 + h2 * a3, p, alpha, k, l)
-    c0, c1, c2, c3, c4 = _rhs_free_energy_u(u + h2, z0 + h2 * b0, z1 + h2 * b1, z2 + h2 * b2,
-                                            z3 + h2 * b3, p, alpha, k, l)
-    d0, d1, d2, d3, d4 = _rhs_free_energy_u(u + H, z0 + H * c0, z1 + H * c1, z2 + H * c2,
-                                            z3 + H * c3, p, alpha, k, l)
-    f = H / 6.0
-    return (z0 + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0), z1 + f * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
-            z2 + f * (a2 + 2.0 * b2 + 2.0 * c2 + d2), z3 + f * (a3 + 2.0 * b3 + 2.0 * c3 + d3),
-            f * (a4 + 2.0 * b4 + 2.0 * c4 + d4))
-
-
-@njit(cache=True)
 def _theta_from_force(V_over_x, s_plus, lam2, alpha, th_guess):
     """Solve ``f(th) = W1(s+/cos th, lam2) sin th - V/x = 0`` for the outer slope angle ``th``.
 
@@ -285,6 +216,74 @@ def _theta_from_force(V_over_x, s_plus, lam2, alpha, th_guess):
 
 
 @njit(cache=True)
+def _lock_angle(x, Y, s, lam2, alpha):
+    """Slope angle ``th`` in the locked zone from ``V = x^2 Y``: ``W1(s/cos th, lam2) sin th = x Y``."""
+    g = x * Y / dw_dlam1(s, lam2, alpha)
+    if g > 1.4:
+        g = 1.4
+    if g < -1.4:
+        g = -1.4
+    return _theta_from_force(x * Y, s, lam2, alpha, g)
+
+
+@njit(cache=True)
+def _rhs_lock_u(u, eta, Y, p, alpha, k, l, h, coef, R, xa, m):
+    """``d(eta, Y, Pi)/du`` in the locked zone, ``Y = V/x^2`` (module docstring)."""
+    x = math.sqrt(u)
+    r, s, sp = _lock_eval(x, h, coef, R, xa, m)
+    lam2 = r / x
+    th = _lock_angle(x, Y, s, lam2, alpha)
+    c = math.cos(th)
+    lam1 = s / c
+    q = p - k * (eta - l)
+    deta_dx = s * math.tan(th)
+    dY = (-0.5 * q * lam2 * s - Y) / u
+    deta = 0.5 * s * (math.sin(th) / x) / c
+    dpi = 0.5 * strain_energy(lam1, lam2, alpha) + 0.25 * p * r * lam2 * deta_dx \
+        + 0.25 * k * (eta - l) ** 2 * lam2 * s
+    return deta, dY, dpi
+
+
+@njit(cache=True)
+def _rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m):
+    """One RK4 step in ``u`` of the locked-zone state; returns ``(eta, Y, dPi)``."""
+    a0, a1, a2 = _rhs_lock_u(u, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
+    h2 = 0.5 * H
+    b0, b1, b2 = _rhs_lock_u(u + h2, eta + h2 * a0, Y + h2 * a1, p, alpha, k, l, h, coef, R, xa, m)
+    c0, c1, c2 = _rhs_lock_u(u + h2, eta + h2 * b0, Y + h2 * b1, p, alpha, k, l, h, coef, R, xa, m)
+    d0, d1, d2 = _rhs_lock_u(u + H, eta + H * c0, Y + H * c1, p, alpha, k, l, h, coef, R, xa, m)
+    f = H / 6.0
+    return (eta + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0), Y + f * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
+            f * (a2 + 2.0 * b2 + 2.0 * c2 + d2))
+
+
+@njit(cache=True)
+def _rhs_free_energy_u(u, z0, z1, z2, z3, p, alpha, k, l):
+    """Free-zone ``dz/du`` (integrator._rhs_u, no spring) and ``dPi/du = w/2 + (p/4) rho lam2 eta'``."""
+    d0, d1, d2, d3 = _rhs_u(u, z0, z1, z2, z3, p, alpha, k, l, False)
+    x = math.sqrt(u)
+    deta_dx = 2.0 * x * d1
+    dpi = 0.5 * strain_energy(z2, z0, alpha) + 0.25 * p * x * z0 * z0 * deta_dx
+    return d0, d1, d2, d3, dpi
+
+
+@njit(cache=True)
+def _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l):
+    a0, a1, a2, a3, a4 = _rhs_free_energy_u(u, z0, z1, z2, z3, p, alpha, k, l)
+    h2 = 0.5 * H
+    b0, b1, b2, b3, b4 = _rhs_free_energy_u(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2,
+                                            z3 + h2 * a3, p, alpha, k, l)
+    c0, c1, c2, c3, c4 = _rhs_free_energy_u(u + h2, z0 + h2 * b0, z1 + h2 * b1, z2 + h2 * b2,
+                                            z3 + h2 * b3, p, alpha, k, l)
+    d0, d1, d2, d3, d4 = _rhs_free_energy_u(u + H, z0 + H * c0, z1 + H * c1, z2 + H * c2,
+                                            z3 + H * c3, p, alpha, k, l)
+    f = H / 6.0
+    return (z0 + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0), z1 + f * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
+            z2 + f * (a2 + 2.0 * b2 + 2.0 * c2 + d2), z3 + f * (a3 + 2.0 * b3 + 2.0 * c3 + d3),
+            f * (a4 + 2.0 * b4 + 2.0 * c4 + d4))
+
+
+@njit(cache=True)
 def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa, m, n, x0,
                  out):
     """Integrate a state with the locked zone ``[0, x_edge]`` and a free outer zone.
@@ -303,7 +302,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
     w0 = dw_dlam1(lam0, lam0, alpha)
     th1 = -q0 * lam0 * lam0 / (2.0 * w0)
     eta = t0 + 0.5 * lam0 * th1 * x0 * x0
-    T = th1
+    T = w0 * th1  # Y = V/x^2 at the pole
     Pi = 0.5 * strain_energy(lam0, lam0, alpha) * x0 * x0
     if store:
         out[0, 0] = 0.0
@@ -331,7 +330,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
         if xi <= x_edge * (1.0 + 1e-14):
             if store and i <= n:
                 r, s, sp = _lock_eval(xi, h, coef, R, xa, m)
-                th = xi * T
+                th = _lock_angle(xi, T, s, r / xi, alpha)
                 out[i, 0] = r
                 out[i, 1] = eta
                 out[i, 2] = s / math.cos(th)
@@ -343,10 +342,10 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
             break
     # edge
     r, s, sp = _lock_eval(x_edge, h, coef, R, xa, m)
-    th_m = x_edge * T
     lam2 = r / x_edge
+    th_m = _lock_angle(x_edge, T, s, lam2, alpha)
     lam1_m = s / math.cos(th_m)
-    V = x_edge * dw_dlam1(lam1_m, lam2, alpha) * math.sin(th_m)
+    V = x_edge * x_edge * T
     if mode == 0:
         sp_out = s
         th_p = th_m
