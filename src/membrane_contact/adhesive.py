@@ -353,15 +353,20 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
         sp_out = s_plus
         th_p = _theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
     z0, z1, z2, z3 = lam2, eta, sp_out / math.cos(th_p), th_p / x_edge
-    # outer (free) zone from the edge to the clamped edge
+    # outer (free) zone from the edge to the clamped edge. A kink at the edge (rho' jumps) excites
+    # the modes of the regular singular point, which vary on the scale x: steps stay below
+    # 10 % of x (several substeps per cell only when the edge is within ten cells of the pole).
     while i <= n:
         xi = i * h
         target = xi * xi
-        H = target - u
-        if H > 0.0:
+        while u < target:
+            x_next = min(xi, 1.1 * math.sqrt(u))
+            H = target - u if x_next >= xi else x_next * x_next - u
             z0, z1, z2, z3, dpi = _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
             Pi += dpi
-            u = target
+            u = u + H
+            if x_next >= xi:
+                u = target
             if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3)):
                 return 1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         if store:
@@ -571,14 +576,15 @@ class AdhesiveSolver:
             raise SolveError(f"{self.case.describe()}: adhesive profile failed at p={p:.6g}")
         return out, res
 
-    def contact_state(self, lm: LockedMap, p, guess):
-        """Fixed locked zone ``[0, lm.x_end]`` at pressure ``p``; ``guess = (t0, s+)``."""
+    def contact_state(self, lm: LockedMap, p, guess, x_edge=None):
+        """Locked zone ``[0, x_edge]`` (default ``lm.x_end``) at pressure ``p``; ``guess = (t0, s+)``."""
         s = self.settings
+        x_edge = lm.x_end if x_edge is None else float(x_edge)
         zz = np.array(guess, dtype=float)
-        st, zz, it, res = newton_contact(zz, p, lm.x_end, *self._args(), self.h, lm.coef, lm.R,
+        st, zz, it, res = newton_contact(zz, p, x_edge, *self._args(), self.h, lm.coef, lm.R,
                                          lm.xa, lm.m, self.n, self.x0, s.tol, s.max_iter)
         if st != 0:
-            self.fail(f"state p={p:.6g} with x*={lm.x_end:.6g}",
+            self.fail(f"state p={p:.6g} with x*={x_edge:.6g}",
                       f"residual {res:.3g} after {it} iterations")
         return zz, it, res
 

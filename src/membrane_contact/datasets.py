@@ -47,6 +47,28 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "rho_lock": (("lock",), "1", "locked deformed radius rho_lock at the nodes"),
 }
 
+# peel-energy sweeps (stage = peel): long format over ``point`` plus one row per ``pressure``
+PEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "pressure": (("pressure",), "1", "pressure of the sweep"),
+    "point": (("point",), "1", "index of an admissible (pressure, contact extent) state"),
+    "p": (("point",), "1", "pressure P Rf/(C1 h)"),
+    "x_star": (("point",), "1", "material radius of the contact edge"),
+    "rho_star": (("point",), "1", "contact radius rho_lock(x*)"),
+    "t0": (("point",), "1", "pole height eta(0)"),
+    "s_plus": (("point",), "1", "outer meridian slope d rho/dx at x*+"),
+    "lam1_contact": (("point",), "1", "meridional stretch on the contact side of the edge"),
+    "Pi": (("point",), "1", "total potential energy / (2 pi C1 h Rf^2) (eqs. 9, 10)"),
+    "G": (("point",), "1", "energy release rate per deformed area / (C1 h), edge formula (eq. 25, dS -> 0)"),
+    "G_fd": (("point",), "1", "energy release rate from energy differences, Richardson in dS (eq. 25)"),
+    "q_x_star": (("pressure",), "1", "material radius of the pull-off point (min of G)"),
+    "q_rho_star": (("pressure",), "1", "contact radius of the pull-off point (min of G)"),
+    "q_G": (("pressure",), "1", "energy release rate at the pull-off point"),
+    "has_pulloff": (("pressure",), "1", "1 if G(rho*) has an interior minimum at this pressure"),
+    "above_onset": (("pressure",), "1", "1 if the pressure exceeds the contact-onset pressure"),
+    "rho_star_inflation": (("pressure",), "1", "contact radius adhesive inflation reaches at p (0 below onset)"),
+    "G_at_inflation": (("pressure",), "1", "G at rho_star_inflation (0 below onset; should vanish)"),
+}
+
 REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "tol", "n_grid",
                   "package_version", "git_commit", "Conventions", "p_onset", "run")
 
@@ -75,11 +97,12 @@ def git_commit() -> str:
         return "unknown"
 
 
-def stamp(ds: xr.Dataset) -> xr.Dataset:
-    """Attach units and long_name from :data:`VARIABLES` to every declared variable of ``ds``."""
+def stamp(ds: xr.Dataset, registry=None) -> xr.Dataset:
+    """Attach units and long_name from ``registry`` (default :data:`VARIABLES`) to its variables."""
+    registry = VARIABLES if registry is None else registry
     for name in list(ds.variables):
-        if name in VARIABLES:
-            dims, units, long_name = VARIABLES[name]
+        if name in registry:
+            dims, units, long_name = registry[name]
             if tuple(ds[name].dims) != dims:
                 raise ValueError(f"variable {name!r} has dims {ds[name].dims}, declared {dims}")
             ds[name].attrs.update(units=units, long_name=long_name)
@@ -89,13 +112,17 @@ def stamp(ds: xr.Dataset) -> xr.Dataset:
 
 
 def build(data: dict[str, np.ndarray], coords: dict[str, np.ndarray], attrs: dict,
-          extra: dict[str, tuple[tuple[str, ...], np.ndarray, str, str]] | None = None
-          ) -> xr.Dataset:
-    """Assemble a dataset from declared variables; ``extra`` adds (dims, values, units, long_name)."""
-    data_vars = {name: (VARIABLES[name][0], np.asarray(v)) for name, v in data.items()}
+          extra: dict[str, tuple[tuple[str, ...], np.ndarray, str, str]] | None = None,
+          registry=None) -> xr.Dataset:
+    """Assemble a dataset from declared variables; ``extra`` adds (dims, values, units, long_name).
+
+    ``registry`` is :data:`VARIABLES` (runs) or :data:`PEEL_VARIABLES` (peel sweeps).
+    """
+    reg = VARIABLES if registry is None else registry
+    data_vars = {name: (reg[name][0], np.asarray(v)) for name, v in data.items()}
     for name, (dims, values, units, long_name) in (extra or {}).items():
         data_vars[name] = (dims, np.asarray(values), {"units": units, "long_name": long_name})
-    crd = {name: (VARIABLES[name][0], np.asarray(v)) for name, v in coords.items()}
+    crd = {name: (reg[name][0], np.asarray(v)) for name, v in coords.items()}
     ds = xr.Dataset(data_vars, coords=crd)
     base = {
         "Conventions": "CF-1.10",
@@ -106,7 +133,7 @@ def build(data: dict[str, np.ndarray], coords: dict[str, np.ndarray], attrs: dic
     }
     base.update(attrs)
     ds.attrs.update({k: _attr(v) for k, v in base.items()})
-    return stamp(ds)
+    return stamp(ds, reg)
 
 
 def _attr(v):
