@@ -1,0 +1,101 @@
+"""Shared helpers and fixtures for the physics / solver / dataset tests.
+
+Everything here is independent of the code under test except where it is the object of a test:
+the reference integrator below uses scipy's DOP853 on the x-form equations ``physics.rhs_free``
+(not the compiled u-form RK4), with its own event handling at the contact edge.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from membrane_contact import physics as ph
+from membrane_contact.paths import trace_inflation
+from membrane_contact.solvers import Case, MembraneSolver, Settings
+
+K, L = 50.0, 0.5
+
+# Fig 3 of the paper (FIGURES.md): frictionless inflation, MR alpha = 0.1
+FIG3_PRESSURES = {1.0: (0.409, 1.659, 4.83, 7.10), 2.0: (2.66, 4.49, 6.81, 8.63)}
+
+
+def case(alpha=0.1, beta=1.0, contact="frictionless", k=K, l=L, name="test"):
+    return Case(alpha=alpha, beta=beta, k=k, l=l, contact=contact, name=name)
+
+
+@functools.lru_cache(maxsize=None)
+def traced(alpha, beta, contact, p_end, n=100, method="fast", pressures=()):
+    """The inflation path of a case (cached for the session): list of PathPoint."""
+    solver = MembraneSolver(case(alpha, beta, contact), Settings(method=method, n=n))
+    return solver, trace_inflation(solver, list(pressures), p_end=p_end)
+
+
+def state_near_t0(alpha, beta, contact, t0, p_end=8.0, n=100):
+    """A converged path state with pole height close to ``t0`` (from a traced path)."""
+    solver, pts = traced(alpha, beta, contact, p_end, n)
+    return min((pp.state for pp in pts if pp.state.t0 > 0), key=lambda s: abs(s.t0 - t0))
+
+
+def continue_to_t0(solver, state, t0, steps=8):
+    """Walk ``solver`` from a converged ``state`` to pole height ``t0`` (secant in t0)."""
+    prev = None
+    cur = state
+    for tt in np.linspace(state.t0, t0, steps + 1)[1:]:
+        if prev is None:
+            guess = (cur.lam0, tt, cur.p)
+        else:
+            f = (tt - cur.t0) / (cur.t0 - prev.t0)
+            guess = (cur.lam0 + f * (cur.lam0 - prev.lam0), tt, cur.p + f * (cur.p - prev.p))
+        prev, cur = cur, solver.solve_at_t0(tt, guess)
+    return cur
+
+
+def reference_integration(lam0, t0, p, c: Case, x0=1e-5, rtol=1e-13, atol=1e-14,
+                          dense=False):
+    """Integrate the x-form state equations from the pole series with scipy DOP853.
+
+    For frictionless contact the integration is split where ``eta = l`` (a terminal event) and
+    restarted with the spring switched off, so no Heaviside switch lies inside a step.
+    Returns ``(y_edge, x_star, solutions)``.
+    """
+    spring = c.contact == "frictionless" and t0 > c.l
+    q0 = p - c.k * (t0 - c.l) if spring else p
+    y0 = np.array(ph.pole_series(x0, lam0, t0, q0, c.alpha), dtype=float)
+    x_edge = 1.0 / c.beta
+
+    def f(x, y, sp):
+        return ph.rhs_free(x, y[0], y[1], y[2], y[3], p, c.alpha, c.k, c.l, sp)
+
+    def contact_edge(x, y, sp):
+        return y[1] - c.l
+
+    contact_edge.terminal = True
+    contact_edge.direction = -1
+
+    xs, sols, x_star = x0, [], 0.0
+    use_event = spring
+    while True:
+        sol = solve_ivp(f, (xs, x_edge), y0, method="DOP853", rtol=rtol, atol=atol,
+                        args=(spring,), events=contact_edge if use_event else None,
+                        dense_output=dense)
+        if not sol.success:
+            raise RuntimeError(f"reference integration failed: {sol.message}")
+        sols.append(sol)
+        if sol.status == 1:  # contact edge reached: restart with the spring off
+            xs = float(sol.t_events[0][0])
+            y0 = np.array(sol.y_events[0][0], dtype=float)
+            y0[1] = c.l
+            x_star = xs
+            spring, use_event = False, False
+            continue
+        return sol.y[:, -1], x_star, sols
+
+
+@pytest.fixture(scope="session")
+def fig3_paths():
+    """Fig 3 frictionless runs (alpha 0.1, k 50, l 0.5), beta 1 and 2: (solver, points)."""
+    return {beta: traced(0.1, beta, "frictionless", max(ps), 100, "fast", ps)
+            for beta, ps in FIG3_PRESSURES.items()}
