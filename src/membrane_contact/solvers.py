@@ -51,6 +51,11 @@ class Case:
     contact: str = "none"
     name: str = "case"
 
+    def __post_init__(self):
+        # one numba specialisation for all cases: YAML integers (beta: 1) become floats
+        for f in ("alpha", "beta", "k", "l"):
+            object.__setattr__(self, f, float(getattr(self, f)))
+
     def describe(self) -> str:
         return (f"{self.name} (contact={self.contact}, alpha={self.alpha}, beta={self.beta}, "
                 f"k={self.k}, l={self.l})")
@@ -74,6 +79,12 @@ class Settings:
     tol: float = 1e-12
     max_iter: int = 40
     lock_points: int = 4
+
+    def __post_init__(self):
+        for f in ("n", "max_iter", "lock_points"):
+            object.__setattr__(self, f, int(getattr(self, f)))
+        for f in ("x0_frac", "tol"):
+            object.__setattr__(self, f, float(getattr(self, f)))
 
     def as_attrs(self) -> dict:
         return {"method": self.method, "n_grid": self.n, "x0_frac": self.x0_frac,
