@@ -1,10 +1,14 @@
 # Patil, DasGupta & Eriksson (2015), "Contact mechanics of a circular membrane inflated against a
 # deformable substrate": every figure, from config/config.yaml. Table of contents only; the stages
 # are in workflow/rules/, the work in src/membrane_contact/.
+import os
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # run from a source tree without install
+# run from a source tree without install (the scripts' interpreters inherit PYTHONPATH)
+SRC = str(Path(workflow.basedir) / "src")
+sys.path.insert(0, SRC)
+os.environ["PYTHONPATH"] = os.pathsep.join([SRC, *filter(None, [os.environ.get("PYTHONPATH")])])
 from membrane_contact import config as mcconfig
 
 configfile: "config/config.yaml"

@@ -66,7 +66,20 @@ def validate(config: Mapping, schema: str | Path | dict | None = None) -> dict:
         raise ConfigError(_format(_deepest(errors[0])))
     _fill_defaults(cfg, schema, schema)
     _check_physics(cfg)
-    return cfg
+    return canonical(cfg)
+
+
+def canonical(obj):
+    """``obj`` with every mapping's keys in sorted order, recursively.
+
+    Snakemake compares ``params`` by their representation; sorting makes a config that differs
+    only in key order (e.g. a copy written by ``yaml.safe_dump``) plan no rerun.
+    """
+    if isinstance(obj, Mapping):
+        return {k: canonical(obj[k]) for k in sorted(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [canonical(v) for v in obj]
+    return obj
 
 
 def _deepest(err):

@@ -1,0 +1,135 @@
+"""The Snakemake workflow: dry-run plans, config errors before any work, exact incremental reruns.
+
+Every test works on a temporary copy of the repository's Snakefile, workflow/, config/ and src/ so
+the repository's results/ is never touched.
+"""
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.fixture
+def wf(tmp_path):
+    """A self-contained copy of the workflow (numba caches are copied along with the sources)."""
+    for name in ("Snakefile", "workflow", "config", "src"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, tmp_path / name, ignore=shutil.ignore_patterns("*.egg-info"))
+        else:
+            shutil.copy2(src, tmp_path / name)
+    return tmp_path
+
+
+def smk(wf, *args, timeout=600):
+    return subprocess.run([*SNAKEMAKE, "--cores", "2", *args], cwd=wf, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def planned(out: str) -> dict[str, list[str]]:
+    """Jobs of a dry run: rule -> outputs (first output of each job)."""
+    jobs: dict[str, list[str]] = {}
+    for rule, outputs in re.findall(r"^rule (\w+):\n(?:    .*\n)*?    output: (.*)$", out,
+                                    flags=re.M):
+        jobs.setdefault(rule, []).append(outputs.split(",")[0].strip())
+    return jobs
+
+
+def runs_of(jobs) -> set[str]:
+    return {Path(o).stem for r in ("inflation", "deflation", "peel") for o in jobs.get(r, [])}
+
+
+def test_dry_run_fig07_plans_only_fig07_runs(wf):
+    res = smk(wf, "-n", "results/figures/fig07.pdf")
+    assert res.returncode == 0, res.stderr
+    jobs = planned(res.stdout)
+    assert runs_of(jobs) == {"fig07a", "fig07b"}
+    assert jobs["figure"] == ["results/figures/fig07.pdf"]
+    assert set(jobs) == {"inflation", "figure"}
+    assert "beta" not in res.stdout or "beta=2" not in res.stdout
+
+
+def test_dry_run_all_plans_every_figure(wf):
+    res = smk(wf, "-n")
+    assert res.returncode == 0, res.stderr
+    jobs = planned(res.stdout)
+    assert len(jobs["figure"]) == 12 and jobs["grid"] == ["results/grid/runs.json"]
+    assert {"fig05a", "fig05a_inflation", "fig11a", "fig11a_inflation",
+            "fig06a_b2_adhesive"} <= runs_of(jobs)
+    assert [Path(o).stem for o in jobs["deflation"]].count("fig05a") == 1
+
+
+@pytest.mark.parametrize("where, key, value, expected", [
+    (("figures", "fig03", "panels", "a"), "beta", 0.5,
+     "config error: figures.fig03.panels.a.beta = 0.5: must be >= 1"),
+    (("figures", "fig07", "panels", "b"), "k", -1,
+     "config error: figures.fig07.panels.b.k = -1: must be >= 0"),
+    (("defaults",), "l", 0.0, "config error: defaults.l = 0.0: must be > 0"),
+    (("figures", "fig07", "panels", "a"), "alpha", -0.5,
+     "config error: figures.fig07.panels.a.alpha = -0.5: must be >= 0"),
+    (("figures", "fig07", "panels", "a"), "colour", "red",
+     "config error: figures.fig07.panels.a.colour: unknown key (allowed: "),
+])
+def test_bad_config_fails_before_any_work(wf, where, key, value, expected):
+    cfg = yaml.safe_load((wf / "config" / "config.yaml").read_text())
+    node = cfg
+    for w in where:
+        node = node[w]
+    node[key] = value
+    (wf / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    for args in (["-n", "results/figures/fig07.pdf"], ["results/figures/fig07.pdf"]):
+        res = smk(wf, *args, "--configfile", "bad.yaml")
+        assert res.returncode != 0
+        lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+        # snakemake itself may note that --configfile extends config/config.yaml; then our line
+        errors = [ln for ln in lines if "error" in ln.lower()]
+        assert len(errors) == 1 and errors[0] == lines[-1], res.stderr
+        assert errors[0].startswith(expected), res.stderr
+        assert "Traceback" not in res.stderr + res.stdout
+    assert not (wf / "results").exists()
+
+
+@pytest.mark.slow
+def test_edit_fig07_entry_reruns_only_fig07(wf):
+    res = smk(wf, "results/figures/fig07.pdf", "results/figures/fig03.pdf")
+    assert res.returncode == 0, res.stderr
+    assert (wf / "results/runs/fig07a.nc").is_file() and (wf / "results/figures/fig07.png").is_file()
+    assert planned(smk(wf, "-n", "results/figures/fig07.pdf", "results/figures/fig03.pdf").stdout) \
+        == {}
+
+    cfg = yaml.safe_load((wf / "config" / "config.yaml").read_text())
+    cfg["figures"]["fig07"]["panels"]["a"]["pressures"][-1] = 5.9
+    (wf / "edited.yaml").write_text(yaml.safe_dump(cfg))
+    res = smk(wf, "-n", "results/figures/fig07.pdf", "results/figures/fig03.pdf",
+              "--configfile", "edited.yaml")
+    assert res.returncode == 0, res.stderr
+    jobs = planned(res.stdout)
+    assert runs_of(jobs) == {"fig07a"}
+    assert jobs["figure"] == ["results/figures/fig07.pdf"]
+
+    # a caption (plotting-only) edit reruns the figure, no solve
+    cfg = yaml.safe_load((wf / "config" / "config.yaml").read_text())
+    cfg["figures"]["fig07"]["caption"] += " Edited."
+    (wf / "caption.yaml").write_text(yaml.safe_dump(cfg))
+    jobs = planned(smk(wf, "-n", "results/figures/fig07.pdf", "--configfile",
+                       "caption.yaml").stdout)
+    assert jobs == {"figure": ["results/figures/fig07.pdf"]}
+
+    # editing plotting code reruns figures only (snakemake compares checksums: edit, not touch)
+    with open(wf / "src/membrane_contact/plotting/figures.py", "a") as fh:
+        fh.write("# edited\n")
+    jobs = planned(smk(wf, "-n", "results/figures/fig07.pdf", "results/figures/fig03.pdf").stdout)
+    assert set(jobs) == {"figure"} and len(jobs["figure"]) == 2
+
+    # editing solver code reruns the solves
+    with open(wf / "src/membrane_contact/solvers.py", "a") as fh:
+        fh.write("# edited\n")
+    jobs = planned(smk(wf, "-n", "results/figures/fig07.pdf").stdout)
+    assert runs_of(jobs) == {"fig07a", "fig07b"}
