@@ -1,0 +1,252 @@
+"""Adhesive contact: locking, equilibrium in the locked zone, edge continuity, independent check,
+convergence order of the history (PHYSICS.md section 4)."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_bvp
+from scipy.interpolate import CubicSpline
+
+from membrane_contact import datasets, physics
+from membrane_contact.adhesive import (
+    AdhesiveSolver,
+    case_of,
+    locked_map_of,
+    run_adhesive_inflation,
+    run_deflation,
+)
+from membrane_contact.solvers import Case, Settings
+
+CASE = Case(0.1, 1.0, 50.0, 0.5, "adhesive", "fig04a")
+P_END = 3.477
+
+
+def quiet(*_):
+    pass
+
+
+@pytest.fixture(scope="module")
+def inflation():
+    return run_adhesive_inflation(CASE, Settings(), [0.408, 2.094, 2.833, P_END], log=quiet)
+
+
+@pytest.fixture(scope="module")
+def deflation(inflation):
+    return run_deflation(inflation, Settings(), [3.2, 2.4, 1.4, 0.6], P_END, log=quiet)
+
+
+def test_locked_zone_keeps_its_rho_exactly(inflation):
+    """Once a node is inside the contact zone its deformed radius never changes."""
+    rho = inflation["rho"].values
+    x = inflation["x"].values
+    xs = inflation["x_star"].values
+    lm = locked_map_of(inflation)
+    checked = 0
+    for step in range(rho.shape[0]):
+        inside = (x <= xs[step]) & (xs[step] > 0)
+        if inside.any():
+            np.testing.assert_allclose(rho[step, inside], lm(x[inside]), rtol=0, atol=2e-16)
+            checked += inside.sum()
+    assert checked > 500
+    # the pole stretch is locked at its onset value
+    adh = xs > 0
+    assert np.ptp(inflation["lam0"].values[adh]) == 0.0
+
+
+def test_deflation_keeps_contact_extent_and_lowers_pressure(inflation, deflation):
+    assert np.all(deflation["rho_star"].values == deflation["rho_star"].values[0])
+    np.testing.assert_allclose(deflation["rho_star"].values[0],
+                               inflation["rho_star"].values[-1], rtol=0, atol=1e-15)
+    assert np.all(np.diff(deflation["p"].values) < 0)
+    assert deflation.attrs["parent_run"] == "fig04a"
+    assert deflation.attrs["stage"] == "deflation" and deflation.attrs["contact"] == "adhesive"
+    # the first deflation state is the inflation end state (continuity of rho' at the start)
+    np.testing.assert_allclose(deflation["t0"].values[0], inflation["t0"].values[-1], rtol=1e-10)
+
+
+def _vertical_force_balance(solver, lm, t0, p, x_edge, mode, s_plus):
+    """V(1/beta) = -p/2 + int_0^{x*} k (eta - l) r r' dx  (integrated vertical equation)."""
+    out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, t0, p, x_edge, mode, s_plus)
+    c = solver.case
+    x = np.arange(solver.n + 1) * solver.h
+    rho, eta, lam1, th = out.T
+    lam2_edge = rho[-1] / x[-1]
+    V_edge = x[-1] * physics.dw_dlam1(lam1[-1], lam2_edge, c.alpha) * math.sin(th[-1])
+    # substrate force: dense quadrature of the locked-zone integrand through the locked map
+    inside = x < x_edge * (1 - 1e-12)
+    spline = CubicSpline(np.append(x[inside], x_edge), np.append(eta[inside], res[3]))
+    xq = np.linspace(0.0, x_edge, 4001)
+    eta_q = spline(xq)
+    r, rp = lm(xq), lm.slope(xq)
+    f = c.k * (eta_q - c.l) * r * rp
+    force = np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(xq))
+    return V_edge, -0.5 * p + force
+
+
+@pytest.mark.parametrize("stage", ["inflation", "deflation"])
+def test_global_vertical_force_balance(inflation, deflation, stage):
+    ds = inflation if stage == "inflation" else deflation
+    st = ds.isel(step=-1)
+    lm = locked_map_of(inflation)
+    solver = AdhesiveSolver(case_of(inflation), Settings())
+    if stage == "inflation":
+        V, rhs = _vertical_force_balance(solver, lm, float(st.t0), float(st.p), lm.x_end, 0, 0.0)
+    else:
+        zz, _, _ = solver.contact_state(lm, float(st.p), (float(st.t0), 1.0))
+        V, rhs = _vertical_force_balance(solver, lm, zz[0], float(st.p), lm.x_end, 1, zz[1])
+    assert abs(V - rhs) < 1e-6 * abs(rhs)
+
+
+def test_vertical_equilibrium_residual_in_locked_zone(inflation):
+    """(x W1 eta'/lam1)' + q r r' = 0 on the locked zone, by finite differences of the profile."""
+    c = case_of(inflation)
+    resid = {}
+    for n in (200, 400):
+        ds = run_adhesive_inflation(c, Settings(n=n), [2.833], log=quiet)
+        st = ds.isel(step=-1)
+        x = ds["x"].values
+        rho, eta = st["rho"].values, st["eta"].values
+        lam1, lam2 = st["lam1"].values, st["lam2"].values
+        inside = np.flatnonzero((x > 0) & (x < float(st.x_star)))
+        i = inside[2:-2]
+        h = x[1] - x[0]
+        deta = np.gradient(eta, h)
+        drho = np.gradient(rho, h)
+        V = x * physics.dw_dlam1(lam1, lam2, c.alpha) * deta / lam1
+        dV = np.gradient(V, h)
+        q = float(st.p) - c.k * (eta - c.l)
+        r = dV[i] + q[i] * rho[i] * drho[i]
+        resid[n] = np.max(np.abs(r)) / np.max(np.abs(q[i] * rho[i] * drho[i]))
+    assert resid[400] < 1e-4
+    assert resid[200] / resid[400] > 3.0  # the residual is the O(h^2) differencing error
+
+
+def test_edge_force_continuity_in_deflation(inflation, deflation):
+    """V is continuous at x*, rho' jumps, eta continuous."""
+    lm = locked_map_of(inflation)
+    solver = AdhesiveSolver(case_of(inflation), Settings())
+    st = deflation.isel(step=-1)
+    zz, _, _ = solver.contact_state(lm, float(st.p), (float(st.t0), 1.0))
+    out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, zz[0], float(st.p), lm.x_end, 1, zz[1])
+    _, _, _, eta_e, _, lam1_m, s_lock, th_m, th_p, V = res
+    x = lm.x_end
+    lam2 = float(lm(x)[0]) / x
+    lam1_p = zz[1] / math.cos(th_p)
+    V_p = x * physics.dw_dlam1(lam1_p, lam2, CASE.alpha) * math.sin(th_p)
+    assert abs(V_p - V) < 1e-13
+    assert abs(zz[1] - s_lock) > 1e-2  # rho' jumps
+    assert abs(lam1_p - lam1_m) > 1e-2  # lam1 jumps (the paper's claim for deflation)
+
+
+def _theta(x, V, rp, lam2, alpha):
+    """Vectorised Newton for V = x W1(rp/cos th, lam2) sin th (independent of the package's)."""
+    th = np.arcsin(np.clip(V / (x * physics.dw_dlam1(rp, lam2, alpha)), -0.99, 0.99))
+    for _ in range(60):
+        c, s = np.cos(th), np.sin(th)
+        lam1 = rp / c
+        w1 = physics.dw_dlam1(lam1, lam2, alpha)
+        f = x * w1 * s - V
+        df = x * (physics.d2w_dlam1dlam1(lam1, lam2, alpha) * lam1 * s * s / c + w1 * c)
+        step = f / df
+        th = th - step
+        if np.max(np.abs(step)) < 1e-15:
+            break
+    return th
+
+
+def _bvp_state(c, lm, x_edge, mode, p_or_guess, t0_guess, s_guess=None, tol=1e-9):
+    """Independent solve of a locked-zone state with scipy's collocation (solve_bvp).
+
+    A different formulation from the package's shooting: x-form ODEs on the two zones, each
+    mapped to s in [0, 1]. Inner: (eta, V) with eta' = r' tan th, V' = -q r r'; outer: the x-form
+    physics.rhs_free in (rho, eta, lam1, th). Conditions: pole series at x0, continuity of rho,
+    eta and V at the edge, the clamped edge; deflation (mode 1): outer slope s+ is an unknown
+    parameter and p is given; inflation (mode 0): p is an unknown parameter and eta(x*) = l.
+    """
+    x0 = 1e-4
+    X1 = 1.0 / c.beta
+    lam0 = float(lm.slope(0.0)[0])
+
+    def pressure(prm):
+        return prm[1] if mode == 0 else p_or_guess
+
+    def rhs(s, y, prm):
+        p = pressure(prm)
+        xi = x0 + s * (x_edge - x0)
+        xo = x_edge + s * (X1 - x_edge)
+        r, rp = lm(xi), lm.slope(xi)
+        th = _theta(xi, y[1], rp, r / xi, c.alpha)
+        q = p - c.k * (y[0] - c.l)
+        d_out = np.array([physics.rhs_free(xo[j], y[2, j], y[3, j], y[4, j], y[5, j], p, c.alpha,
+                                           c.k, c.l, False) for j in range(s.size)]).T
+        return np.vstack([rp * np.tan(th) * (x_edge - x0), -q * r * rp * (x_edge - x0),
+                          d_out * (X1 - x_edge)])
+
+    def bc(ya, yb, prm):
+        p = pressure(prm)
+        t0 = prm[0]
+        rho0, eta0, lam10, th0 = physics.pole_series(x0, lam0, t0, p - c.k * (t0 - c.l), c.alpha)
+        V0 = x0 * physics.dw_dlam1(lam10, rho0 / x0, c.alpha) * math.sin(th0)
+        r = float(lm(x_edge)[0])
+        lam2 = r / x_edge
+        V_o = x_edge * physics.dw_dlam1(ya[4], lam2, c.alpha) * math.sin(ya[5])
+        last = yb[0] - c.l if mode == 0 else ya[4] * math.cos(ya[5]) - prm[1]
+        return np.array([ya[0] - eta0, ya[1] - V0, ya[2] - r, ya[3] - yb[0], V_o - yb[1], last,
+                         yb[2] - 1.0, yb[3]])
+
+    s = np.linspace(0.0, 1.0, 61)
+    r_e = float(lm(x_edge)[0])
+    y = np.vstack([t0_guess + (c.l - t0_guess) * s, -0.3 * s * x_edge,
+                   r_e + (1.0 - r_e) * s, c.l * (1.0 - s), np.full_like(s, 1.25),
+                   np.full_like(s, -0.6)])
+    prm = [t0_guess, p_or_guess] if mode == 0 else [t0_guess, s_guess]
+    sol = solve_bvp(rhs, bc, s, y, p=prm, tol=tol, bc_tol=1e-12, max_nodes=100000)
+    assert sol.success, sol.message
+    return sol
+
+
+@pytest.mark.parametrize("stage", ["inflation", "deflation"])
+def test_state_against_collocation(inflation, stage):
+    """Shooting (n = 200) and scipy collocation agree to <= 1e-6 on an adhesive inflation state
+    (the end state, with its locked map) and a deflation state (p = 1.4)."""
+    c = case_of(inflation)
+    ds = run_adhesive_inflation(c, Settings(n=200), [P_END], log=quiet)
+    lm = locked_map_of(ds)
+    solver = AdhesiveSolver(c, Settings(n=200))
+    end = ds.isel(step=-1)
+    if stage == "inflation":
+        t0, p = float(end.t0), float(end.p)
+        sol = _bvp_state(c, lm, lm.x_end, 0, p * 1.02, t0 + 0.005)
+        assert abs(sol.p[0] - t0) <= 1e-6 * t0
+        assert abs(sol.p[1] - p) <= 1e-6 * p
+    else:
+        dd = run_deflation(ds, Settings(n=200), [1.4], P_END, log=quiet)
+        st = datasets.at_pressure(dd, 1.4)
+        zz, _, _ = solver.contact_state(lm, 1.4, (float(st.t0), 1.0))
+        sol = _bvp_state(c, lm, lm.x_end, 1, 1.4, zz[0] + 0.005, zz[1] + 0.02)
+        assert abs(sol.p[0] - zz[0]) <= 1e-6 * zz[0]
+        assert abs(sol.p[1] - zz[1]) <= 1e-6 * abs(zz[1])
+
+
+def test_history_convergence_order():
+    """The locked-map history with 4-point stencils converges at (about) fourth order in h."""
+    vals = {}
+    for n in (50, 100, 200, 400):
+        ds = run_adhesive_inflation(CASE, Settings(n=n), [P_END], log=quiet)
+        vals[n] = float(ds["rho_star"].values[-1]), float(ds["t0"].values[-1])
+    for j in (0, 1):
+        e1 = abs(vals[50][j] - vals[100][j])
+        e2 = abs(vals[100][j] - vals[200][j])
+        e3 = abs(vals[200][j] - vals[400][j])
+        order = math.log2(e2 / e3)
+        assert order > 3.3, (j, e1, e2, e3)
+    assert abs(vals[100][0] - vals[400][0]) < 1e-6
+    assert abs(vals[100][1] - vals[400][1]) < 1e-6
+
+
+def test_first_order_history_is_first_order():
+    """lock_points = 1 (a strip locked per step, the plain load stepping) is first order."""
+    vals = [float(run_adhesive_inflation(CASE, Settings(n=n, lock_points=1), [P_END],
+                                         log=quiet)["rho_star"].values[-1]) for n in (50, 100, 200)]
+    ratio = abs(vals[0] - vals[1]) / abs(vals[1] - vals[2])
+    assert 1.6 < ratio < 2.6
