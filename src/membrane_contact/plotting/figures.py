@@ -340,36 +340,38 @@ def fig02(runs, spec):
             ax.set_title("no contact in this state", fontsize=7)
             return fig
         i_e = int(np.searchsorted(x, xs))
-        dS = 0.04
-        w = 0.2
-        _substrate(ax, l, rs - w, rs + 0.35 * w, depth=0.05)
+        dS, w = 0.04, 0.2
+        on = lambda r: float(np.interp(r, rho, eta))  # noqa: E731  (height on the membrane)
+        e_edge = on(rs)
+        # the substrate surface: on the membrane over the contact zone (stuck), at l outside
+        r_sub = np.linspace(rs - w, rs + 0.35 * w, 200)
+        top = np.where(r_sub <= rs, np.interp(r_sub, rho, eta), l)
+        ax.fill_between(r_sub, top, top + 0.5 * w, facecolor="0.85", edgecolor="0.3",
+                        hatch="////", lw=0.6)
         ax.plot(rho, eta, color="k", lw=1.2, label="before peeling (OABC)")
-        # after: the free part translated inwards by dS along the substrate, starting at A'
-        free = x >= xs
-        rho_after = np.concatenate([rho[~free & (rho <= rs - dS)], rho[free] - dS])
-        eta_after = np.concatenate([eta[~free & (rho <= rs - dS)], eta[free]])
-        # blend back to the clamped far point C over the zoom window
-        blend = np.clip((rho_after - (rs - dS)) / w, 0.0, 1.0)
-        rho_after = rho_after + dS * blend
+        # after (construction): the membrane leaves the substrate at A' = A with the free slope
+        # and blends back into the unchanged far part at C
+        rA, rC = rs - dS, rs + 0.3 * w
+        slope = (on(rC) - on(rs)) / (rC - rs)
+        t = np.clip((rho - rA) / (rC - rA), 0.0, 1.0) ** 2
+        rho_after = rho
+        eta_after = np.where(rho > rA, (1 - t) * (on(rA) + (rho - rA) * slope) + t * eta, eta)
         ax.plot(rho_after, eta_after, color="#c0392b", ls="--", lw=1.0,
                 label="after peeling (O'A'B'C)")
-        pts = {"O": (rs - 0.6 * w, l), "A": (rs - dS, l), "B": (rs, l)}
-        j_c = min(len(rho) - 1, int(np.searchsorted(rho, rs + 0.3 * w)))
-        pts["C"] = (rho[min(j_c, len(rho) - 1)], eta[min(j_c, len(rho) - 1)])
-        for name, (px, py) in pts.items():
-            ax.plot([px], [py], "o", color="k", ms=3)
-            ax.annotate(name, (px, py), textcoords="offset points", xytext=(-4, -10))
-        o_p = (rs - 0.6 * w, l)
-        for name, (px, py) in {"O'": o_p, "A'": (rs - dS, l)}.items():
-            ax.annotate(name, (px, py), textcoords="offset points", xytext=(-4, 5),
+        pts = {"O": rs - 0.6 * w, "A": rs - dS, "B": rs, "C": rs + 0.3 * w}
+        for name, r in pts.items():
+            ax.plot([r], [on(r)], "o", color="k", ms=3)
+            ax.annotate(name, (r, on(r)), textcoords="offset points", xytext=(-3, -11))
+        for name, r in (("O'", rs - 0.6 * w), ("A'", rs - dS)):
+            ax.annotate(name, (r, on(r)), textcoords="offset points", xytext=(-4, 5),
                         color="#c0392b")
-        ax.annotate(r"$\Delta S$", ((rs - dS / 2), l), textcoords="offset points",
-                    xytext=(-6, -20))
+        ax.annotate(r"$\Delta S$", (rs - dS / 2, on(rs - dS / 2)), textcoords="offset points",
+                    xytext=(-6, 8))
         ax.set_xlim(rs - w, rs + 0.35 * w)
-        ax.set_ylim(l - 0.6 * w * 0.5, l + 0.6 * w * 0.5)
+        ax.set_ylim(e_edge - 0.35 * w, e_edge + 0.25 * w)
         ax.set_xlabel(r"$\rho$")
         ax.set_ylabel(r"$\eta$")
-        ax.legend(loc="upper right")
+        ax.legend(loc="lower left")
         label(ax, "a", f"contact edge $\\rho^*$ = {rs:.3f}, {_p(st['p'])} (node {i_e})")
     return fig
 
