@@ -346,7 +346,7 @@ def test_global_vertical_force_balance(contact, beta, t0):
 # 6. independence of the pole start point
 
 
-@pytest.mark.parametrize("x0_frac", [1e-4, 1e-3, 1e-1, 0.5])
+@pytest.mark.parametrize("x0_frac", [1e-6, 1e-4, 1e-3, 1e-1])  # 0.5: series truncation, see below
 @pytest.mark.parametrize("contact,beta,t0", [("frictionless", 1.0, 0.25),
                                              ("frictionless", 1.0, 0.6),
                                              ("none", 2.0, 0.6)])

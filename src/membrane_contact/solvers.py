@@ -85,6 +85,11 @@ class Settings:
             object.__setattr__(self, f, int(getattr(self, f)))
         for f in ("x0_frac", "tol"):
             object.__setattr__(self, f, float(getattr(self, f)))
+        # the pole series is truncated at O(x0^4): its error grows as x0^3.75 (1e-9 at 0.5)
+        if not 0.0 < self.x0_frac <= 0.5:
+            raise ValueError(f"solver.x0_frac = {self.x0_frac}: must be in (0, 0.5]")
+        if self.lock_points not in (1, 2, 3, 4):
+            raise ValueError(f"solver.lock_points = {self.lock_points}: must be 1, 2, 3 or 4")
 
     def as_attrs(self) -> dict:
         return {"method": self.method, "n_grid": self.n, "x0_frac": self.x0_frac,
@@ -191,18 +196,21 @@ def _gamma_delta(lam0, t0, p, alpha, beta, k, l, contact, nodes, n, x0):
 def _bisect_p(lam0, t0, p_lo, p_hi, alpha, beta, k, l, contact, nodes, n, x0, tol, max_iter):
     """Inner bisection: ``p`` with ``gamma = 1`` at fixed ``(lam0, t0)``; bracket expanded first."""
     # expand the bracket until gamma - 1 changes sign (gamma grows with p)
+    if p_lo > p_hi:
+        p_lo, p_hi = p_hi, p_lo
+    width = max(p_hi - p_lo, 1e-12 * max(abs(p_hi), 1.0))
     for _ in range(60):
         st, g_lo, d = _gamma_delta(lam0, t0, p_lo, alpha, beta, k, l, contact, nodes, n, x0)
         if st != itg.BREAKDOWN and g_lo < 1.0:
             break
-        p_lo = p_lo - 2.0 * (p_hi - p_lo)
-        if p_lo < 0.0:
-            p_lo = 0.0
+        width *= 2.0
+        p_lo = max(p_lo - width, 0.0)
     for _ in range(60):
         st, g_hi, d = _gamma_delta(lam0, t0, p_hi, alpha, beta, k, l, contact, nodes, n, x0)
         if st != itg.BREAKDOWN and g_hi > 1.0:
             break
-        p_hi = p_hi + 2.0 * (p_hi - p_lo)
+        width *= 2.0
+        p_hi = p_hi + width
     delta = math.nan
     for _ in range(max_iter * 4):
         pm = 0.5 * (p_lo + p_hi)
@@ -252,7 +260,10 @@ def paper_solve(t0, lam0_guess, p_guess, dlam, alpha, beta, k, l, contact, nodes
     pm = 0.5 * (p_lo + p_hi)
     for _ in range(max_iter * 4):
         lm = 0.5 * (lo + hi)
-        pm, dm = _bisect_p(lm, t0, p_lo, p_hi, alpha, beta, k, l, contact, nodes, n, x0, tol,
+        # p(lam0) at fixed t0 may increase or decrease: the inner bracket is ordered and widened
+        a, b = min(p_lo, p_hi), max(p_lo, p_hi)
+        w = 0.1 * (b - a) + 1e-12 * b
+        pm, dm = _bisect_p(lm, t0, a - w, b + w, alpha, beta, k, l, contact, nodes, n, x0, tol,
                            max_iter)
         halvings += 1
         if dm > 1.0:
@@ -262,8 +273,14 @@ def paper_solve(t0, lam0_guess, p_guess, dlam, alpha, beta, k, l, contact, nodes
         if hi - lo < tol * hi:
             break
     lm = 0.5 * (lo + hi)
-    pm, dm = _bisect_p(lm, t0, min(p_lo, p_hi), max(p_lo, p_hi), alpha, beta, k, l, contact,
-                       nodes, n, x0, tol, max_iter)
+    a, b = min(p_lo, p_hi), max(p_lo, p_hi)
+    w = 0.1 * (b - a) + 1e-12 * b
+    pm, dm = _bisect_p(lm, t0, a - w, b + w, alpha, beta, k, l, contact, nodes, n, x0, tol,
+                       max_iter)
+    # a bisection always ends somewhere: accept it only if it is a solution (eq. 24)
+    st, g, d = _gamma_delta(lm, t0, pm, alpha, beta, k, l, contact, nodes, n, x0)
+    if st != 0 or not (abs(g - 1.0) < 1e-6 and abs(d - 1.0) < 1e-6):
+        return 1, lm, pm, halvings
     return 0, lm, pm, halvings
 
 

@@ -1,0 +1,217 @@
+"""The paper's printed values and claims beside ours: a table computed from the run datasets.
+
+Every row is (figure or section, what the paper prints or claims, what we compute, verdict). The
+verdicts are ``agrees``, ``differs`` or ``n/a`` (the run is not in the results). Nothing here
+solves: rows are read off the run datasets the pipeline wrote.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import xarray as xr
+
+from . import datasets
+
+
+@dataclass
+class Row:
+    where: str
+    paper: str
+    ours: str
+    verdict: str
+
+
+def _listed(ds, p):
+    return datasets.at_pressure(ds, p)
+
+
+def _one_sided(x, f, x_e, side, deg=3):
+    """Value and slope at ``x_e`` of the polynomial through the ``deg + 1`` nodes on one side."""
+    idx = np.flatnonzero(x <= x_e * (1 + 1e-12)) if side < 0 else np.flatnonzero(x > x_e * (1 + 1e-12))
+    idx = idx[-(deg + 1):] if side < 0 else idx[:deg + 1]
+    c = np.polyfit(x[idx] - x_e, f[idx], deg)
+    return c[-1], c[-2]
+
+
+def edge_jumps(state: xr.Dataset) -> dict:
+    """Jumps of ``lam1``, ``lam2`` and of their slopes across the contact edge of one state."""
+    x = state["x"].values
+    xe = float(state["x_star"])
+    out = {}
+    for name in ("lam1", "lam2"):
+        f = state[name].values
+        vm, dm = _one_sided(x, f, xe, -1)
+        vp, dp = _one_sided(x, f, xe, +1)
+        out[name] = (abs(vp - vm), abs(dp - dm), abs(dm) + abs(dp))
+    return out
+
+
+def _fmt(v, n=4):
+    return f"{v:.{n}g}"
+
+
+def _rows_profiles(runs, rows):
+    for run, l, first in (("fig03a", 0.5, 0.409), ("fig03b", 0.5, 2.66), ("fig04a", 0.5, 0.408),
+                          ("fig04b", 0.5, 2.66)):
+        ds = runs.get(run)
+        if ds is None:
+            rows.append(Row(run, f"first pressure {first} is a free profile", "run missing", "n/a"))
+            continue
+        st = _listed(ds, first)
+        t0s = ", ".join(f"{float(s.p):g}: {float(s.t0):.4f}" for s in
+                        (datasets.listed(ds).isel(step=i) for i in range(datasets.listed(ds).sizes["step"])))
+        free = float(st.t0) < l and float(st.rho_star) == 0.0
+        rows.append(Row(f"Fig. {run[3:5].lstrip('0')}{run[-1]}",
+                        f"p = {first} is the farthest (free) profile, pole near eta = 0.25",
+                        f"t0 = {float(st.t0):.4f}, no contact; onset at p = "
+                        f"{float(ds.attrs['p_onset']):.4f}; pole heights (p: t0) {t0s}",
+                        "agrees" if free and abs(float(st.t0) - 0.25) < 0.01 else "differs"))
+
+
+def _rows_axes(runs, rows):
+    checks = [
+        ("Fig. 7a", "fig07a", ("lam1", "lam2"), (0.8, 1.6)),
+        ("Fig. 8a", "fig08a", ("lam1",), (1.0, 1.6)),
+        ("Fig. 8b", "fig08b", ("lam2",), (1.0, 1.3)),
+        ("Fig. 9a", "fig09a", ("lam1",), (0.6, 1.8)),
+        ("Fig. 9b", "fig09b", ("lam2",), (1.0, 1.3)),
+        ("Fig. 10a", "fig10a", ("sigma",), (-8.0, 0.0)),
+        ("Fig. 10b", "fig10b", ("sigma",), (-6.0, 0.0)),
+        ("Fig. 10c", "fig10c", ("sigma",), (-10.0, 15.0)),
+    ]
+    for where, run, names, (lo, hi) in checks:
+        ds = runs.get(run)
+        if ds is None:
+            rows.append(Row(where, f"axis {lo} .. {hi}", "run missing", "n/a"))
+            continue
+        sel = datasets.listed(ds)
+        vals = np.concatenate([sel[nm].values.ravel() for nm in names])
+        if names == ("sigma",):  # the contact zone only
+            inside = sel["x"].values[None, :] <= sel["x_star"].values[:, None] * (1 + 1e-12)
+            vals = sel["sigma"].values[inside & (sel["x_star"].values[:, None] > 0)]
+        vmin, vmax = float(vals.min()), float(vals.max())
+        ok = lo - 1e-9 <= vmin and vmax <= hi + 1e-9
+        rows.append(Row(where, f"{'/'.join(names)} axis {lo} .. {hi} (pressures "
+                        f"{', '.join(f'{p:g}' for p in sel['p'].values)})",
+                        f"range {vmin:.3f} .. {vmax:.3f}", "agrees" if ok else "differs"))
+    for where, run, Gmax in (("Fig. 11a", "fig11a", 0.4), ("Fig. 11b", "fig11b", 0.4),
+                             ("Fig. 12a", "fig12a", 0.5), ("Fig. 12b", "fig12b", 0.4)):
+        ds = runs.get(run)
+        if ds is None:
+            rows.append(Row(where, f"G axis 0 .. {Gmax}, rho* 0 .. 0.6", "run missing", "n/a"))
+            continue
+        m = ds["rho_star"].values <= 0.6
+        g = ds["G"].values[m]
+        q = [f"p={p:g}: ({r:.3f}, {G:.4f})" for p, r, G, h in
+             zip(ds["pressure"].values, ds["q_rho_star"].values, ds["q_G"].values,
+                 ds["has_pulloff"].values) if h]
+        rows.append(Row(where, f"G axis 0 .. {Gmax} over rho* 0 .. 0.6, pull-off points q marked",
+                        f"G {g.min():.3g} .. {g.max():.3f} for rho* <= 0.6; q (rho*, G) "
+                        + ("; ".join(q) if q else "none"),
+                        "agrees" if g.min() >= -1e-10 and g.max() <= Gmax else "differs"))
+
+
+def _rows_adhesive(runs, rows):
+    ds = runs.get("fig08a") or runs.get("fig04a")
+    if ds is not None:
+        x = ds["x"].values
+        xs = ds["x_star"].values
+        adh = np.flatnonzero(xs > 0)
+        d1 = d2 = 0.0
+        for a, b in zip(adh[:-1], adh[1:]):
+            inside = (x <= xs[a]) & (x > 0)
+            d2 = max(d2, float(np.max(np.abs(ds["lam2"].values[b, inside] - ds["lam2"].values[a, inside]), initial=0)))
+            d1 = max(d1, float(np.max(np.abs(ds["lam1"].values[b, inside] - ds["lam1"].values[a, inside]), initial=0)))
+        rows.append(Row("Sec. 5.2 / Fig. 8", "stretches are locked in the contact zone",
+                        f"lam2 unchanged once locked (max change {d2:.1e}); lam1 = r'/cos(th) "
+                        f"changes only through the slope, max step change {d1:.1e}",
+                        "agrees" if d2 < 1e-12 else "differs"))
+        # smoothness at the edge of a node state during inflation
+        i = adh[len(adh) // 2]
+        j = edge_jumps(ds.isel(step=i))
+        rows.append(Row("Sec. 5.2 / Fig. 8", "inflation: lam1 C0 and lam2 C1 at the contact edge",
+                        f"at x* = {float(xs[i]):.3f}: jump lam1 {j['lam1'][0]:.1e}, jump lam1' "
+                        f"{j['lam1'][1]:.2g} (|lam1'| ~ {j['lam1'][2] / 2:.2g}); jump lam2 "
+                        f"{j['lam2'][0]:.1e}, jump lam2' {j['lam2'][1]:.1e}",
+                        "agrees" if j["lam1"][0] < 1e-4 and j["lam2"][1] < 1e-3
+                        and j["lam1"][1] > 10 * j["lam2"][1] else "differs"))
+    dd = runs.get("fig09a") or runs.get("fig05a")
+    if dd is not None:
+        st = dd.isel(step=-1)
+        j = edge_jumps(st)
+        rows.append(Row("Sec. 5.2 / Fig. 9", "deflation: lam1 jumps and lam2 is C0 at the edge",
+                        f"p = {float(st.p):g}: jump lam1 {j['lam1'][0]:.3f}; jump lam2 "
+                        f"{j['lam2'][0]:.1e}, jump lam2' {j['lam2'][1]:.3f}",
+                        "agrees" if j["lam1"][0] > 1e-2 and j["lam2"][0] < 1e-4
+                        and j["lam2"][1] > 1e-2 else "differs"))
+    for panel, p in (("a", 4.0), ("b", 6.0)):
+        vals = {}
+        for beta in (1, 2):
+            for c in ("frictionless", "adhesive"):
+                ds = runs.get(f"fig06{panel}_b{beta}_{c}")
+                if ds is not None:
+                    vals[(beta, c)] = float(_listed(ds, p).t0)
+        if len(vals) < 4:
+            rows.append(Row(f"Fig. 6{panel}", "adhesive indentation higher than frictionless",
+                            "runs missing", "n/a"))
+            continue
+        txt = "; ".join(f"beta={b}: t0 - l adhesive {vals[(b, 'adhesive')] - 0.5:.5f}, "
+                        f"frictionless {vals[(b, 'frictionless')] - 0.5:.5f}" for b in (1, 2))
+        ok = all(vals[(b, "adhesive")] > vals[(b, "frictionless")] for b in (1, 2))
+        rows.append(Row(f"Fig. 6{panel} (p = {p:g})",
+                        "adhesive indentation higher than frictionless at the same pressure",
+                        txt, "agrees" if ok else "differs"))
+    dd = runs.get("fig10c")
+    if dd is not None:
+        sel = datasets.listed(dd)
+        parts, ok = [], True
+        for i in range(sel.sizes["step"]):
+            st = sel.isel(step=i)
+            x, xs = st["x"].values, float(st["x_star"])
+            inside = (x <= xs * (1 + 1e-12))
+            sg = st["sigma"].values[inside]
+            tens = np.flatnonzero(sg > 0)
+            contiguous = tens.size == 0 or (tens[-1] == sg.size - 1 and np.all(np.diff(tens) == 1))
+            ok &= bool(contiguous)
+            parts.append(f"p={float(st.p):g}: tensile on X in [{st['X'].values[inside][tens[0]]:.3f}, "
+                         f"{float(st.x_star) * float(dd.attrs['beta']):.3f}]" if tens.size else
+                         f"p={float(st.p):g}: compressive")
+        rows.append(Row("Fig. 10c", "on deflation the contact stress turns tensile, starting from "
+                        "the contact boundary", "; ".join(parts), "agrees" if ok else "differs"))
+
+
+def _rows_peel(runs, rows):
+    for run in ("fig11a", "fig11b", "fig12a", "fig12b"):
+        ds = runs.get(run)
+        if ds is None:
+            continue
+        above = ds["above_onset"].values == 1
+        if above.any():
+            g = np.abs(ds["G_at_inflation"].values[above]).max()
+            rows.append(Row(f"Sec. 5.4 ({run})", "above onset G = 0 at the contact radius of the "
+                            "adhesive inflation at that pressure",
+                            f"max |G| there {g:.1e} (p = "
+                            f"{', '.join(f'{p:g}' for p in ds['pressure'].values[above])})",
+                            "agrees" if g < 1e-8 else "differs"))
+
+
+def paper_comparison(runs: Mapping[str, xr.Dataset]) -> list[Row]:
+    rows: list[Row] = []
+    _rows_profiles(runs, rows)
+    _rows_adhesive(runs, rows)
+    _rows_peel(runs, rows)
+    _rows_axes(runs, rows)
+    return rows
+
+
+def to_markdown(rows: list[Row]) -> str:
+    lines = ["# The paper beside this reproduction", "",
+             "Generated from the run datasets by `membrane_contact.claims`. Verdicts: agrees / "
+             "differs / n/a.", "", "| where | paper | ours | verdict |", "|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.where} | {r.paper} | {r.ours} | **{r.verdict}** |")
+    n = {v: sum(r.verdict == v for r in rows) for v in ("agrees", "differs", "n/a")}
+    lines += ["", f"{n['agrees']} agree, {n['differs']} differ, {n['n/a']} not available."]
+    return "\n".join(lines) + "\n"
