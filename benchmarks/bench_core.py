@@ -116,9 +116,10 @@ def count_integrations(solver, t0, guess):
     saved = g["_residual"]
     g["_residual"] = counting
     try:
-        st, z, it, res = sv.newton_solve.py_func(1, z, *solver._args(), solver.nodes,
-                                                 solver.settings.n, solver.x0, solver.settings.tol,
-                                                 solver.settings.max_iter)
+        st, z, it, res, _ = sv.newton_solve.py_func(1, z, *solver._args(), solver.nodes,
+                                                    solver.settings.n, solver.x0,
+                                                    solver.settings.tol, solver.settings.max_iter,
+                                                    np.eye(2), False)
     finally:
         g["_residual"] = saved
     return calls[0], it

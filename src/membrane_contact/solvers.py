@@ -117,50 +117,61 @@ def _residual(z, alpha, beta, k, l, contact, nodes, n, x0):
 
 
 @njit(cache=True)
-def newton_solve(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_iter):
-    """Damped Newton on the two unknowns other than ``z[fix]`` (``fix`` = 1: t0, 2: p).
+def _fd_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0):
+    """Forward-difference Jacobian of the edge residual in the unknowns ``(z[0], z[j1])``."""
+    J = np.empty((2, 2))
+    for col in range(2):
+        j = 0 if col == 0 else j1
+        h = 1e-7 * max(1.0, abs(z[j]))
+        zp = z.copy()
+        zp[j] += h
+        stp, a0, a1 = _residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
+        if stp != 0:
+            zp[j] = z[j] - h
+            stp, a0, a1 = _residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
+            h = -h
+            if stp != 0:
+                return False, J
+        J[0, col] = (a0 - r0) / h
+        J[1, col] = (a1 - r1) / h
+    return True, J
 
-    Returns ``(status, z, iterations, residual)``; status 0 converged, 1 not converged,
-    2 integration breakdown at the start point.
+
+@njit(cache=True)
+def newton_solve(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_iter, J_in,
+                 have_J):
+    """Newton-Broyden on the two unknowns other than ``z[fix]`` (``fix`` = 1: t0, 2: p).
+
+    The Jacobian ``J_in`` of a neighbouring state (``have_J``) is reused and updated by Broyden's
+    rank-one formula after each step; it is rebuilt by forward differences only when a step fails
+    to lower the residual, and then a backtracking line search guards the step. Returns
+    ``(status, z, iterations, residual, J)``; status 0 converged, 1 not converged, 2 integration
+    breakdown at the start point.
     """
     z = z_in.copy()
     j1 = 2 if fix == 1 else 1
     st, r0, r1 = _residual(z, alpha, beta, k, l, contact, nodes, n, x0)
+    J = J_in.copy()
     if st != 0:
-        return 2, z, 0, math.inf
+        return 2, z, 0, math.inf, J
     res = max(abs(r0), abs(r1))
+    fresh = False
+    if not have_J:
+        ok, J = _fd_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        if not ok:
+            return 1, z, 0, res, J
+        fresh = True
     for it in range(max_iter):
         if res < tol:
-            return 0, z, it, res
-        # forward-difference Jacobian in the free unknowns
-        J = np.empty((2, 2))
-        ok = True
-        for col in range(2):
-            j = 0 if col == 0 else j1
-            h = 1e-7 * max(1.0, abs(z[j]))
-            zp = z.copy()
-            zp[j] += h
-            stp, a0, a1 = _residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
-            if stp != 0:
-                zp[j] = z[j] - h
-                stp, a0, a1 = _residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
-                h = -h
-                if stp != 0:
-                    ok = False
-                    break
-            J[0, col] = (a0 - r0) / h
-            J[1, col] = (a1 - r1) / h
-        if not ok:
-            return 1, z, it, res
+            return 0, z, it, res, J
         det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
         if det == 0.0 or not math.isfinite(det):
-            return 1, z, it, res
+            return 1, z, it, res, J
         d0 = -(J[1, 1] * r0 - J[0, 1] * r1) / det
         d1 = -(-J[1, 0] * r0 + J[0, 0] * r1) / det
-        # backtracking: accept the first step that lowers the residual
         s = 1.0
         accepted = False
-        for _ in range(30):
+        for _ in range(30 if fresh else 1):
             zt = z.copy()
             zt[0] += s * d0
             zt[j1] += s * d1
@@ -168,17 +179,33 @@ def newton_solve(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_i
                 stt, t0_, t1_ = _residual(zt, alpha, beta, k, l, contact, nodes, n, x0)
                 if stt == 0:
                     rt = max(abs(t0_), abs(t1_))
-                    if rt < res or rt < tol:
+                    if rt < 0.5 * res or rt < tol or (fresh and rt < res):
+                        # Broyden update with the step taken and the residual change
+                        e0, e1 = s * d0, s * d1
+                        y0 = t0_ - r0 - (J[0, 0] * e0 + J[0, 1] * e1)
+                        y1 = t1_ - r1 - (J[1, 0] * e0 + J[1, 1] * e1)
+                        nn = e0 * e0 + e1 * e1
+                        J[0, 0] += y0 * e0 / nn
+                        J[0, 1] += y0 * e1 / nn
+                        J[1, 0] += y1 * e0 / nn
+                        J[1, 1] += y1 * e1 / nn
                         z = zt
                         r0, r1, res = t0_, t1_, rt
                         accepted = True
                         break
             s *= 0.5
-        if not accepted:
-            return 1, z, it + 1, res
+        if accepted:
+            fresh = False
+            continue
+        if fresh:
+            return 1, z, it + 1, res, J
+        ok, J = _fd_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        if not ok:
+            return 1, z, it + 1, res, J
+        fresh = True
     if res < tol:
-        return 0, z, max_iter, res
-    return 1, z, max_iter, res
+        return 0, z, max_iter, res, J
+    return 1, z, max_iter, res, J
 
 
 @njit(cache=True)
@@ -322,6 +349,7 @@ class MembraneSolver:
         self.nodes = itg.material_nodes(self.case.beta, s.n)
         self.nodes_ext = itg.material_nodes(self.case.beta, s.n, extend=2.0)
         self.x0 = s.x0_frac / (self.case.beta * s.n)
+        self._jac: dict[int, np.ndarray] = {}  # last converged Jacobian per fixed unknown
 
     # -- pieces ---------------------------------------------------------------------------------
     def _args(self):
@@ -340,6 +368,20 @@ class MembraneSolver:
                          f"p={guess[2]:.6g} ({detail})")
 
     # -- solves ---------------------------------------------------------------------------------
+    def _newton(self, fix: int, z: np.ndarray):
+        """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour)."""
+        s = self.settings
+        J = self._jac.get(fix)
+        st, z, it, res, Jn = newton_solve(fix, z, *self._args(), self.nodes, s.n, self.x0, s.tol,
+                                          s.max_iter, J if J is not None else np.eye(2),
+                                          J is not None)
+        if st != 0 and J is not None:  # a stale Jacobian from far away: start afresh
+            st, z, it, res, Jn = newton_solve(fix, z, *self._args(), self.nodes, s.n, self.x0,
+                                              s.tol, s.max_iter, np.eye(2), False)
+        if st == 0:
+            self._jac[fix] = Jn
+        return st, z, it, res
+
     def solve_at_t0(self, t0: float, guess: tuple[float, float, float]) -> State:
         """Equilibrium with the pole at height ``t0``; ``guess = (lam0, t0, p)``."""
         s = self.settings
@@ -351,8 +393,7 @@ class MembraneSolver:
                 self._fail(f"pole height t0={t0:.6g}", guess, "no bracket for delta = 1")
             return State(lam0, t0, p, 0, it, 0.0)
         z = np.array([guess[0], t0, guess[2]], dtype=float)
-        st, z, it, res = newton_solve(1, z, *self._args(), self.nodes, s.n, self.x0, s.tol,
-                                      s.max_iter)
+        st, z, it, res = self._newton(1, z)
         if st != 0:
             self._fail(f"pole height t0={t0:.6g}", guess, f"residual {res:.3g} after {it} its")
         return State(z[0], z[1], z[2], 0, it, res)
@@ -366,8 +407,7 @@ class MembraneSolver:
                 raise ValueError("the paper method needs a t0 bracket to reach a pressure")
             return self._paper_at_p(p, guess, t0_bracket)
         z = np.array([guess[0], guess[1], p], dtype=float)
-        st, z, it, res = newton_solve(2, z, *self._args(), self.nodes, s.n, self.x0, s.tol,
-                                      s.max_iter)
+        st, z, it, res = self._newton(2, z)
         if st != 0:
             self._fail(f"pressure p={p:.6g}", guess, f"residual {res:.3g} after {it} its")
         return State(z[0], z[1], z[2], 0, it, res)
