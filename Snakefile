@@ -27,6 +27,7 @@ include: "workflow/rules/inflation.smk"
 include: "workflow/rules/deflation.smk"
 include: "workflow/rules/peel.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/benchmark.smk"
 
 
 rule all:

@@ -1,0 +1,20 @@
+# Work-precision benchmark (issue 5): error against time of the fast, paper and collocation
+# methods on five fixed states, compile cost, scaling and peak memory. Not part of `rule all`:
+#     snakemake -c1 results/benchmarks/work_precision.nc      (about 15 min on 2 cores)
+# Runs alone (all cores reserved) so the timings are not disturbed by other jobs.
+
+
+rule work_precision:
+    input:
+        code=SOLVER_CODE,
+        bench=["benchmarks/work_precision.py", "benchmarks/collocation.py"],
+    output:
+        nc="results/benchmarks/work_precision.nc",
+        pdf="results/benchmarks/work_precision.pdf",
+        png="results/benchmarks/work_precision.png",
+        summary="results/benchmarks/summary.md",
+    log:
+        "results/logs/benchmarks/work_precision.log",
+    threads: workflow.cores
+    shell:
+        "python benchmarks/work_precision.py results/benchmarks > {log} 2>&1"
