@@ -1,0 +1,299 @@
+"""Hard cases (issue 5): each converges to an asserted tolerance, or fails with a SolveError /
+ValueError that names the case. Never NaN output, never a silently wrong answer.
+
+Tolerances are against a refined solution (n doubled twice) or an independent method (the
+DOP853 reference integration of conftest, the energy-difference G). RK4 in u = x^2 is fourth
+order, so the n -> 4n difference is ~ the error at n (to 1/256).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import continue_to_t0, reference_integration
+
+from membrane_contact import datasets
+from membrane_contact.adhesive import (
+    AdhesiveSolver,
+    LockedMap,
+    locked_map_of,
+    run_adhesive_inflation,
+    run_deflation,
+)
+from membrane_contact.paths import KIND_LISTED, KIND_ONSET, cap_guess, trace_inflation
+from membrane_contact.peel import PeelSolver
+from membrane_contact.solvers import Case, MembraneSolver, Settings, SolveError
+
+
+def quiet(*_):
+    pass
+
+
+def finite(*arrays):
+    return all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in arrays)
+
+
+def listed(solver, pressures, **kw):
+    pts = trace_inflation(solver, pressures, **kw)
+    return [pp.state for pp in pts if pp.kind == KIND_LISTED]
+
+
+def refined(case, pressures, n=100, **kw):
+    """Listed states at n and 4n (fast method)."""
+    a = listed(MembraneSolver(case, Settings(n=n)), pressures, **kw)
+    b = listed(MembraneSolver(case, Settings(n=4 * n)), pressures, **kw)
+    return a, b
+
+
+def rel(a, b):
+    return abs(a - b) / abs(b)
+
+
+ADH = Case(0.1, 1.0, 50.0, 0.5, "adhesive", "hard-adhesive")
+
+
+@pytest.fixture(scope="module")
+def adh_inflation():
+    return {n: run_adhesive_inflation(ADH, Settings(n=n), [3.477], log=quiet) for n in (100, 400)}
+
+
+# ------------------------------------------------------------------------------------------------
+# free neo-Hookean membrane past its pressure maximum (continuation in t0)
+
+
+def test_free_neo_hookean_beyond_pressure_maximum():
+    c = Case(0.0, 1.0, 50.0, 0.5, "none", "hard-nh-max")
+    res = {}
+    for n in (100, 400):
+        solver = MembraneSolver(c, Settings(n=n))
+        start = solver.solve_at_t0(0.9, (1.3, 0.9, 3.5))
+        s12 = continue_to_t0(solver, start, 1.17, steps=6)   # near the maximum
+        s16 = continue_to_t0(solver, s12, 1.6, steps=10)     # well beyond it
+        res[n] = (start, s12, s16)
+        assert s16.p < s12.p < 3.9 and s16.p < 0.97 * s12.p  # past the maximum, p falls
+        r = solver.residual(s16.lam0, s16.t0, s16.p)
+        assert max(map(abs, r)) < 1e-10
+    for a, b in zip(res[100], res[400]):
+        assert rel(a.p, b.p) < 1e-7 and rel(a.lam0, b.lam0) < 1e-7
+    # independent integrator: the n = 400 state meets the edge conditions under DOP853
+    s = res[400][2]
+    y, _, _ = reference_integration(s.lam0, s.t0, s.p, c)
+    assert abs(y[0] - 1.0) < 1e-7 and abs(y[1]) < 1e-7
+
+
+def test_unreachable_pressure_names_the_case():
+    c = Case(0.0, 1.0, 50.0, 0.5, "none", "hard-nh-p10")
+    with pytest.raises(SolveError) as ei:
+        trace_inflation(MembraneSolver(c), [10.0], t0_limit=1.6)
+    msg = str(ei.value)
+    assert "hard-nh-p10" in msg and "p=10" in msg and "not reached" in msg
+
+
+# ------------------------------------------------------------------------------------------------
+# parameters at the edge of the figures' range
+
+
+@pytest.mark.parametrize("alpha,beta,contact,pressures,tol", [
+    (0.1, 3.0, "frictionless", (4.0, 12.0), 1e-7),   # pre-stretch 3
+    (1.0, 1.0, "frictionless", (2.0, 6.0), 1e-7),    # alpha = 1
+    (0.1, 3.0, "none", (6.0,), 1e-8),
+])
+def test_extreme_parameters_converge(alpha, beta, contact, pressures, tol):
+    c = Case(alpha, beta, 50.0, 0.5, contact, f"hard-a{alpha}-b{beta}")
+    a, b = refined(c, pressures)
+    assert len(a) == len(b) == len(pressures)
+    for sa, sb, p in zip(a, b, pressures):
+        assert sa.p == pytest.approx(p, rel=1e-12)
+        assert rel(sa.t0, sb.t0) < tol and rel(sa.lam0, sb.lam0) < tol, (p, sa, sb)
+    solver = MembraneSolver(c, Settings(n=100))
+    pr = solver.profile(a[-1])
+    assert finite(pr.rho, pr.eta, pr.lam1, pr.lam2, pr.sigma)
+
+
+def test_near_rigid_substrate_frictionless():
+    """k = 1e4. Shooting from the pole through a stiff Winkler zone amplifies a change of t0 by
+    ~exp(sqrt(k/T) x*): beyond a small contact radius the edge residual jumps by 1e-2 for a 1e-9
+    change of t0 (and breaks down on the other side), so no shooting method can converge there.
+    Small contact zones converge and refine; larger ones must fail with a SolveError naming the
+    case (not a NaN, not a wrong state)."""
+    c = Case(0.1, 1.0, 1e4, 0.5, "frictionless", "hard-k1e4")
+    out = {}
+    for n in (100, 400):
+        solver = MembraneSolver(c, Settings(n=n))
+        s = listed(solver, [2.1])[0]
+        pr = solver.profile(s)
+        assert finite(pr.rho, pr.eta, pr.sigma) and pr.sigma.min() < 0.0
+        out[n] = s.t0, pr.rho_star
+    assert 0.5 < out[400][0] < 0.5 + 1e-3  # the pole barely indents a near-rigid substrate
+    # the indentation t0 - l ~ 2e-4 converges to 4e-5 of itself
+    assert abs(out[100][0] - out[400][0]) < 1e-8 and abs(out[100][1] - out[400][1]) < 1e-5
+    with pytest.raises(SolveError, match="hard-k1e4.*contact=frictionless.*k=10000"):
+        listed(MembraneSolver(c), [6.0])
+
+
+def test_near_rigid_substrate_adhesive():
+    """k = 1e4 adhesive: the same ill-conditioning of shooting through the stiff locked zone.
+    Just above onset the march converges and refines; at p = 3 it must raise a SolveError that
+    names the case."""
+    c = replace(ADH, k=1e4, name="hard-adh-k1e4")
+    vals = {}
+    for n in (100, 400):
+        ds = run_adhesive_inflation(c, Settings(n=n), [2.1], log=quiet)
+        assert finite(ds["t0"], ds["rho"], ds["eta"], ds["sigma"])
+        vals[n] = float(ds["t0"][-1]), float(ds["rho_star"][-1])
+    assert 0.5 < vals[400][0] < 0.5 + 1e-3 and vals[400][1] > 0.05
+    assert abs(vals[100][0] - vals[400][0]) < 1e-8
+    assert abs(vals[100][1] - vals[400][1]) < 1e-5
+    with pytest.raises(SolveError, match="hard-adh-k1e4.*contact=adhesive.*k=10000"):
+        run_adhesive_inflation(c, Settings(), [3.0], log=quiet)
+
+
+# ------------------------------------------------------------------------------------------------
+# contact onset and tiny contact zones
+
+
+def test_frictionless_within_1e_6_of_onset():
+    c = Case(0.1, 1.0, 50.0, 0.5, "frictionless", "hard-onset")
+    res = {}
+    for n in (100, 400):
+        solver = MembraneSolver(c, Settings(n=n))
+        onset = solver.solve_at_t0(0.5, cap_guess(1.0, 0.1, 0.5))
+        for dt in (-1e-6, 1e-6):
+            s = solver.solve_at_t0(0.5 + dt, (onset.lam0, 0.5 + dt, onset.p))
+            pr = solver.profile(s)
+            res[n, dt] = (s, pr.rho_star)
+            assert finite(pr.rho, pr.eta, pr.sigma)
+            assert (pr.rho_star > 0.0) == (dt > 0)
+    for dt in (-1e-6, 1e-6):
+        a, b = res[100, dt][0], res[400, dt][0]
+        assert rel(a.p, b.p) < 1e-8
+    # contact radius of a 1e-6 indentation: a tiny cap, rho* ~ sqrt(2 dt R) ~ 1e-3
+    rs = res[400, 1e-6][1]
+    assert 1e-4 < rs < 1e-2
+    assert abs(res[100, 1e-6][1] - rs) < 1e-3 * rs
+    # pressure continuous through onset
+    assert rel(res[400, 1e-6][0].p, res[400, -1e-6][0].p) < 1e-4
+
+
+def _onset(c, n):
+    free = MembraneSolver(replace(c, contact="none"), Settings(n=n))
+    pts = trace_inflation(free, [4.0], stop_at_onset=True)
+    assert pts[-1].kind == KIND_ONSET
+    return pts[-1].state
+
+
+@pytest.mark.parametrize("x_edge", ["tiny", "one cell"])
+def test_adhesive_tiny_contact_zone(x_edge):
+    """Adhesive state with the edge at x* = 1e-6 (one tiny step from onset) or x* = h (a contact
+    zone of one grid cell): converges, pressure just above onset, refines."""
+    out = {}
+    for n in (100, 400):
+        onset = _onset(ADH, n)
+        solver = AdhesiveSolver(ADH, Settings(n=n))
+        lm = LockedMap(solver.h, onset.lam0, 4)
+        xe = 1e-6 if x_edge == "tiny" else 1.0 / 100  # h of the n = 100 grid
+        zz, it, res = solver.inflation_state(lm, (onset.t0, onset.p, onset.lam0), x_edge=xe)
+        t0, p, s = zz
+        assert res < 1e-11 and finite(zz)
+        assert p > onset.p and abs(t0 - onset.t0) < 1e-3
+        out[n] = (t0, p, s, onset.p)
+    # the pressure rise above onset converges
+    # (the x* -> 0 limit of the locked-zone integrator meets the free onset state at 4th order in
+    # h: at x* = 1e-6 the rise is 3.7e-8 at n = 100 and 2.3e-9 at n = 400)
+    dp100, dp400 = out[100][1] - out[100][3], out[400][1] - out[400][3]
+    assert dp400 > 0.0
+    assert abs(dp100 - dp400) < (1e-6 if x_edge == "one cell" else 1e-7)
+    assert rel(out[100][0], out[400][0]) < 1e-8
+
+
+def test_deflation_of_a_one_cell_contact_zone():
+    n = 100
+    onset = _onset(ADH, n)
+    solver = AdhesiveSolver(ADH, Settings(n=n))
+    lm = LockedMap(solver.h, onset.lam0, 4)
+    zz, _, _ = solver.inflation_state(lm, (onset.t0, onset.p, onset.lam0), x_edge=solver.h)
+    lm.freeze(solver.h, zz[2])
+    z = np.array([zz[0], zz[2]])
+    for p in np.linspace(zz[1], 0.5 * zz[1], 11)[1:]:
+        z, it, res = solver.contact_state(lm, p, z)
+        assert res < 1e-11 and finite(z)
+    out, r = solver.profile(lm.coef, lm.R, lm.xa, lm.m, z[0], p, lm.x_end, 1, z[1])
+    assert finite(out) and r[0] == 0
+    # a contact zone of one cell held down at half the pressure: the pole is pulled below eta = l
+    assert z[0] < ADH.l
+
+
+# ------------------------------------------------------------------------------------------------
+# deep deflation, peeling at a small contact radius
+
+
+def test_deep_deflation_tensile_contact_stress(adh_inflation):
+    vals = {}
+    for n, ds in adh_inflation.items():
+        dd = run_deflation(ds, Settings(n=n), [1.4, 0.05], 3.477, log=quiet)
+        st = datasets.at_pressure(dd, 0.05)
+        sig = st["sigma"].values
+        assert finite(sig, st["rho"], st["eta"], st["lam1"])
+        assert sig.max() > 0.0  # tensile: the adhesive holds the membrane down
+        vals[n] = float(st["t0"]), sig[:: n // 100]  # sigma at the n = 100 nodes
+    assert rel(vals[100][0], vals[400][0]) < 1e-6
+    assert np.max(np.abs(vals[100][1] - vals[400][1])) < 1e-5 * np.max(np.abs(vals[400][1]))
+
+
+def _peel_at(ds, n, rho_target, p=1.2):
+    ps = PeelSolver(ds, Settings(n=n))
+    lm = ps.lm
+    z = np.array([ps.t0_end, float(lm.slope(lm.x_end)[0])])
+    for pp in np.linspace(3.477, p, 24)[1:]:
+        z, e = ps.state(pp, lm.x_end, z)
+    xe = rho_target / float(lm.slope(0.0)[0])
+    for _ in range(3):  # x* with rho*(x*) = rho_target (Newton on the locked map)
+        xe -= (float(lm(xe)[0]) - rho_target) / float(lm.slope(xe)[0])
+    for x in np.geomspace(lm.x_end, xe, 30)[1:]:
+        z, e = ps.state(p, x, z)
+    return ps, xe, z, e
+
+
+def test_peeling_at_small_contact_radius(adh_inflation):
+    res = {}
+    for n, ds in adh_inflation.items():
+        ps, xe, z, e = _peel_at(ds, n, 0.02)
+        assert abs(e["rho_star"] - 0.02) < 1e-12 and finite(list(e.values()))
+        G_fd, _ = ps.G_difference(1.2, xe, z, e)
+        res[n] = e["G"], G_fd
+    G, G_fd = res[400]
+    assert G > 0.0
+    assert rel(res[100][0], G) < 1e-4
+    assert rel(G_fd, G) < 1e-4
+
+
+# ------------------------------------------------------------------------------------------------
+# the pole start point
+
+
+@pytest.mark.parametrize("contact", ["none", "frictionless", "adhesive"])
+def test_pole_start_point_over_decades(contact):
+    c = Case(0.1, 1.0, 50.0, 0.5, contact, f"hard-x0-{contact}")
+    vals = {}
+    for x0f in (1e-6, 1e-4, 1e-2, 0.1, 0.5):
+        s = Settings(n=100, x0_frac=x0f)
+        if contact == "adhesive":
+            ds = run_adhesive_inflation(c, s, [3.0], log=quiet)
+            vals[x0f] = float(ds["t0"][-1]), float(ds["rho_star"][-1])
+        else:
+            st = listed(MembraneSolver(c, s), [0.409 if contact == "none" else 4.83])[0]
+            vals[x0f] = st.t0, st.lam0
+    ref = vals[1e-2]
+    for x0f, v in vals.items():
+        assert finite(v)
+        # the pole series is O(x0^4) in eta: x0 <= h/10 moves t0 by < 1e-8 relative; at h/2
+        # the adhesive locked-zone start (a shorter series) moves it by 1.2e-8
+        tol = 1e-8 if x0f <= 0.1 else 5e-8
+        assert rel(v[0], ref[0]) < tol and rel(v[1], ref[1]) < tol, (x0f, v, ref)
+
+
+def test_bad_start_point_rejected():
+    with pytest.raises(ValueError):
+        MembraneSolver(Case(0.1, 1.0, 50.0, 0.5, "none"), Settings(x0_frac=0.0))
