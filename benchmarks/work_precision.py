@@ -512,6 +512,7 @@ def plot(out, rows, scal, mach):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401
 
     cur = _curves(rows)
     fig, axs = plt.subplots(2, 4, figsize=(15, 7.5))
@@ -545,6 +546,7 @@ def plot(out, rows, scal, mach):
     for kind, fmt in (("grid_frictionless_path", "o-"), ("grid_adhesive_inflation", "s-")):
         sel = [s for s in scal if s[0] == kind]
         ax.loglog([s[1] for s in sel], [s[3] for s in sel], fmt, label=kind[5:])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("grid n")
     ax.set_ylabel("time [s]")
     ax.set_title("scaling: grid size (fast)", fontsize=10)
