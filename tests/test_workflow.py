@@ -43,17 +43,28 @@ def planned(out: str) -> dict[str, list[str]]:
 
 
 def runs_of(jobs) -> set[str]:
-    return {Path(o).stem for r in ("inflation", "deflation", "peel") for o in jobs.get(r, [])}
+    """Solve jobs of a plan as '<figure>/<stage>' (one job computes a figure's runs of a stage)."""
+    return {"/".join(Path(o).parts[-2:]) for r in ("inflation", "deflation", "peel")
+            for o in jobs.get(r, [])}
 
 
 def test_dry_run_fig07_plans_only_fig07_runs(wf):
     res = smk(wf, "-n", "results/figures/fig07.pdf")
     assert res.returncode == 0, res.stderr
     jobs = planned(res.stdout)
-    assert runs_of(jobs) == {"fig07a", "fig07b"}
+    assert runs_of(jobs) == {"fig07/inflation"}
     assert jobs["figure"] == ["results/figures/fig07.pdf"]
-    assert set(jobs) == {"inflation", "figure"}
-    assert "beta" not in res.stdout or "beta=2" not in res.stdout
+    assert set(jobs) == {"numba_cache", "inflation", "figure"}
+    assert jobs["numba_cache"] == ["results/grid/numba-free.txt"]  # no adhesive kernels needed
+    # the runs of that job: Fig 7's two panels, both beta = 1 (no beta = 2 run)
+    sys.path.insert(0, str(wf / "src"))
+    from membrane_contact import config as mcconfig
+
+    cfg = mcconfig.validate(yaml.safe_load((wf / "config" / "config.yaml").read_text()),
+                            wf / "workflow/schemas/config.schema.yaml")
+    runs = mcconfig.stage_runs(cfg, "fig07", "inflation")
+    assert set(runs) == {"fig07a", "fig07b"}
+    assert {r["case"]["beta"] for r in runs.values()} == {1.0}
 
 
 def test_dry_run_all_plans_every_figure(wf):
@@ -61,9 +72,11 @@ def test_dry_run_all_plans_every_figure(wf):
     assert res.returncode == 0, res.stderr
     jobs = planned(res.stdout)
     assert len(jobs["figure"]) == 12 and jobs["grid"] == ["results/grid/runs.json"]
-    assert {"fig05a", "fig05a_inflation", "fig11a", "fig11a_inflation",
-            "fig06a_b2_adhesive"} <= runs_of(jobs)
-    assert [Path(o).stem for o in jobs["deflation"]].count("fig05a") == 1
+    assert {"fig05/inflation", "fig05/deflation", "fig11/inflation", "fig11/peel",
+            "fig06/inflation"} <= runs_of(jobs)
+    assert jobs["deflation"].count("results/runs/fig05/deflation") == 1
+    assert sorted(jobs["numba_cache"]) == ["results/grid/numba-adhesive.txt",
+                                           "results/grid/numba-free.txt"]
 
 
 @pytest.mark.parametrize("where, key, value, expected", [
@@ -100,7 +113,8 @@ def test_bad_config_fails_before_any_work(wf, where, key, value, expected):
 def test_edit_fig07_entry_reruns_only_fig07(wf):
     res = smk(wf, "results/figures/fig07.pdf", "results/figures/fig03.pdf")
     assert res.returncode == 0, res.stderr
-    assert (wf / "results/runs/fig07a.nc").is_file() and (wf / "results/figures/fig07.png").is_file()
+    assert (wf / "results/runs/fig07/inflation/fig07a.nc").is_file()
+    assert (wf / "results/figures/fig07.png").is_file()
     assert planned(smk(wf, "-n", "results/figures/fig07.pdf", "results/figures/fig03.pdf").stdout) \
         == {}
 
@@ -111,7 +125,7 @@ def test_edit_fig07_entry_reruns_only_fig07(wf):
               "--configfile", "edited.yaml")
     assert res.returncode == 0, res.stderr
     jobs = planned(res.stdout)
-    assert runs_of(jobs) == {"fig07a"}
+    assert runs_of(jobs) == {"fig07/inflation"}  # Fig 7's runs only; Fig 3 untouched
     assert jobs["figure"] == ["results/figures/fig07.pdf"]
 
     # a caption (plotting-only) edit reruns the figure, no solve
@@ -132,4 +146,4 @@ def test_edit_fig07_entry_reruns_only_fig07(wf):
     with open(wf / "src/membrane_contact/solvers.py", "a") as fh:
         fh.write("# edited\n")
     jobs = planned(smk(wf, "-n", "results/figures/fig07.pdf").stdout)
-    assert runs_of(jobs) == {"fig07a", "fig07b"}
+    assert runs_of(jobs) == {"fig07/inflation"}

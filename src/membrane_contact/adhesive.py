@@ -396,6 +396,37 @@ def _set_trial(coef, R, xa, mf, txs, tss, npts, s_new, x_new):
 
 
 @njit(cache=True)
+def _solve_small(J, b):
+    """Solve ``J d = b`` for 2x2 or 3x3 ``J`` by Gaussian elimination with partial pivoting.
+
+    (numba's ``np.linalg.solve`` binds LAPACK and costs seconds of compile time per caller.)
+    """
+    m = b.shape[0]
+    A = J.copy()
+    x = b.copy()
+    for c in range(m):
+        piv = c
+        for r in range(c + 1, m):
+            if abs(A[r, c]) > abs(A[piv, c]):
+                piv = r
+        if piv != c:
+            for cc in range(m):
+                A[c, cc], A[piv, cc] = A[piv, cc], A[c, cc]
+            x[c], x[piv] = x[piv], x[c]
+        for r in range(c + 1, m):
+            f = A[r, c] / A[c, c]
+            for cc in range(c, m):
+                A[r, cc] -= f * A[c, cc]
+            x[r] -= f * x[c]
+    for c in range(m - 1, -1, -1):
+        acc = x[c]
+        for cc in range(c + 1, m):
+            acc -= A[c, cc] * x[cc]
+        x[c] = acc / A[c, c]
+    return x
+
+
+@njit(cache=True)
 def _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
                         txs, tss, npts, n, x0):
     """Residuals of an adhesive inflation state. Unknowns ``zz = (t0, p or x*, s_edge)``."""
@@ -439,7 +470,7 @@ def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
             J[0, j] = (a - r[0]) / hj
             J[1, j] = (b - r[1]) / hj
             J[2, j] = (c - r[2]) / hj
-        d = np.linalg.solve(J, -r)
+        d = _solve_small(J, -r)
         sc = 1.0
         ok = False
         for _ in range(30):
@@ -492,7 +523,7 @@ def newton_contact(zz_in, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n, x0
                 return 1, zz, it, res
             J[0, j] = (a - r[0]) / hj
             J[1, j] = (b - r[1]) / hj
-        d = np.linalg.solve(J, -r)
+        d = _solve_small(J, -r)
         sc = 1.0
         ok = False
         for _ in range(30):
@@ -596,7 +627,7 @@ def _fields(case: Case, x: np.ndarray, out: np.ndarray, lam0: float, x_star: flo
     lam2 = np.empty_like(rho)
     lam2[0] = lam0
     lam2[1:] = rho[1:] / x[1:]
-    t1, t2 = stress_resultants(lam1, lam2, case.alpha)
+    t1, t2 = stress_resultants.py_func(lam1, lam2, case.alpha)  # numpy: no array compile
     inside = x <= x_star * (1.0 + 1e-12)
     if locked_sigma:  # the spring acts on the whole locked zone, in tension too
         sigma = np.where(inside, -case.k * (eta - case.l), 0.0)

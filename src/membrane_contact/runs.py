@@ -59,3 +59,36 @@ def run_inflation(case: Case, settings: Settings, pressures, p_end: float | None
     log(f"[{case.name}] inflation done: {len(pts)} steps, {wall:.3f} s, "
         f"max residual {max(pp.state.residual for pp in pts):.2e}")
     return ds
+
+
+def run_stage(stage: str, specs: dict, settings: Settings, out_dir, parent_dir=None, log=print):
+    """All runs of one figure and one stage: ``specs`` maps run name -> run spec (config.runs_for).
+
+    Writes ``out_dir/<run>.nc`` for each run. Deflation and peel runs read their parent adhesive
+    inflation from ``parent_dir/<parent>.nc``.
+    """
+    from pathlib import Path
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for name, spec in specs.items():
+        tic = time.perf_counter()
+        if stage == "inflation":
+            ds = run_inflation(Case(**spec["case"]), settings, spec["pressures"], spec["p_end"],
+                               log=log)
+        else:
+            parent = datasets.read(Path(parent_dir) / f"{spec['parent']}.nc")
+            if stage == "deflation":
+                from .adhesive import run_deflation
+
+                ds = run_deflation(parent, settings, spec["pressures"], spec["p_start"], log=log,
+                                   name=name)
+            elif stage == "peel":
+                from .peel import run_peel
+
+                ds = run_peel(parent, settings, spec["pressures"], spec["n_extent"], log=log,
+                              name=name)
+            else:
+                raise ValueError(f"unknown stage {stage!r}")
+        datasets.write(ds, out_dir / f"{name}.nc")
+        log(f"[{name}] {stage} written ({time.perf_counter() - tic:.3f} s)")

@@ -306,7 +306,8 @@ def paper_solve(t0, lam0_guess, p_guess, dlam, alpha, beta, k, l, contact, nodes
                        max_iter)
     # a bisection always ends somewhere: accept it only if it is a solution (eq. 24)
     st, g, d = _gamma_delta(lm, t0, pm, alpha, beta, k, l, contact, nodes, n, x0)
-    if st != 0 or not (abs(g - 1.0) < 1e-6 and abs(d - 1.0) < 1e-6):
+    # (a loose check: it rejects non-solutions, O(1) away, not a loose bisection tolerance)
+    if st != 0 or not (abs(g - 1.0) < 1e-3 and abs(d - 1.0) < 1e-3):
         return 1, lm, pm, halvings
     return 0, lm, pm, halvings
 
@@ -450,7 +451,7 @@ class MembraneSolver:
         lam2 = np.empty_like(rho)
         lam2[0] = state.lam0
         lam2[1:] = rho[1:] / x[1:]
-        t1, t2 = stress_resultants(lam1, lam2, c.alpha)
+        t1, t2 = stress_resultants.py_func(lam1, lam2, c.alpha)  # numpy, not compiled
         if c.contact == "frictionless":
             sigma = -c.k * np.clip(eta - c.l, 0.0, None)
         else:

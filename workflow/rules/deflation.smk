@@ -1,18 +1,19 @@
-# Stage 2: adhesive deflation without peeling, from the state of the parent inflation run.
+# Stage 2: adhesive deflation without peeling, from the end state of the parent adhesive inflation
+# (same figure). Datasets: results/runs/{fig}/deflation/<run>.nc.
 
 
 rule deflation:
     input:
         code=SOLVER_CODE,
-        inflation=lambda wc: f"results/runs/{RUNS[wc.run]['parent']}.nc",
+        parents="results/runs/{fig}/inflation",
     output:
-        "results/runs/{run}.nc",
+        directory("results/runs/{fig}/deflation"),
     wildcard_constraints:
-        run=runs_of_stage("deflation"),
+        fig=figures_with("deflation"),
     params:
-        run=lambda wc: RUNS[wc.run],
+        runs=lambda wc: mcconfig.stage_runs(CFG, wc.fig, "deflation"),
         solver=CFG["solver"],
     log:
-        "results/logs/runs/{run}.log",
+        "results/logs/runs/{fig}_deflation.log",
     script:
-        "../scripts/deflation.py"
+        "../scripts/run_stage.py"

@@ -7,8 +7,8 @@ PLOTTING_CODE = sorted(str(f) for f in (Path(membrane_contact.__file__).parent /
 rule figure:
     input:
         code=PLOTTING_CODE,
-        runs=lambda wc: expand("results/runs/{run}.nc",
-                               run=mcconfig.figure_inputs(CFG, wc.fig)),
+        runs=lambda wc: expand("results/runs/{fig}/{stage}", fig=wc.fig,
+                               stage=mcconfig.figure_stages(CFG, wc.fig)),
     output:
         pdf="results/figures/{fig}.pdf",
         png="results/figures/{fig}.png",

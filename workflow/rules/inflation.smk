@@ -1,17 +1,20 @@
-# Stage 1: inflation from the flat state (free, frictionless or adhesive contact).
+# Stage 1: inflation from the flat state (free, frictionless or adhesive contact). One job per
+# figure computes that figure's inflation runs, one dataset per run: results/runs/{fig}/inflation/.
 
 
 rule inflation:
     input:
         code=SOLVER_CODE,
+        compiled=lambda wc: expand("results/grid/numba-{part}.txt",
+                                   part=mcconfig.kernel_parts(CFG, wc.fig)),
     output:
-        "results/runs/{run}.nc",
+        directory("results/runs/{fig}/inflation"),
     wildcard_constraints:
-        run=runs_of_stage("inflation"),
+        fig=figures_with("inflation"),
     params:
-        run=lambda wc: RUNS[wc.run],
+        runs=lambda wc: mcconfig.stage_runs(CFG, wc.fig, "inflation"),
         solver=CFG["solver"],
     log:
-        "results/logs/runs/{run}.log",
+        "results/logs/runs/{fig}_inflation.log",
     script:
-        "../scripts/inflation.py"
+        "../scripts/run_stage.py"

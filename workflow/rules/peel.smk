@@ -1,18 +1,19 @@
-# Stage 3: peeling on deflation, energy release rate G(rho*), from the parent adhesive inflation.
+# Stage 3: peeling on deflation, energy release rate G(rho*), from the parent adhesive inflation
+# (same figure). Datasets: results/runs/{fig}/peel/<run>.nc.
 
 
 rule peel:
     input:
         code=SOLVER_CODE,
-        inflation=lambda wc: f"results/runs/{RUNS[wc.run]['parent']}.nc",
+        parents="results/runs/{fig}/inflation",
     output:
-        "results/runs/{run}.nc",
+        directory("results/runs/{fig}/peel"),
     wildcard_constraints:
-        run=runs_of_stage("peel"),
+        fig=figures_with("peel"),
     params:
-        run=lambda wc: RUNS[wc.run],
+        runs=lambda wc: mcconfig.stage_runs(CFG, wc.fig, "peel"),
         solver=CFG["solver"],
     log:
-        "results/logs/runs/{run}.log",
+        "results/logs/runs/{fig}_peel.log",
     script:
-        "../scripts/peel.py"
+        "../scripts/run_stage.py"

@@ -7,5 +7,5 @@ from membrane_contact.workflow_io import logger
 
 sm = snakemake  # noqa: F821
 with logger(sm.log[0]) as log:
-    runs = {Path(p).stem: datasets.read(p) for p in sm.input.runs}
+    runs = {f.stem: datasets.read(f) for d in sm.input.runs for f in sorted(Path(d).glob("*.nc"))}
     save(make_figure(sm.params.spec, runs), [sm.output.pdf, sm.output.png], log=log)
