@@ -14,6 +14,8 @@ solver:
   tol: 1.0e-12
   x0_frac: 0.01
   max_iter: 40
+  lock_points: 4    # adhesive history scheme: 4-node stencil, fourth order in the edge advance
+  path_step: 0.02   # continuation step (scaled t0/l, p/p_end): ~100 states per path
 
 # The figures `snakemake` (rule all) builds.
 targets: [fig01, fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig09, fig10, fig11, fig12]

@@ -661,7 +661,8 @@ def run_adhesive_inflation(case: Case, settings: Settings, pressures, p_end=None
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures)))
     free = MembraneSolver(replace(case, contact="none"), settings)
-    pts = trace_inflation(free, pressures, p_end, stop_at_onset=True)
+    pts = trace_inflation(free, pressures, p_end, stop_at_onset=True,
+                          ds=min(0.03, settings.path_step), ds_max=settings.path_step)
     if pts[-1].kind != KIND_ONSET:
         raise SolveError(f"{case.describe()}: adhesive run ends at p={p_end} before contact onset")
     onset = pts[-1].state

@@ -31,10 +31,11 @@ def run_inflation(case: Case, settings: Settings, pressures, p_end: float | None
     solver = MembraneSolver(case, settings)
 
     def progress(n, st):
-        if n % 25 == 0:
+        if n % 50 == 0:
             log(f"[{case.name}] step {n}: t0={st.t0:.5f} p={st.p:.5f}")
 
-    pts = trace_inflation(solver, pressures, p_end, progress=progress)
+    pts = trace_inflation(solver, pressures, p_end, progress=progress,
+                          ds=min(0.03, settings.path_step), ds_max=settings.path_step)
     profiles = [solver.profile(pp.state) for pp in pts]
     onset = [pp.state.p for pp in pts if pp.kind == KIND_ONSET]
     x = profiles[0].x

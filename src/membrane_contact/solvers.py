@@ -71,6 +71,8 @@ class Settings:
     max_iter : Newton iterations (fast) or bisection halvings per level (paper).
     lock_points : adhesive contact: nodes of the backward stencil of the locked map's slope
         (order of the history scheme in the edge advance; 1 = one strip locked per step).
+    path_step : largest continuation step of a free/frictionless path in the scaled plane
+        ``(t0/l, p/p_end)`` (paths.trace_inflation); sets the sampling density of a path.
     """
 
     method: str = "fast"
@@ -79,11 +81,12 @@ class Settings:
     tol: float = 1e-12
     max_iter: int = 40
     lock_points: int = 4
+    path_step: float = 0.02
 
     def __post_init__(self):
         for f in ("n", "max_iter", "lock_points"):
             object.__setattr__(self, f, int(getattr(self, f)))
-        for f in ("x0_frac", "tol"):
+        for f in ("x0_frac", "tol", "path_step"):
             object.__setattr__(self, f, float(getattr(self, f)))
         # the pole series is truncated at O(x0^4): its error grows as x0^3.75 (1e-9 at 0.5)
         if not 0.0 < self.x0_frac <= 0.5:
@@ -93,7 +96,8 @@ class Settings:
 
     def as_attrs(self) -> dict:
         return {"method": self.method, "n_grid": self.n, "x0_frac": self.x0_frac,
-                "tol": self.tol, "max_iter": self.max_iter, "lock_points": self.lock_points}
+                "tol": self.tol, "max_iter": self.max_iter, "lock_points": self.lock_points,
+                "path_step": self.path_step}
 
 
 class State(NamedTuple):

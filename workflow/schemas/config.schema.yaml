@@ -55,7 +55,7 @@ properties:
         units: "1"
         type: number
         exclusiveMinimum: 0
-        maximum: 1
+        maximum: 0.5
         default: 0.01
       max_iter:
         description: Newton iterations (fast) or bisection halvings per level (paper)
@@ -63,6 +63,20 @@ properties:
         type: integer
         minimum: 1
         default: 40
+      lock_points:
+        description: "adhesive contact: nodes of the backward stencil of the locked map's slope = order of the history scheme in the edge advance (1 = one strip locked per step, first order)"
+        units: "1"
+        type: integer
+        minimum: 1
+        maximum: 4
+        default: 4
+      path_step:
+        description: largest continuation step of free/frictionless paths in the scaled plane (t0/l, p/p_end); sets how densely a path is sampled (material-point paths, Fig 7b)
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.2
+        default: 0.02
   targets:
     description: the figures `snakemake` (rule all) builds; names of entries of `figures`
     units: "-"
