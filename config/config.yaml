@@ -37,10 +37,12 @@ figures:
     paper_figure: 2
     caption: >-
       Local geometry at the contact edge during an infinitesimal peel: the membrane section OABC
-      before peeling and O'A'B'C after, drawn from a computed adhesive deflation state (MR,
-      alpha = 0.1, beta = 1, p = 1.4, deflated from p = 3.477).
+      before peeling and O'A'B'C after, both computed: an adhesive deflation state (MR, alpha = 0.1,
+      beta = 1, p = 1.4, deflated from p = 3.477) and the same state with its contact zone peeled
+      by dx* = 0.03 at the edge (exaggerated from the infinitesimal dS of eq. 25 to be visible).
     panels:
-      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477, pressures: [1.4]}
+      a: {alpha: 0.1, beta: 1, contact: adhesive, stage: deflation, p_start: 3.477, pressures: [1.4],
+          peel_dx: 0.03}
   fig03:
     paper_figure: 3
     caption: >-

@@ -61,6 +61,8 @@ from .physics import (
 )
 from .solvers import Case, MembraneSolver, Settings, SolveError
 
+KIND_PEELED = 4  # a listed deflation state peeled by peel_dx (datasets.KIND_NAMES)
+
 # ----------------------------------------------------------------------------------------------
 # the locked map
 
@@ -738,12 +740,14 @@ def case_of(ds, name=None) -> Case:
 
 
 def run_deflation(inflation, settings: Settings, pressures, p_start, log=print,
-                  dp_max: float = 0.1, name: str | None = None):
+                  dp_max: float = 0.1, name: str | None = None, peel_dx: float | None = None):
     """Deflation without peeling from the end state of an adhesive ``inflation`` dataset.
 
     The contact zone keeps the extent it had at ``p_start`` (which must be the inflation's end
     pressure, where its locked map is stored); the pressure is lowered through ``pressures`` with
-    intermediate steps no larger than ``dp_max`` (for the material-point paths).
+    intermediate steps no larger than ``dp_max`` (for the material-point paths). With ``peel_dx``
+    each listed state is followed by its peeled partner (``kind`` 4): the same pressure with the
+    contact zone shortened to ``x* - peel_dx`` (a computed peel pair, Fig. 2).
     """
     tic = time.perf_counter()
     if inflation.attrs.get("contact") != "adhesive" or inflation.attrs.get("stage") != "inflation":
@@ -784,11 +788,20 @@ def run_deflation(inflation, settings: Settings, pressures, p_start, log=print,
             else KIND_PATH
         rows.append((kind, p, zz[0], lam0, lm.x_end, float(lm(lm.x_end)[0]),
                      _fields(case, x, out, lam0, lm.x_end, True), it, res))
+        if peel_dx and kind == KIND_LISTED:
+            xp = lm.x_end - peel_dx
+            if xp <= 0.0:
+                raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
+            zp, itp, resp = solver.contact_state(lm, p, zz, x_edge=xp)
+            outp, _ = solver.profile(lm.coef, lm.R, lm.xa, lm.m, zp[0], p, xp, 1, zp[1])
+            rows.append((KIND_PEELED, p, zp[0], lam0, xp, float(lm(xp)[0]),
+                         _fields(case, x, outp, lam0, xp, True), itp, resp))
     ds = _dataset(case, settings, "deflation", rows, x, float(inflation.attrs["p_onset"]),
                   dict(listed_pressures=pressures, p_start=p_start,
                        parent_run=str(inflation.attrs["run"]),
                        parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
-                       parent_git_commit=str(inflation.attrs["git_commit"])), lm)
+                       parent_git_commit=str(inflation.attrs["git_commit"]),
+                       peel_dx=float(peel_dx or 0.0)), lm)
     log(f"[{case.name}] deflation done: {len(rows)} steps, {time.perf_counter() - tic:.3f} s, "
         f"max residual {max(r[8] for r in rows):.2e}")
     return ds

@@ -49,6 +49,24 @@ def contact_zone(state: xr.Dataset) -> np.ndarray:
     return x <= xs * (1.0 + 1e-12)
 
 
+def at_material(state: xr.Dataset, xq) -> tuple[np.ndarray, np.ndarray]:
+    """``(rho, eta)`` of one state at material radii ``xq`` (linear between grid nodes)."""
+    x = state["x"].values
+    return np.interp(xq, x, state["rho"].values), np.interp(xq, x, state["eta"].values)
+
+
+def edge_point(state: xr.Dataset) -> tuple[float, float]:
+    """``(rho*, eta(x*))``: where the contact edge of one state is (below ``l`` in deflation)."""
+    r, e = at_material(state, float(state["x_star"]))
+    return float(state["rho_star"]), float(e)
+
+
+def peeled_state(ds: xr.Dataset, p: float):
+    """The peeled partner (``kind`` 4) of the listed state at ``p``, or None."""
+    i = np.flatnonzero((ds["kind"].values == 4) & np.isclose(ds["p"].values, p, rtol=1e-9))
+    return ds.isel(step=int(i[0])) if i.size else None
+
+
 def listed_states(ds: xr.Dataset, pressures=None) -> list[xr.Dataset]:
     """The listed states of a run (in the order of ``pressures`` when given)."""
     if pressures is None:

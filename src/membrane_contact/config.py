@@ -267,6 +267,8 @@ def figure_runs(config: Mapping, fig: str) -> dict[str, dict]:
                 spec["parent"] = parent
                 if stage == "deflation":
                     spec["p_start"] = p0
+                    if "peel_dx" in panel:
+                        spec["peel_dx"] = float(panel["peel_dx"])
                 else:
                     spec["p_inflate"] = p0
                     spec["n_extent"] = int(panel["n_extent"])

@@ -30,7 +30,8 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "lam0": (("step",), "1", "pole stretch lam1(0) = lam2(0)"),
     "rho_star": (("step",), "1", "contact radius (0 before contact)"),
     "x_star": (("step",), "1", "material radius of the contact edge (0 before contact)"),
-    "kind": (("step",), "1", "state kind: 0 path, 1 listed pressure, 2 contact onset, 3 flat"),
+    "kind": (("step",), "1", "state kind: 0 path, 1 listed pressure, 2 contact onset, 3 flat, "
+                             "4 peeled by peel_dx at a listed pressure"),
     "iterations": (("step",), "1", "solver iterations (Newton) or outer halvings (paper)"),
     "residual": (("step",), "1", "max-norm of the edge residual at convergence"),
     # per (step, x)
@@ -72,7 +73,7 @@ PEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
 REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "tol", "n_grid",
                   "package_version", "git_commit", "Conventions", "p_onset", "run")
 
-KIND_NAMES = {0: "path", 1: "listed", 2: "onset", 3: "flat"}
+KIND_NAMES = {0: "path", 1: "listed", 2: "onset", 3: "flat", 4: "peeled"}
 
 
 @functools.lru_cache(maxsize=1)

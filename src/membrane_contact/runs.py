@@ -83,7 +83,7 @@ def run_stage(stage: str, specs: dict, settings: Settings, out_dir, parent_dir=N
                 from .adhesive import run_deflation
 
                 ds = run_deflation(parent, settings, spec["pressures"], spec["p_start"], log=log,
-                                   name=name)
+                                   name=name, peel_dx=spec.get("peel_dx"))
             elif stage == "peel":
                 from .peel import run_peel
 

@@ -165,6 +165,11 @@ $defs:
         units: "1"
         type: number
         exclusiveMinimum: 0
+      peel_dx:
+        description: "deflation only: also store, at each listed pressure, the state peeled by this material length at the contact edge (a computed peel pair, Fig 2)"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
       p_inflate:
         description: "peel only: pressure of the adhesive inflation end state whose locked zone is peeled"
         units: "1"

@@ -72,7 +72,7 @@ def _profiles(ax, ds, panel, mark_edge=False):
     for st, c, ls in zip(states, cols, LINESTYLES):
         ax.plot(st["rho"].values, st["eta"].values, color=c, ls=ls, label=_p(st["p"]))
         if mark_edge and float(st["rho_star"]) > 0:
-            ax.plot([float(st["rho_star"])], [ds.attrs["l"]], "o", color=c, ms=3.5)
+            ax.plot(*analysis.edge_point(st), "o", color=c, ms=3.5)
     ax.axhline(ds.attrs["l"], color="0.3", ls="--", lw=0.7)
     ax.set_xlabel(r"$\rho$")
     ax.set_ylabel(r"$\eta$")
@@ -266,9 +266,19 @@ def fig12(runs, spec):
 # schematics from computed profiles: figs 1, 2
 
 
-def _substrate(ax, l, x0, x1, depth=0.12):
-    ax.add_patch(Rectangle((x0, l), x1 - x0, depth, facecolor="0.85", edgecolor="0.3",
-                           hatch="////", lw=0.6))
+def _substrate(ax, l, x0, x1, depth=0.12, state=None):
+    """The substrate layer above ``eta = l``; with a ``state`` its lower surface follows the
+    membrane over the contact zone (compressed, or pulled down where the contact is tensile)."""
+    if state is None or float(state["x_star"]) <= 0:
+        ax.add_patch(Rectangle((x0, l), x1 - x0, depth, facecolor="0.85", edgecolor="0.3",
+                               hatch="////", lw=0.6))
+        return
+    r = np.linspace(x0, x1, 801)
+    rho, eta = state["rho"].values, state["eta"].values
+    inside = np.abs(r) <= float(state["rho_star"])
+    surf = np.where(inside, np.interp(np.abs(r), rho, eta), l)
+    ax.fill_between(r, surf, l + depth, facecolor="0.85", edgecolor="0.3", hatch="////",
+                    lw=0.6)
 
 
 def _clamps(ax, r):
@@ -302,15 +312,17 @@ def fig01(runs, spec):
         for ax, panel, ds in ((axes[2], pc, dc), (axes[3], pd, dd)):
             st = analysis.listed_states(ds, panel["pressures"])[-1]
             _mirror(ax, st, color="k", lw=1.2)
-            rs = float(st["rho_star"])
+            rs, es = analysis.edge_point(st)
             if rs > 0:
-                ax.plot([-rs, rs], [l, l], "o", color="#c0392b", ms=3)
+                ax.plot([-rs, rs], [es, es], "o", color="#c0392b", ms=3)
             _clamps(ax, 1.0)
             stage = "inflated" if ds.attrs.get("stage") == "inflation" else "deflated"
             ax.set_title(f"{stage}, {_p(st['p'])}, contact radius $\\rho^*$ = {rs:.3f}",
                          fontsize=7)
-        for ax, letter in zip(axes, "abcd"):
-            _substrate(ax, l, -1.25, 1.25)
+        states = [None, None] + [analysis.listed_states(ds, panel["pressures"])[-1]
+                                 for panel, ds in ((pc, dc), (pd, dd))]
+        for ax, letter, st in zip(axes, "abcd", states):
+            _substrate(ax, l, -1.25, 1.25, state=st)
             ax.set_xlim(-1.3, 1.3)
             ax.set_ylim(-0.1, l + 0.15)
             ax.set_aspect("equal")
@@ -320,59 +332,54 @@ def fig01(runs, spec):
 
 
 def fig02(runs, spec):
-    """Zoom at the contact edge: section OABC before an infinitesimal peel, O'A'B'C after.
+    """Zoom at the contact edge: section OABC before a peel, O'A'B'C after (both computed).
 
-    Drawn from the listed state of panel ``a``; the peeled configuration is a construction (the
-    free meridian translated by one peeled segment dS) until peel runs store both profiles of a
-    pair.
+    Before: the listed deflation state of panel ``a``; after: its peeled partner (``kind`` 4, the
+    contact zone shortened by ``peel_dx``). O, A, B, C are material points: O inside the contact
+    zone, A the new edge ``x* - dx``, B the old edge ``x*``, C on the free part; primes mark their
+    positions after peeling. ``Delta S`` is the deformed length AB while still in contact.
     """
     pa = spec["panels"]["a"]
     ds = runs[pa["run"]]
-    st = analysis.listed_states(ds, pa["pressures"])[-1]
-    rho, eta = st["rho"].values, st["eta"].values
+    before = analysis.listed_states(ds, pa["pressures"])[-1]
+    after = analysis.peeled_state(ds, float(before["p"]))
     l = float(ds.attrs["l"])
-    xs, rs = float(st["x_star"]), float(st["rho_star"])
-    x = st["x"].values
     with style():
         fig, (ax,) = panels(1, width=3.6, height=2.6)
-        if rs <= 0:  # no contact: nothing to zoom on
-            ax.plot(rho, eta, color="k")
-            ax.set_title("no contact in this state", fontsize=7)
+        if after is None or float(before["x_star"]) <= 0:
+            ax.plot(before["rho"].values, before["eta"].values, color="k")
+            ax.set_title("no peel pair in this run (set peel_dx)", fontsize=7)
             return fig
-        i_e = int(np.searchsorted(x, xs))
-        dS, w = 0.04, 0.2
-        on = lambda r: float(np.interp(r, rho, eta))  # noqa: E731  (height on the membrane)
-        e_edge = on(rs)
-        # the substrate surface: on the membrane over the contact zone (stuck), at l outside
-        r_sub = np.linspace(rs - w, rs + 0.35 * w, 200)
-        top = np.where(r_sub <= rs, np.interp(r_sub, rho, eta), l)
-        ax.fill_between(r_sub, top, top + 0.5 * w, facecolor="0.85", edgecolor="0.3",
-                        hatch="////", lw=0.6)
-        ax.plot(rho, eta, color="k", lw=1.2, label="before peeling (OABC)")
-        # after (construction): the membrane leaves the substrate at A' = A with the free slope
-        # and blends back into the unchanged far part at C
-        rA, rC = rs - dS, rs + 0.3 * w
-        slope = (on(rC) - on(rs)) / (rC - rs)
-        t = np.clip((rho - rA) / (rC - rA), 0.0, 1.0) ** 2
-        rho_after = rho
-        eta_after = np.where(rho > rA, (1 - t) * (on(rA) + (rho - rA) * slope) + t * eta, eta)
-        ax.plot(rho_after, eta_after, color="#c0392b", ls="--", lw=1.0,
-                label="after peeling (O'A'B'C)")
-        pts = {"O": rs - 0.6 * w, "A": rs - dS, "B": rs, "C": rs + 0.3 * w}
-        for name, r in pts.items():
-            ax.plot([r], [on(r)], "o", color="k", ms=3)
-            ax.annotate(name, (r, on(r)), textcoords="offset points", xytext=(-3, -11))
-        for name, r in (("O'", rs - 0.6 * w), ("A'", rs - dS)):
-            ax.annotate(name, (r, on(r)), textcoords="offset points", xytext=(-4, 5),
-                        color="#c0392b")
-        ax.annotate(r"$\Delta S$", (rs - dS / 2, on(rs - dS / 2)), textcoords="offset points",
-                    xytext=(-6, 8))
-        ax.set_xlim(rs - w, rs + 0.35 * w)
-        ax.set_ylim(e_edge - 0.35 * w, e_edge + 0.25 * w)
+        xs, xa = float(before["x_star"]), float(after["x_star"])
+        dx = xs - xa
+        mats = {"O": xs - 3.0 * dx, "A": xa, "B": xs, "C": xs + 2.5 * dx}
+        dense = np.linspace(mats["O"] - dx, mats["C"] + dx, 400)
+        for st, c, ls, name in ((before, "k", "-", "before peeling (OABC)"),
+                                (after, "#c0392b", "--", "after peeling (O'A'B'C)")):
+            r, e = analysis.at_material(st, dense)
+            ax.plot(r, e, color=c, ls=ls, lw=1.1, label=name)
+        # the substrate surface: the stuck zone of the state before peeling, l beyond
+        r_b, e_b = analysis.at_material(before, dense)
+        top = np.where(dense <= xs, e_b, l)
+        ax.fill_between(r_b, top, top + 0.6 * (r_b[-1] - r_b[0]) * 0.2, facecolor="0.88",
+                        edgecolor="0.4", hatch="////", lw=0.5)
+        for st, c, prime, dy in ((before, "k", "", -11), (after, "#c0392b", "'", 6)):
+            for nm, xm in mats.items():
+                if prime and nm == "C":
+                    continue  # C is the far part: the paper keeps its label
+                r, e = analysis.at_material(st, xm)
+                ax.plot([r], [e], "o", color=c, ms=3)
+                ax.annotate(nm + prime, (r, e), textcoords="offset points", xytext=(-3, dy),
+                            color=c)
+        rA, eA = analysis.at_material(before, mats["A"])
+        rB, eB = analysis.at_material(before, mats["B"])
+        ax.annotate(r"$\Delta S$", ((rA + rB) / 2, (eA + eB) / 2), textcoords="offset points",
+                    xytext=(-4, -20))
         ax.set_xlabel(r"$\rho$")
         ax.set_ylabel(r"$\eta$")
         ax.legend(loc="lower left")
-        label(ax, "a", f"contact edge $\\rho^*$ = {rs:.3f}, {_p(st['p'])} (node {i_e})")
+        label(ax, "a", f"{_p(before['p'])}, $\\rho^*$ = {float(before['rho_star']):.3f} "
+                       f"$\\to$ {float(after['rho_star']):.3f}")
     return fig
 
 
