@@ -447,49 +447,81 @@ def _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
 
 
 @njit(cache=True)
+def _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
+                        txs, tss, npts, n, x0):
+    J = np.empty((3, 3))
+    for j in range(3):
+        hj = 1e-7 * max(1.0, abs(zz[j]))
+        zp = zz.copy()
+        zp[j] += hj
+        st, a, b, c = _inflation_residual(zp, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
+                                          coef, R, xa, mf, txs, tss, npts, n, x0)
+        if st != 0:
+            return False, J
+        J[0, j] = (a - r[0]) / hj
+        J[1, j] = (b - r[1]) / hj
+        J[2, j] = (c - r[2]) / hj
+    return True, J
+
+
+@njit(cache=True)
 def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
-                     txs, tss, npts, n, x0, tol, max_iter):
-    """Damped Newton (forward-difference Jacobian) for an adhesive inflation state."""
+                     txs, tss, npts, n, x0, tol, max_iter, J_in, have_J):
+    """Newton-Broyden for an adhesive inflation state (as solvers.newton_solve, 3 unknowns).
+
+    ``J_in`` (the previous edge step's Jacobian, ``have_J``) is reused with rank-one updates and
+    rebuilt by forward differences, with a backtracking line search, only when a step fails to
+    halve the residual. Returns ``(status, zz, iterations, residual, J)``.
+    """
     zz = zz_in.copy()
+    J = J_in.copy()
     st, a, b, c = _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
                                       R, xa, mf, txs, tss, npts, n, x0)
     if st != 0:
-        return 2, zz, 0, math.inf
+        return 2, zz, 0, math.inf, J
     r = np.array([a, b, c])
     res = np.max(np.abs(r))
+    fresh = False
+    if not have_J:
+        ok, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
+                                    R, xa, mf, txs, tss, npts, n, x0)
+        if not ok:
+            return 1, zz, 0, res, J
+        fresh = True
     for it in range(max_iter):
         if res < tol:
-            return 0, zz, it, res
-        J = np.empty((3, 3))
-        for j in range(3):
-            hj = 1e-7 * max(1.0, abs(zz[j]))
-            zp = zz.copy()
-            zp[j] += hj
-            st, a, b, c = _inflation_residual(zp, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
-                                              coef, R, xa, mf, txs, tss, npts, n, x0)
-            if st != 0:
-                return 1, zz, it, res
-            J[0, j] = (a - r[0]) / hj
-            J[1, j] = (b - r[1]) / hj
-            J[2, j] = (c - r[2]) / hj
+            return 0, zz, it, res, J
         d = _solve_small(J, -r)
+        if not np.all(np.isfinite(d)):
+            return 1, zz, it, res, J
         sc = 1.0
         ok = False
-        for _ in range(30):
+        for _ in range(30 if fresh else 1):
             zt = zz + sc * d
             st, a, b, c = _inflation_residual(zt, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
                                               coef, R, xa, mf, txs, tss, npts, n, x0)
             if st == 0:
                 rt = np.array([a, b, c])
                 rn = np.max(np.abs(rt))
-                if rn < res or rn < tol:
+                if rn < 0.5 * res or rn < tol or (fresh and rn < res):
+                    e = sc * d
+                    y = rt - r - J @ e
+                    J += np.outer(y, e) / (e @ e)
                     zz, r, res = zt, rt, rn
                     ok = True
                     break
             sc *= 0.5
-        if not ok:
-            return 1, zz, it + 1, res
-    return (0 if res < tol else 1), zz, max_iter, res
+        if ok:
+            fresh = False
+            continue
+        if fresh:
+            return 1, zz, it + 1, res, J
+        ok2, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
+                                     R, xa, mf, txs, tss, npts, n, x0)
+        if not ok2:
+            return 1, zz, it + 1, res, J
+        fresh = True
+    return (0 if res < tol else 1), zz, max_iter, res, J
 
 
 @njit(cache=True)
@@ -573,6 +605,7 @@ class AdhesiveSolver:
         self.n = settings.n
         self.h = 1.0 / (case.beta * settings.n)
         self.x0 = settings.x0_frac * self.h
+        self._jac: dict[bool, np.ndarray] = {}  # last Jacobian per kind of inflation solve
 
     def _args(self):
         c = self.case
@@ -592,10 +625,17 @@ class AdhesiveSolver:
         txs, tss, npts = lm.stencil(0.0)
         fix_x = x_edge is not None
         zz = np.array(guess, dtype=float)
-        st, zz, it, res = newton_inflation(zz, fix_x, x_edge if fix_x else 0.0,
-                                           p if p is not None else 0.0, *self._args(), self.h,
-                                           lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n,
-                                           self.x0, s.tol, s.max_iter)
+        args = (fix_x, x_edge if fix_x else 0.0, p if p is not None else 0.0, *self._args(),
+                self.h, lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n, self.x0, s.tol,
+                s.max_iter)
+        J = self._jac.get(fix_x)
+        st, zz1, it, res, Jn = newton_inflation(zz, *args, J if J is not None else np.eye(3),
+                                                J is not None)
+        if st != 0 and J is not None:  # a stale Jacobian: start afresh
+            st, zz1, it, res, Jn = newton_inflation(zz, *args, np.eye(3), False)
+        zz = zz1
+        if st == 0:
+            self._jac[fix_x] = Jn
         what = f"inflation state x*={x_edge:.6g}" if fix_x else f"inflation state p={p:.6g}"
         if st != 0:
             self.fail(what, f"residual {res:.3g} after {it} iterations, guess {guess}")
