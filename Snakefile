@@ -8,10 +8,13 @@ from pathlib import Path
 # run from a source tree without install (the scripts' interpreters inherit PYTHONPATH)
 SRC = str(Path(workflow.basedir) / "src")
 sys.path.insert(0, SRC)
-os.environ["PYTHONPATH"] = os.pathsep.join([SRC, *filter(None, [os.environ.get("PYTHONPATH")])])
+os.environ.update(PYTHONPATH=os.pathsep.join([SRC, *filter(None, [os.environ.get("PYTHONPATH")])]))
 from membrane_contact import config as mcconfig
 
 configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
 
 # Schema + physics validation, before any rule runs: one line, non-zero exit, nothing written.
 try:
@@ -22,15 +25,22 @@ except mcconfig.ConfigError as err:
     sys.exit(1)
 
 
+include: "workflow/rules/common.smk"
 include: "workflow/rules/grid.smk"
 include: "workflow/rules/inflation.smk"
 include: "workflow/rules/deflation.smk"
 include: "workflow/rules/peel.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/products.smk"
 include: "workflow/rules/benchmark.smk"
+
+
+# cheap bookkeeping jobs run on the submitting host under a cluster executor (profiles/slurm)
+localrules: all, grid, paper_comparison, archive, archive_verify
 
 
 rule all:
     input:
         "results/grid/runs.json",
-        expand("results/figures/{fig}.{ext}", fig=CFG["targets"], ext=["pdf", "png"]),
+        target_figures(),
+        "results/paper_comparison.md",

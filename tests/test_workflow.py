@@ -77,6 +77,35 @@ def test_dry_run_all_plans_every_figure(wf):
     assert jobs["deflation"].count("results/runs/fig05/deflation") == 1
     assert sorted(jobs["numba_cache"]) == ["results/grid/numba-adhesive.txt",
                                            "results/grid/numba-free.txt"]
+    assert jobs["paper_comparison"] == ["results/paper_comparison.md"]
+    assert "archive" not in jobs  # a separate target
+
+
+def test_dry_run_archive_target(wf):
+    jobs = planned(smk(wf, "-n", "archive_verify").stdout)
+    sys.path.insert(0, str(wf / "src"))
+    from membrane_contact.archive import archive_name
+
+    assert jobs["archive"] == [f"results/archive/{archive_name()}.tar.gz"]
+    assert jobs["archive_verify"][0].endswith(".verified.txt")
+    assert len(jobs["figure"]) == 12 and jobs["paper_comparison"]
+
+
+def test_profiles(wf):
+    """The default profile is picked up automatically; the SLURM profile parses and plans (with
+    the executor overridden: the tests do not need snakemake-executor-plugin-slurm)."""
+    shutil.copytree(ROOT / "profiles", wf / "profiles")
+    for name in ("default", "slurm"):
+        prof = yaml.safe_load((wf / "profiles" / name / "config.yaml").read_text())
+        assert isinstance(prof, dict) and prof
+    res = smk(wf, "-n", "results/figures/fig07.pdf")
+    assert res.returncode == 0, res.stderr
+    assert "workflow specific profile profiles/default" in res.stderr
+    assert runs_of(planned(res.stdout)) == {"fig07/inflation"}
+    res = smk(wf, "-n", "--profile", "profiles/slurm", "--executor", "local",
+              "results/figures/fig07.pdf")
+    assert res.returncode == 0, res.stderr
+    assert runs_of(planned(res.stdout)) == {"fig07/inflation"}
 
 
 @pytest.mark.parametrize("where, key, value, expected", [

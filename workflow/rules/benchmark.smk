@@ -16,5 +16,7 @@ rule work_precision:
     log:
         "results/logs/benchmarks/work_precision.log",
     threads: workflow.cores
+    conda:
+        "../envs/membrane-contact.yaml"
     shell:
         "python benchmarks/work_precision.py results/benchmarks > {log} 2>&1"

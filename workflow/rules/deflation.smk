@@ -15,5 +15,7 @@ rule deflation:
         solver=CFG["solver"],
     log:
         "results/logs/runs/{fig}_deflation.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     script:
         "../scripts/run_stage.py"

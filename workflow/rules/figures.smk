@@ -1,7 +1,7 @@
 # Stage 4: figures. Plotting only reads run datasets; editing plotting code reruns no solve (the
-# plotting modules and style are inputs here, not of the run rules).
-PLOTTING_CODE = sorted(str(f) for f in (Path(membrane_contact.__file__).parent / "plotting").glob("*")
-                       if f.suffix in (".py", ".mplstyle"))
+# plotting modules and style are inputs here, not of the run rules). The PNG of each figure goes
+# into the report (`snakemake --report results/report.html`) with a caption generated from the
+# figure's config entry (workflow/report/figure.rst).
 
 
 rule figure:
@@ -11,12 +11,15 @@ rule figure:
                                stage=mcconfig.figure_stages(CFG, wc.fig)),
     output:
         pdf="results/figures/{fig}.pdf",
-        png="results/figures/{fig}.png",
+        png=report("results/figures/{fig}.png", caption="../report/figure.rst",
+                   category="Figures", labels={"figure": "{fig}"}),
     wildcard_constraints:
         fig="|".join(CFG["figures"]),
     params:
         spec=lambda wc: mcconfig.figure_spec(CFG, wc.fig),
     log:
         "results/logs/figures/{fig}.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     script:
         "../scripts/figure.py"

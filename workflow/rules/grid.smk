@@ -1,19 +1,4 @@
 # Stage 0: the set of runs the target figures need (a record), and the one-time numba compile.
-# Helpers shared by the run rules: which figures have runs at a stage, and the solver code they
-# track (editing it reruns the solves; plotting code is tracked by the figure rule only).
-import membrane_contact
-
-SOLVER_MODULES = ["physics", "integrator", "solvers", "paths", "runs", "datasets", "adhesive",
-                  "peel", "warmup"]
-SOLVER_CODE = [str(Path(membrane_contact.__file__).parent / f"{m}.py") for m in SOLVER_MODULES]
-
-
-def figures_with(stage):
-    """Wildcard constraint matching exactly the figures that have runs at ``stage``."""
-    figs = mcconfig.figures_with_stage(CFG, stage)
-    return "|".join(figs) if figs else "(?!x)x"
-
-
 rule grid:
     output:
         "results/grid/runs.json",
@@ -21,6 +6,8 @@ rule grid:
         runs=mcconfig.runs_for(CFG),
     log:
         "results/logs/grid.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     script:
         "../scripts/grid.py"
 
@@ -36,5 +23,7 @@ rule numba_cache:
         part="free|adhesive",
     log:
         "results/logs/numba_cache_{part}.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     script:
         "../scripts/numba_cache.py"

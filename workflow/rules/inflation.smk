@@ -16,5 +16,7 @@ rule inflation:
         solver=CFG["solver"],
     log:
         "results/logs/runs/{fig}_inflation.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     script:
         "../scripts/run_stage.py"

@@ -15,5 +15,7 @@ rule peel:
         solver=CFG["solver"],
     log:
         "results/logs/runs/{fig}_peel.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     script:
         "../scripts/run_stage.py"

@@ -1,0 +1,24 @@
+"""`snakemake --report` builds after a small run (Fig 7 only), one caption per figure naming the
+paper's figure number, the runs and their parameters."""
+import pytest
+import yaml
+
+from test_workflow import smk, wf  # noqa: F401 - wf is a fixture
+
+pytestmark = pytest.mark.slow
+
+
+def test_report_builds_with_figure_captions(wf):
+    (wf / "small.yaml").write_text(yaml.safe_dump({"targets": ["fig07"]}))
+    res = smk(wf, "--configfile", "small.yaml")
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert (wf / "results/paper_comparison.md").is_file()
+    res = smk(wf, "--report", "results/report.html", "--configfile", "small.yaml")
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "Report created" in res.stderr + res.stdout
+    assert "WARNING" not in res.stderr, res.stderr  # captions are valid reStructuredText
+    html = (wf / "results/report.html").read_text()
+    # the caption of Fig 7: paper figure number, what is plotted, the runs and their parameters
+    for text in ("Fig. 7", "reproduced as", "fig07a", "fig07b", "listed pressures p = 0, 1.64, 4.82, 5.95",
+                 "path to p = 7", "isotropic zone", "method fast"):
+        assert text in html, text

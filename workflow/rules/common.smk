@@ -1,0 +1,29 @@
+# Helpers shared by the rules: the code each stage tracks (editing solver code reruns the solves,
+# editing plotting code reruns the figures only), which figures have runs at a stage, the archive
+# name. No rules here.
+import membrane_contact
+from membrane_contact.archive import archive_name
+
+PKG = Path(membrane_contact.__file__).parent
+SOLVER_MODULES = ["physics", "integrator", "solvers", "paths", "runs", "datasets", "adhesive",
+                  "peel", "warmup"]
+SOLVER_CODE = [str(PKG / f"{m}.py") for m in SOLVER_MODULES]
+PLOTTING_CODE = sorted(str(f) for f in (PKG / "plotting").glob("*")
+                       if f.suffix in (".py", ".mplstyle"))
+ARCHIVE = archive_name()  # membrane-contact-<version>
+
+
+def figures_with(stage):
+    """Wildcard constraint matching exactly the figures that have runs at ``stage``."""
+    figs = mcconfig.figures_with_stage(CFG, stage)
+    return "|".join(figs) if figs else "(?!x)x"
+
+
+def target_run_dirs():
+    """The run-dataset directories of the default targets (results/runs/{fig}/{stage})."""
+    return [f"results/runs/{fig}/{stage}" for fig in CFG["targets"]
+            for stage in mcconfig.figure_stages(CFG, fig)]
+
+
+def target_figures():
+    return expand("results/figures/{fig}.{ext}", fig=CFG["targets"], ext=["pdf", "png"])

@@ -1,0 +1,49 @@
+# Stage 5: what the users take away. The paper comparison (part of `all`), the results archive
+# (target `archive`) and its verification (target `archive_verify`). Nothing here solves.
+
+
+rule paper_comparison:
+    input:
+        code=str(PKG / "claims.py"),
+        runs=target_run_dirs(),
+    output:
+        report("results/paper_comparison.md", caption="../report/paper_comparison.rst",
+               category="Paper comparison"),
+    log:
+        "results/logs/paper_comparison.log",
+    conda:
+        "../envs/membrane-contact.yaml"
+    script:
+        "../scripts/paper_comparison.py"
+
+
+rule archive:
+    input:
+        code=str(PKG / "archive.py"),
+        runs=target_run_dirs(),
+        figures=target_figures(),
+        comparison="results/paper_comparison.md",
+        table="results/grid/runs.json",
+    output:
+        f"results/archive/{ARCHIVE}.tar.gz",
+    params:
+        config=CFG,  # the resolved configuration (defaults filled), archived as config/config.yaml
+    log:
+        "results/logs/archive.log",
+    conda:
+        "../envs/membrane-contact.yaml"
+    script:
+        "../scripts/archive.py"
+
+
+rule archive_verify:
+    input:
+        f"results/archive/{ARCHIVE}.tar.gz",
+    output:
+        f"results/archive/{ARCHIVE}.verified.txt",
+    log:
+        "results/logs/archive_verify.log",
+    conda:
+        "../envs/membrane-contact.yaml"
+    script:
+        "../scripts/archive_verify.py"
