@@ -176,3 +176,12 @@ def test_edit_fig07_entry_reruns_only_fig07(wf):
         fh.write("# edited\n")
     jobs = planned(smk(wf, "-n", "results/figures/fig07.pdf").stdout)
     assert runs_of(jobs) == {"fig07/inflation"}
+
+
+def test_readme_schema_is_generated():
+    """The README's dataset-schema section equals `python -m membrane_contact.archive schema`."""
+    from membrane_contact.archive import schema_tables
+
+    text = (ROOT / "README.md").read_text()
+    section = text.split("<!-- schema:begin -->\n", 1)[1].split("<!-- schema:end -->", 1)[0]
+    assert section == schema_tables(), "regenerate: python -m membrane_contact.archive schema"

@@ -17,6 +17,7 @@ Command line (no Snakemake, no solver, no numba needed)::
     python -m membrane_contact.archive verify  <unpacked dir | .tar.gz>
     python -m membrane_contact.archive render  <unpacked dir> fig07 [--out DIR]
     python -m membrane_contact.archive build   <results dir> <resolved config.yaml> <out.tar.gz>
+    python -m membrane_contact.archive schema  (the dataset schema as markdown, as in the README)
 
 ``verify`` recomputes every checksum, rejects files missing from or absent in the manifest, and
 opens every dataset checking the schema's required attributes; it exits non-zero on any problem.
@@ -314,6 +315,22 @@ def extract(tarball, dest) -> Path:
     return _root(dest)
 
 
+def schema_tables() -> str:
+    """Markdown tables of the dataset schema (:data:`datasets.VARIABLES`, ``PEEL_VARIABLES``),
+    as printed in the README (``python -m membrane_contact.archive schema``)."""
+    from . import datasets
+
+    out = []
+    for title, reg in (("Inflation and deflation runs (`datasets.VARIABLES`)", datasets.VARIABLES),
+                       ("Peel runs (`datasets.PEEL_VARIABLES`)", datasets.PEEL_VARIABLES)):
+        out += [f"{title}:", "", "| name | dims | units | meaning |", "|---|---|---|---|"]
+        out += [f"| `{n}` | {', '.join(d)} | {u} | {m} |" for n, (d, u, m) in reg.items()]
+        out.append("")
+    out.append("Global attributes of every dataset (`datasets.REQUIRED_ATTRS`): "
+               + ", ".join(f"`{a}`" for a in datasets.REQUIRED_ATTRS) + ".")
+    return "\n".join(out) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m membrane_contact.archive",
                                  description=__doc__.split("\n\n")[0])
@@ -328,7 +345,11 @@ def main(argv=None) -> int:
     b.add_argument("results")
     b.add_argument("config", help="resolved config YAML")
     b.add_argument("out")
+    sub.add_parser("schema", help="print the dataset schema as markdown tables")
     args = ap.parse_args(argv)
+    if args.cmd == "schema":
+        print(schema_tables(), end="")
+        return 0
     if args.cmd == "verify":
         p = Path(args.path)
         if p.is_file():
