@@ -492,7 +492,7 @@ def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
         if res < tol:
             return 0, zz, it, res, J
         d = _solve_small(J, -r)
-        if not np.all(np.isfinite(d)):
+        if not (math.isfinite(d[0]) and math.isfinite(d[1]) and math.isfinite(d[2])):
             return 1, zz, it, res, J
         sc = 1.0
         ok = False
@@ -505,8 +505,11 @@ def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
                 rn = np.max(np.abs(rt))
                 if rn < 0.5 * res or rn < tol or (fresh and rn < res):
                     e = sc * d
-                    y = rt - r - J @ e
-                    J += np.outer(y, e) / (e @ e)
+                    ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+                    for i in range(3):
+                        yi = rt[i] - r[i] - (J[i, 0] * e[0] + J[i, 1] * e[1] + J[i, 2] * e[2])
+                        for j in range(3):
+                            J[i, j] += yi * e[j] / ee
                     zz, r, res = zt, rt, rn
                     ok = True
                     break

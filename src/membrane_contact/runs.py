@@ -72,6 +72,9 @@ def run_stage(stage: str, specs: dict, settings: Settings, out_dir, parent_dir=N
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    job_tic = time.perf_counter()
+    log(f"{stage}: {len(specs)} run(s): {', '.join(specs)}")
+    states, residuals = 0, []
     for name, spec in specs.items():
         tic = time.perf_counter()
         if stage == "inflation":
@@ -93,3 +96,10 @@ def run_stage(stage: str, specs: dict, settings: Settings, out_dir, parent_dir=N
                 raise ValueError(f"unknown stage {stage!r}")
         datasets.write(ds, out_dir / f"{name}.nc")
         log(f"[{name}] {stage} written ({time.perf_counter() - tic:.3f} s)")
+        states += ds.sizes.get("step", ds.sizes.get("point", 0))
+        if "residual" in ds:
+            residuals.append(float(ds["residual"].max()))
+    unit = "peel states" if stage == "peel" else "load steps"
+    log(f"summary {stage}: {len(specs)} run(s), {states} {unit}, "
+        f"{time.perf_counter() - job_tic:.2f} s, max residual "
+        + (f"{max(residuals):.2e}" if residuals else "n/a (peel datasets carry G, not residuals)"))

@@ -11,6 +11,38 @@ import time
 PARTS = ("free", "adhesive")
 
 
+def _adhesive_kernels():
+    """Call each adhesive kernel once with the argument types the runs use, without a free path
+    (so this part compiles beside the ``free`` part instead of after it)."""
+    import numpy as np
+
+    from . import adhesive as adh
+
+    h, n, x0 = 0.1, 10, 1e-3
+    lm = adh.LockedMap(h, 1.1, 4)
+    lm.freeze(h, 1.1)
+    lm(np.array([0.05]))
+    lm.slope(np.array([0.05]))
+    mat = (0.1, 1.0, 50.0, 0.5)
+    txs, tss, npts = lm.stencil(0.0)
+    calls = [
+        lambda: adh.shoot_locked(0.55, 2.0, h, 1, 1.0, *mat, h, lm.coef, lm.R, lm.xa, lm.m, n,
+                                 x0, np.zeros((n + 1, 4))),
+        lambda: adh.newton_contact(np.array([0.55, 1.1]), 2.0, 0.1, *mat, h, lm.coef, lm.R,
+                                   lm.xa, lm.m, n, x0, 1e-12, 2),
+    ] + [
+        lambda fx=fix_x: adh.newton_inflation(np.array([0.55, 2.0, 1.1]), fx, 0.2, 2.0, *mat, h,
+                                              lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, n, x0,
+                                              1e-12, 2, np.eye(3), False)
+        for fix_x in (True, False)
+    ]
+    for call in calls:
+        try:  # compiled on the call; the dummy state itself may divide by zero
+            call()
+        except ArithmeticError:
+            pass
+
+
 def compile_kernels(part: str, log=print) -> float:
     """Tiny solves that compile one part: ``free`` (free and frictionless shooting) or
     ``adhesive`` (adhesive inflation, deflation and peeling). The paper method compiles on its
@@ -24,12 +56,7 @@ def compile_kernels(part: str, log=print) -> float:
     if part == "free":
         run_inflation(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "warm"), s, [2.5], log=quiet)
     elif part == "adhesive":
-        from .adhesive import run_deflation
-        from .peel import run_peel
-
-        ds = run_inflation(Case(0.1, 1.0, 50.0, 0.5, "adhesive", "warm"), s, [2.5], log=quiet)
-        run_deflation(ds, s, [2.0], 2.5, log=quiet)
-        run_peel(ds, s, [1.5], 3, log=quiet)
+        _adhesive_kernels()
     else:
         raise ValueError(f"unknown kernel part {part!r} (known: {', '.join(PARTS)})")
     wall = time.perf_counter() - tic

@@ -11,11 +11,12 @@ rule deflation:
     wildcard_constraints:
         fig=figures_with("deflation"),
     params:
-        runs=lambda wc: mcconfig.stage_runs(CFG, wc.fig, "deflation"),
-        solver=CFG["solver"],
+        runs=lambda wc: json_arg(mcconfig.stage_runs(CFG, wc.fig, "deflation")),
+        solver=json_arg(CFG["solver"]),
     log:
         "results/logs/runs/{fig}_deflation.log",
     conda:
         "../envs/membrane-contact.yaml"
-    script:
-        "../scripts/run_stage.py"
+    shell:
+        "python {SCRIPTS}/run_stage.py deflation --runs {params.runs:q} --solver {params.solver:q}"
+        " --out {output:q} --parents {input.parents:q} --log {log:q}"

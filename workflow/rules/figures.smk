@@ -16,10 +16,12 @@ rule figure:
     wildcard_constraints:
         fig="|".join(CFG["figures"]),
     params:
-        spec=lambda wc: mcconfig.figure_spec(CFG, wc.fig),
+        spec=lambda wc: json_arg(mcconfig.figure_spec(CFG, wc.fig)),  # for the command line
+        figure=lambda wc: mcconfig.figure_spec(CFG, wc.fig),  # the same, for the report caption
     log:
         "results/logs/figures/{fig}.log",
     conda:
         "../envs/membrane-contact.yaml"
-    script:
-        "../scripts/figure.py"
+    shell:
+        "python {SCRIPTS}/figure.py --spec {params.spec:q} --runs {input.runs:q}"
+        " --pdf {output.pdf:q} --png {output.png:q} --log {log:q}"

@@ -15,8 +15,6 @@ rule grid:
 rule numba_cache:
     input:
         code=SOLVER_CODE,
-        # the adhesive kernels call the free ones: compile those once, first
-        free=lambda wc: ["results/grid/numba-free.txt"] if wc.part == "adhesive" else [],
     output:
         "results/grid/numba-{part}.txt",
     wildcard_constraints:
@@ -25,5 +23,5 @@ rule numba_cache:
         "results/logs/numba_cache_{part}.log",
     conda:
         "../envs/membrane-contact.yaml"
-    script:
-        "../scripts/numba_cache.py"
+    shell:
+        "python {SCRIPTS}/numba_cache.py {wildcards.part} --out {output:q} --log {log:q}"

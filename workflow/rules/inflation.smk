@@ -12,11 +12,12 @@ rule inflation:
     wildcard_constraints:
         fig=figures_with("inflation"),
     params:
-        runs=lambda wc: mcconfig.stage_runs(CFG, wc.fig, "inflation"),
-        solver=CFG["solver"],
+        runs=lambda wc: json_arg(mcconfig.stage_runs(CFG, wc.fig, "inflation")),
+        solver=json_arg(CFG["solver"]),
     log:
         "results/logs/runs/{fig}_inflation.log",
     conda:
         "../envs/membrane-contact.yaml"
-    script:
-        "../scripts/run_stage.py"
+    shell:
+        "python {SCRIPTS}/run_stage.py inflation --runs {params.runs:q} --solver {params.solver:q}"
+        " --out {output:q} --log {log:q}"

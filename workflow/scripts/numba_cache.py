@@ -1,10 +1,18 @@
-"""Thin adapter: compile one part of the numba kernels (results/grid/numba-{part}.txt)."""
+"""Command-line adapter (run by a shell rule): compile one part of the numba kernels.
+
+    python numba_cache.py PART --out FILE --log FILE
+"""
+import argparse
 from pathlib import Path
 
-from membrane_contact.warmup import compile_kernels
+from membrane_contact.warmup import PARTS, compile_kernels
 from membrane_contact.workflow_io import logger
 
-sm = snakemake  # noqa: F821
-with logger(sm.log[0]) as log:
-    wall = compile_kernels(sm.wildcards.part, log=log)
-    Path(sm.output[0]).write_text(f"numba kernels ({sm.wildcards.part}) ready in {wall:.2f} s\n")
+ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap.add_argument("part", choices=PARTS)
+ap.add_argument("--out", required=True)
+ap.add_argument("--log", required=True)
+a = ap.parse_args()
+with logger(a.log) as log:
+    wall = compile_kernels(a.part, log=log)
+    Path(a.out).write_text(f"numba kernels ({a.part}) ready in {wall:.2f} s\n")

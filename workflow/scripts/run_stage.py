@@ -1,31 +1,25 @@
-"""Thin adapter: the runs of one figure at one stage -> results/runs/{fig}/{stage}/<run>.nc.
+"""Command-line adapter (run by a shell rule): the runs of one figure at one stage.
 
-The run functions log progress lines and a "done: N steps, T s, max residual R" line per run; this
-adapter adds one summary line for the whole job (runs, load steps or peel states, wall time, max
-residual over the job's datasets).
+    python run_stage.py STAGE --runs JSON --solver JSON --out DIR [--parents DIR] --log FILE
+
+writes DIR/<run>.nc for each run of ``--runs`` (config.stage_runs) through
+:func:`membrane_contact.runs.run_stage`, which also logs the per-run progress and a job summary.
 """
-import time
-from pathlib import Path
+import argparse
+import json
 
-from membrane_contact import datasets
 from membrane_contact.config import settings_of
 from membrane_contact.runs import run_stage
 from membrane_contact.workflow_io import logger
 
-sm = snakemake  # noqa: F821
-stage = Path(sm.output[0]).name
-with logger(sm.log[0]) as log:
-    tic = time.perf_counter()
-    log(f"{sm.wildcards.fig}/{stage}: {len(sm.params.runs)} run(s): {', '.join(sm.params.runs)}")
-    run_stage(stage, sm.params.runs, settings_of(sm.params.solver), sm.output[0],
-              parent_dir=sm.input.get("parents"), log=log)
-    steps, res = 0, []
-    for name in sm.params.runs:
-        ds = datasets.read(Path(sm.output[0]) / f"{name}.nc")
-        steps += ds.sizes.get("step", ds.sizes.get("point", 0))
-        if "residual" in ds:
-            res.append(float(ds["residual"].max()))
-    unit = "peel states" if stage == "peel" else "load steps"
-    log(f"summary {sm.wildcards.fig}/{stage}: {len(sm.params.runs)} run(s), {steps} {unit}, "
-        f"{time.perf_counter() - tic:.2f} s, max residual "
-        + (f"{max(res):.2e}" if res else "n/a (peel datasets carry G, not residuals)"))
+ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap.add_argument("stage", choices=["inflation", "deflation", "peel"])
+ap.add_argument("--runs", required=True, help="run specs as JSON (name -> spec)")
+ap.add_argument("--solver", required=True, help="config solver section as JSON")
+ap.add_argument("--out", required=True)
+ap.add_argument("--parents", default=None, help="directory of the parent inflation datasets")
+ap.add_argument("--log", required=True)
+a = ap.parse_args()
+with logger(a.log) as log:
+    run_stage(a.stage, json.loads(a.runs), settings_of(json.loads(a.solver)), a.out,
+              parent_dir=a.parents, log=log)
