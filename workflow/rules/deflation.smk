@@ -4,6 +4,7 @@
 
 rule deflation:
     input:
+        adapter=f"{SCRIPTS}/run_stage.py",
         code=SOLVER_CODE,
         parents="results/runs/{fig}/inflation",
     output:
@@ -18,5 +19,5 @@ rule deflation:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {SCRIPTS}/run_stage.py deflation --runs {params.runs:q} --solver {params.solver:q}"
+        "python {input.adapter:q} deflation --runs {params.runs:q} --solver {params.solver:q}"
         " --out {output:q} --parents {input.parents:q} --log {log:q}"

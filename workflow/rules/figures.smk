@@ -6,6 +6,7 @@
 
 rule figure:
     input:
+        adapter=f"{SCRIPTS}/figure.py",
         code=PLOTTING_CODE,
         runs=lambda wc: expand("results/runs/{fig}/{stage}", fig=wc.fig,
                                stage=mcconfig.figure_stages(CFG, wc.fig)),
@@ -23,5 +24,5 @@ rule figure:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {SCRIPTS}/figure.py --spec {params.spec:q} --runs {input.runs:q}"
+        "python {input.adapter:q} --spec {params.spec:q} --runs {input.runs:q}"
         " --pdf {output.pdf:q} --png {output.png:q} --log {log:q}"

@@ -14,6 +14,7 @@ rule grid:
 
 rule numba_cache:
     input:
+        adapter=f"{SCRIPTS}/numba_cache.py",
         code=SOLVER_CODE,
     output:
         "results/grid/numba-{part}.txt",
@@ -24,4 +25,4 @@ rule numba_cache:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {SCRIPTS}/numba_cache.py {wildcards.part} --out {output:q} --log {log:q}"
+        "python {input.adapter:q} {wildcards.part} --out {output:q} --log {log:q}"

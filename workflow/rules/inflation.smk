@@ -4,6 +4,7 @@
 
 rule inflation:
     input:
+        adapter=f"{SCRIPTS}/run_stage.py",
         code=SOLVER_CODE,
         compiled=lambda wc: expand("results/grid/numba-{part}.txt",
                                    part=mcconfig.kernel_parts(CFG, wc.fig)),
@@ -19,5 +20,5 @@ rule inflation:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {SCRIPTS}/run_stage.py inflation --runs {params.runs:q} --solver {params.solver:q}"
+        "python {input.adapter:q} inflation --runs {params.runs:q} --solver {params.solver:q}"
         " --out {output:q} --log {log:q}"

@@ -4,6 +4,7 @@
 
 rule peel:
     input:
+        adapter=f"{SCRIPTS}/run_stage.py",
         code=SOLVER_CODE,
         parents="results/runs/{fig}/inflation",
     output:
@@ -18,5 +19,5 @@ rule peel:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {SCRIPTS}/run_stage.py peel --runs {params.runs:q} --solver {params.solver:q}"
+        "python {input.adapter:q} peel --runs {params.runs:q} --solver {params.solver:q}"
         " --out {output:q} --parents {input.parents:q} --log {log:q}"
