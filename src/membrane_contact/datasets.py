@@ -182,8 +182,11 @@ def listed(ds: xr.Dataset) -> xr.Dataset:
     return ds.isel(step=np.flatnonzero(ds["kind"].values == 1))
 
 
-def at_pressure(ds: xr.Dataset, p: float, rtol: float = 1e-9) -> xr.Dataset:
-    """The listed state at pressure ``p`` (raises ``KeyError`` if the run did not list it)."""
+def at_pressure(ds: xr.Dataset, p: float, rtol: float = 1e-4) -> xr.Dataset:
+    """The listed state at pressure ``p`` (raises ``KeyError`` if the run did not list it).
+
+    ``rtol`` allows for the paper method, which lands on a pressure to its bisection tolerance.
+    """
     sel = listed(ds)
     i = np.flatnonzero(np.isclose(sel["p"].values, p, rtol=rtol, atol=0.0))
     if i.size == 0:

@@ -27,6 +27,7 @@ KIND_PATH, KIND_LISTED, KIND_ONSET, KIND_FLAT = 0, 1, 2, 3
 class PathPoint:
     state: State
     kind: int  # KIND_*
+    target: float | None = None  # the listed pressure this state was solved for
 
 
 def cap_guess(beta: float, alpha: float, t0: float) -> tuple[float, float, float]:
@@ -79,7 +80,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                 f = (p - a.p) / (b.p - a.p)
                 g = tuple(z(a) + f * (z(b) - z(a)))
                 st = solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
-                found.append((f, PathPoint(st, KIND_LISTED)))
+                found.append((f, PathPoint(st, KIND_LISTED, p)))
                 remaining.remove(p)
         nonlocal onset_done
         if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
@@ -135,7 +136,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     out = []
     for pp in pts:
         out.append(pp)
-        if pp.kind == KIND_LISTED and abs(pp.state.p - p_end) <= 1e-8 * p_end:
+        if pp.kind == KIND_LISTED and pp.target == p_end:
             break
         if pp.state.p > p_end:
             out.pop()

@@ -432,7 +432,8 @@ class MembraneSolver:
                 hi = tm
             else:
                 lo = tm
-            if hi - lo < self.settings.tol * max(1.0, hi):
+            # land on the pressure to the method's tolerance (t0 may move little while p moves much)
+            if abs(st.p - p) <= self.settings.tol * p or hi - lo < 1e-15 * hi:
                 break
         return st
 
