@@ -21,7 +21,7 @@ Methods
                and tol (at fixed n). adhesive.py has no paper variant of the locked-zone solves:
                for the adhesive, deflation and peel cases "paper" means the free path up to contact
                onset by nested bisection, then the same Newton march as "fast".
-    bvp        scipy solve_bvp collocation (benchmarks/collocation.py), setting tol. For the
+    bvp        scipy solve_bvp collocation (membrane_contact.collocation), setting tol. For the
                adhesive cases it solves the state given the reference locked map (the history is
                an ODE in x* that only the march computes), so its time excludes the history.
     energy-fd  peel only: G by energy differences (Richardson in dS) instead of the edge formula.
@@ -53,7 +53,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import collocation as col  # noqa: E402
+from membrane_contact import collocation as col  # noqa: E402
 
 from membrane_contact import datasets  # noqa: E402
 from membrane_contact.adhesive import locked_map_of, run_adhesive_inflation, run_deflation  # noqa: E402

@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_bvp
 from scipy.interpolate import CubicSpline
 
 from membrane_contact import datasets, physics
+from membrane_contact.collocation import locked_state
 from membrane_contact.adhesive import (
     AdhesiveSolver,
     case_of,
@@ -138,73 +138,6 @@ def test_edge_force_continuity_in_deflation(inflation, deflation):
     assert abs(lam1_p - lam1_m) > 1e-2  # lam1 jumps (the paper's claim for deflation)
 
 
-def _theta(x, V, rp, lam2, alpha):
-    """Vectorised Newton for V = x W1(rp/cos th, lam2) sin th (independent of the package's)."""
-    th = np.arcsin(np.clip(V / (x * physics.dw_dlam1(rp, lam2, alpha)), -0.99, 0.99))
-    for _ in range(60):
-        c, s = np.cos(th), np.sin(th)
-        lam1 = rp / c
-        w1 = physics.dw_dlam1(lam1, lam2, alpha)
-        f = x * w1 * s - V
-        df = x * (physics.d2w_dlam1dlam1(lam1, lam2, alpha) * lam1 * s * s / c + w1 * c)
-        step = f / df
-        th = th - step
-        if np.max(np.abs(step)) < 1e-15:
-            break
-    return th
-
-
-def _bvp_state(c, lm, x_edge, mode, p_or_guess, t0_guess, s_guess=None, tol=1e-9):
-    """Independent solve of a locked-zone state with scipy's collocation (solve_bvp).
-
-    A different formulation from the package's shooting: x-form ODEs on the two zones, each
-    mapped to s in [0, 1]. Inner: (eta, V) with eta' = r' tan th, V' = -q r r'; outer: the x-form
-    physics.rhs_free in (rho, eta, lam1, th). Conditions: pole series at x0, continuity of rho,
-    eta and V at the edge, the clamped edge; deflation (mode 1): outer slope s+ is an unknown
-    parameter and p is given; inflation (mode 0): p is an unknown parameter and eta(x*) = l.
-    """
-    x0 = 1e-4
-    X1 = 1.0 / c.beta
-    lam0 = float(lm.slope(0.0)[0])
-
-    def pressure(prm):
-        return prm[1] if mode == 0 else p_or_guess
-
-    def rhs(s, y, prm):
-        p = pressure(prm)
-        xi = x0 + s * (x_edge - x0)
-        xo = x_edge + s * (X1 - x_edge)
-        r, rp = lm(xi), lm.slope(xi)
-        th = _theta(xi, y[1], rp, r / xi, c.alpha)
-        q = p - c.k * (y[0] - c.l)
-        d_out = np.array([physics.rhs_free(xo[j], y[2, j], y[3, j], y[4, j], y[5, j], p, c.alpha,
-                                           c.k, c.l, False) for j in range(s.size)]).T
-        return np.vstack([rp * np.tan(th) * (x_edge - x0), -q * r * rp * (x_edge - x0),
-                          d_out * (X1 - x_edge)])
-
-    def bc(ya, yb, prm):
-        p = pressure(prm)
-        t0 = prm[0]
-        rho0, eta0, lam10, th0 = physics.pole_series(x0, lam0, t0, p - c.k * (t0 - c.l), c.alpha)
-        V0 = x0 * physics.dw_dlam1(lam10, rho0 / x0, c.alpha) * math.sin(th0)
-        r = float(lm(x_edge)[0])
-        lam2 = r / x_edge
-        V_o = x_edge * physics.dw_dlam1(ya[4], lam2, c.alpha) * math.sin(ya[5])
-        last = yb[0] - c.l if mode == 0 else ya[4] * math.cos(ya[5]) - prm[1]
-        return np.array([ya[0] - eta0, ya[1] - V0, ya[2] - r, ya[3] - yb[0], V_o - yb[1], last,
-                         yb[2] - 1.0, yb[3]])
-
-    s = np.linspace(0.0, 1.0, 61)
-    r_e = float(lm(x_edge)[0])
-    y = np.vstack([t0_guess + (c.l - t0_guess) * s, -0.3 * s * x_edge,
-                   r_e + (1.0 - r_e) * s, c.l * (1.0 - s), np.full_like(s, 1.25),
-                   np.full_like(s, -0.6)])
-    prm = [t0_guess, p_or_guess] if mode == 0 else [t0_guess, s_guess]
-    sol = solve_bvp(rhs, bc, s, y, p=prm, tol=tol, bc_tol=1e-12, max_nodes=100000)
-    assert sol.success, sol.message
-    return sol
-
-
 @pytest.mark.parametrize("stage", ["inflation", "deflation"])
 def test_state_against_collocation(inflation, stage):
     """Shooting (n = 200) and scipy collocation agree to <= 1e-6 on an adhesive inflation state
@@ -216,16 +149,16 @@ def test_state_against_collocation(inflation, stage):
     end = ds.isel(step=-1)
     if stage == "inflation":
         t0, p = float(end.t0), float(end.p)
-        sol = _bvp_state(c, lm, lm.x_end, 0, p * 1.02, t0 + 0.005)
-        assert abs(sol.p[0] - t0) <= 1e-6 * t0
-        assert abs(sol.p[1] - p) <= 1e-6 * p
+        t0_c, p_c, _ = locked_state(c, lm, lm.x_end, 0, p * 1.02, t0 + 0.005)
+        assert abs(t0_c - t0) <= 1e-6 * t0
+        assert abs(p_c - p) <= 1e-6 * p
     else:
         dd = run_deflation(ds, Settings(n=200), [1.4], P_END, log=quiet)
         st = datasets.at_pressure(dd, 1.4)
         zz, _, _ = solver.contact_state(lm, 1.4, (float(st.t0), 1.0))
-        sol = _bvp_state(c, lm, lm.x_end, 1, 1.4, zz[0] + 0.005, zz[1] + 0.02)
-        assert abs(sol.p[0] - zz[0]) <= 1e-6 * zz[0]
-        assert abs(sol.p[1] - zz[1]) <= 1e-6 * abs(zz[1])
+        t0_c, s_c, _ = locked_state(c, lm, lm.x_end, 1, 1.4, zz[0] + 0.005, zz[1] + 0.02)
+        assert abs(t0_c - zz[0]) <= 1e-6 * zz[0]
+        assert abs(s_c - zz[1]) <= 1e-6 * abs(zz[1])
 
 
 def test_history_convergence_order():

@@ -7,7 +7,7 @@
 rule work_precision:
     input:
         code=SOLVER_CODE,
-        bench=["benchmarks/work_precision.py", "benchmarks/collocation.py"],
+        bench=["benchmarks/work_precision.py", f"{PKG}/collocation.py"],
     output:
         nc="results/benchmarks/work_precision.nc",
         pdf="results/benchmarks/work_precision.pdf",

@@ -1,4 +1,6 @@
-"""Independent solves by scipy collocation (``solve_bvp``), for the work-precision benchmark.
+"""Independent solves by scipy collocation (``solve_bvp``): the third method.
+
+Used by the work-precision benchmark and by the tests as an independent check of the shooting.
 
 A different discretisation and root finder from the package's shooting: x-form equations (not the
 u = x^2 form), vectorised numpy right-hand sides written here from PHYSICS.md sec. 2 (only the
@@ -9,7 +11,7 @@ residual tolerance ``tol``.
   Unknown parameters ``(lam0, t0)`` (+ the contact radius ``x*`` for frictionless contact: two
   zones, each mapped to ``s in [0, 1]``, split where ``eta = l``).
 * :func:`locked_state` - adhesive inflation end state / deflation state with a given locked map
-  (the collocation of ``tests/test_adhesive.py::_bvp_state``, reused here).
+  Returns ``(t0, p or s+, mesh nodes)``.
 """
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ import math
 import numpy as np
 from scipy.integrate import solve_bvp
 
-from membrane_contact import physics
+from . import physics
 
 X0 = 1e-4  # pole start of the collocation (series truncation O(x0^4) in eta)
 
