@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from test_workflow import ROOT, smk
+from test_workflow import ROOT, copy_workflow, smk
 
 pytestmark = pytest.mark.slow
 
@@ -19,15 +19,7 @@ SMALL = {"targets": ["fig03", "fig07"]}
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     """A workflow copy with the archive of Fig 3 + Fig 7 built, and the archive unpacked."""
-    import shutil
-
-    root = tmp_path_factory.mktemp("wf")
-    for name in ("Snakefile", "workflow", "config", "src"):
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, root / name, ignore=shutil.ignore_patterns("*.egg-info"))
-        else:
-            shutil.copy2(src, root / name)
+    root = copy_workflow(tmp_path_factory.mktemp("wf"))
     (root / "small.yaml").write_text(yaml.safe_dump(SMALL))
     res = smk(root, "archive", "archive_verify", "--configfile", "small.yaml")
     assert res.returncode == 0, res.stderr[-3000:]

@@ -16,16 +16,20 @@ ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 
-@pytest.fixture
-def wf(tmp_path):
-    """A self-contained copy of the workflow (numba caches are copied along with the sources)."""
+def copy_workflow(dst: Path) -> Path:
+    """A self-contained copy of the workflow in ``dst`` (numba caches come along with src/)."""
     for name in ("Snakefile", "workflow", "config", "src"):
         src = ROOT / name
         if src.is_dir():
-            shutil.copytree(src, tmp_path / name, ignore=shutil.ignore_patterns("*.egg-info"))
+            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("*.egg-info"))
         else:
-            shutil.copy2(src, tmp_path / name)
-    return tmp_path
+            shutil.copy2(src, dst / name)
+    return dst
+
+
+@pytest.fixture
+def wf(tmp_path):
+    return copy_workflow(tmp_path)
 
 
 def smk(wf, *args, timeout=600):

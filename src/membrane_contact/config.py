@@ -93,18 +93,15 @@ def _keypath(parts: Iterable) -> str:
     return ".".join(str(p) for p in parts) or "(top level)"
 
 
+_BOUNDS = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=", "exclusiveMaximum": "<"}
+
+
 def _format(err) -> str:
     path = _keypath(err.absolute_path)
     v, kind, val = err.validator_value, err.validator, err.instance
     shown = _show(val)
-    if kind == "minimum":
-        return f"config error: {path} = {shown}: must be >= {_show(v)}"
-    if kind == "exclusiveMinimum":
-        return f"config error: {path} = {shown}: must be > {_show(v)}"
-    if kind == "maximum":
-        return f"config error: {path} = {shown}: must be <= {_show(v)}"
-    if kind == "exclusiveMaximum":
-        return f"config error: {path} = {shown}: must be < {_show(v)}"
+    if kind in _BOUNDS:
+        return f"config error: {path} = {shown}: must be {_BOUNDS[kind]} {_show(v)}"
     if kind == "enum":
         return f"config error: {path} = {shown}: must be one of {', '.join(map(str, v))}"
     if kind == "type":

@@ -82,16 +82,22 @@ def _profiles(ax, ds, panel, mark_edge=False):
     ax.legend(handles, labels, loc="upper right")
 
 
-def _profile_figure(runs, spec, mark_edge=False):
+def _panel_figure(runs, spec, draw):
+    """One axes per panel: ``draw(ax, letter, dataset, panel)``, then the shared axes and label."""
     with style():
         letters = list(spec["panels"])
         fig, axes = panels(len(letters))
         for ax, letter in zip(axes, letters):
             panel = spec["panels"][letter]
-            _profiles(ax, runs[panel["run"]], panel, mark_edge)
+            draw(ax, letter, runs[panel["run"]], panel)
             _axes(ax, spec, letter, panel)
             label(ax, letter, _params(panel))
     return fig
+
+
+def _profile_figure(runs, spec, mark_edge=False):
+    return _panel_figure(runs, spec,
+                         lambda ax, letter, ds, panel: _profiles(ax, ds, panel, mark_edge))
 
 
 def fig03(runs, spec):
@@ -188,15 +194,10 @@ def fig07(runs, spec):
 
 
 def _stretch_pair(runs, spec):
-    with style():
-        fig, axes = panels(2)
-        for ax, letter, name, sym in zip(axes, "ab", ("lam1", "lam2"), (r"$\lambda_1$",
-                                                                          r"$\lambda_2$")):
-            panel = spec["panels"][letter]
-            _along_X(ax, runs[panel["run"]], panel, (name,), sym)
-            _axes(ax, spec, letter, panel)
-            label(ax, letter, _params(panel))
-    return fig
+    """(a) lam1 and (b) lam2 along X."""
+    which = {"a": ("lam1", r"$\lambda_1$"), "b": ("lam2", r"$\lambda_2$")}
+    return _panel_figure(runs, spec, lambda ax, letter, ds, panel: _along_X(
+        ax, ds, panel, (which[letter][0],), which[letter][1]))
 
 
 def fig08(runs, spec):
