@@ -18,9 +18,9 @@ fresh subprocess with ``NUMBA_CACHE_DIR`` pointed at an empty directory.
 Methods
     fast       Newton shooting (Settings(method="fast")), accuracy setting n
     paper      the paper's nested bisection (Settings(method="paper")), settings n (tol 1e-12)
-               and tol (at fixed n). adhesive.py has no paper variant of the locked-zone solves:
-               for the adhesive, deflation and peel cases "paper" means the free path up to contact
-               onset by nested bisection, then the same Newton march as "fast".
+               and tol (at fixed n): solvers.paper_solve on the free path (sec. 3.1),
+               bisection.paper_pair for the locked-zone states (secs. 3.2, 3.3) - the same
+               discrete equations as "fast", another root finder.
     bvp        scipy solve_bvp collocation (membrane_contact.collocation), setting tol. For the
                adhesive cases it solves the state given the reference locked map (the history is
                an ODE in x* that only the march computes), so its time excludes the history.
@@ -66,7 +66,7 @@ P_FREE, P_FRIC, P_ADH, P_DEF, P_PEEL, X_PEEL = 0.409, 4.83, 3.477, 1.4, 1.2, 0.3
 CASES = ["free", "frictionless", "adhesive", "deflation", "peel"]
 QUANTITIES = {"free": ["t0"], "frictionless": ["t0", "rho_star"], "adhesive": ["t0", "rho_star"],
               "deflation": ["t0"], "peel": ["G"]}
-PAPER_CAVEAT = {"adhesive", "deflation", "peel"}
+LOCKED = {"adhesive", "deflation", "peel"}  # cases with a locked zone (adhesive history)
 
 
 def quiet(*_):
@@ -238,6 +238,7 @@ _COMPILE = textwrap.dedent("""
     twice("paper free/frictionless", lambda: (wp.free_like("free", Settings("paper", n=25)),
                                               wp.free_like("frictionless", Settings("paper", n=25))))
     twice("adhesive + deflation", lambda: wp.deflation(Settings(n=50)))
+    twice("paper adhesive + deflation", lambda: wp.deflation(Settings("paper", n=16)))
     twice("peel", lambda: wp.peel_state(Settings(n=50), fd=True))
     print(json.dumps(out))
 """)
@@ -289,12 +290,14 @@ def peak_memory(n, n_extent):
 def plan(quick):
     if quick:
         return dict(fast_n=[25, 50, 100], paper_n=[12, 25], paper_tol=[1e-6, 1e-10], paper_tol_n=50,
-                    adh_fast_n=[25, 50, 100], adh_paper_n=[25], bvp_tol=[1e-5, 1e-8],
+                    adh_fast_n=[25, 50, 100], adh_paper_n=[25], adh_paper_tol=[],
+                    adh_paper_tol_n=25, bvp_tol=[1e-5, 1e-8],
                     ref_n=800, ref_adh_n=400, ref_bvp_tol=1e-9, repeats=5,
                     steps_ds=[0.06, 0.03, 0.015], peel_sizes=[5, 10, 20], mem=(200, 10))
     return dict(fast_n=[12, 25, 50, 100, 200, 400, 800], paper_n=[12, 25, 50, 100, 200],
                 paper_tol=[1e-6, 1e-8, 1e-9, 1e-10, 1e-11], paper_tol_n=200,
-                adh_fast_n=[25, 50, 100, 200, 400, 800], adh_paper_n=[25, 50, 100, 200],
+                adh_fast_n=[25, 50, 100, 200, 400, 800], adh_paper_n=[25, 50, 100],
+                adh_paper_tol=[1e-6, 1e-8, 1e-10], adh_paper_tol_n=50,
                 bvp_tol=[1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9], ref_n=3200, ref_adh_n=1600,
                 ref_bvp_tol=1e-10, repeats=5,
                 steps_ds=[0.06, 0.03, 0.015, 0.0075, 0.00375], peel_sizes=[5, 10, 20, 40, 80],
@@ -389,7 +392,7 @@ def main(argv=None):
             return None
 
     for name in CASES:
-        adh = name in PAPER_CAVEAT
+        adh = name in LOCKED
         for n in (P["adh_fast_n"] if adh else P["fast_n"]):
             s = Settings(n=n)
             got = attempt("fast", name, "n", n, lambda: run_case(name, s))
@@ -400,12 +403,11 @@ def main(argv=None):
             got = attempt("paper", name, "n", n, lambda: run_case(name, s))
             if got:
                 record("paper", name, "n", n, n, s.tol, *got)
-        if not adh:
-            for tol in P["paper_tol"]:
-                s = Settings("paper", n=P["paper_tol_n"], tol=tol)
-                got = attempt("paper", name, "tol", tol, lambda: run_case(name, s))
-                if got:
-                    record("paper", name, "tol", tol, s.n, tol, *got)
+        for tol in P["adh_paper_tol" if adh else "paper_tol"]:
+            s = Settings("paper", n=P["adh_paper_tol_n" if adh else "paper_tol_n"], tol=tol)
+            got = attempt("paper", name, "tol", tol, lambda: run_case(name, s))
+            if got:
+                record("paper", name, "tol", tol, s.n, tol, *got)
         if name == "peel":
             for n in P["adh_fast_n"]:
                 s = Settings(n=n)
@@ -524,7 +526,7 @@ def plot(out, rows, scal, mach):
             color, marker = STYLE[m]
             ls = "--" if (m == "paper" and sn == "tol") else "-"
             ax.loglog(t, np.maximum(e, 1e-16), marker=marker, color=color, ms=4, ls=ls,
-                      label=f"{m} ({sn})" + (" *" if m == "paper" and cs in PAPER_CAVEAT else ""))
+                      label=f"{m} ({sn})")
         ax.axhline(1e-6, color="0.6", lw=0.8, ls=":")
         q = "/".join(QUANTITIES[cs])
         ax.set_title(f"{cs}: rel. error in {q}", fontsize=10)
@@ -552,9 +554,8 @@ def plot(out, rows, scal, mach):
     ax.set_title("scaling: grid size (fast)", fontsize=10)
     ax.legend(fontsize=7)
     axs.flat[7].axis("off")
-    axs.flat[7].text(0.0, 0.9, "* paper: nested bisection on the free path\n"
-                     "  to contact onset, then the Newton march\n"
-                     "  (no paper variant of the locked zone)\n\n"
+    axs.flat[7].text(0.0, 0.9, "paper: nested bisection (secs. 3.1-3.3) of the\n"
+                     "  same discrete equations as fast\n\n"
                      "bvp on adhesive cases: state given the\n"
                      "  reference locked map (no history cost)\n\n"
                      "dotted: 1e-6", fontsize=8, va="top")
@@ -568,20 +569,42 @@ def plot(out, rows, scal, mach):
     plt.close(fig)
 
 
+def front(pts):
+    """Work-precision front ``[(time, error)]``: the runs no cheaper run is more accurate than."""
+    out = []
+    for t, e, _ in sorted(pts):
+        if not out or e < out[-1][1]:
+            out.append((t, e))
+    return out
+
+
+def time_at_error(fr, err):
+    """Time the front ``fr`` needs for relative error ``err``: log-log interpolation between its
+    runs; the cheapest run's time where even that is more accurate; None beyond its best."""
+    if err >= fr[0][1]:
+        return fr[0][0]
+    for (t1, e1), (t2, e2) in zip(fr, fr[1:]):
+        if e2 <= err <= e1:
+            f = math.log(err / e1) / math.log(e2 / e1)
+            return math.exp(math.log(t1) + f * math.log(t2 / t1))
+    return None
+
+
 def speedups(rows):
-    """Per case: fast vs paper time to reach at least each accuracy the paper method reaches."""
+    """Per case, for each paper-method run: its time over the time the fast method needs for the
+    same error (log-log interpolation on the fast front). ``[(error, ratio, paper setting)]``."""
     cur = _curves(rows)
     res = {}
     for cs in CASES:
-        fast = [p for (c2, m, sn), v in cur.items() if c2 == cs and m == "fast" for p in v]
-        paper = [p for (c2, m, sn), v in cur.items() if c2 == cs and m == "paper" for p in v]
+        fast = front([p for (c2, m, sn), v in cur.items() if c2 == cs and m == "fast" for p in v])
+        paper = [(tp, ep, f"{sn}={sv:g}") for (c2, m, sn), v in cur.items()
+                 if c2 == cs and m == "paper" for tp, ep, sv in v]
         ratios = []
-        for tp, ep, sv in paper:
-            tf = [t for t, e, _ in fast if e <= ep]
-            tpp = [t for t, e, _ in paper if e <= ep]
-            if tf and tpp:
-                ratios.append((ep, min(tpp) / min(tf)))
-        res[cs] = ratios
+        for tp, ep, label in paper:
+            tf = time_at_error(fast, ep)
+            if tf is not None:
+                ratios.append((ep, tp / tf, label))
+        res[cs] = sorted(ratios)
     return res
 
 
@@ -614,16 +637,16 @@ def summary(rows, scal, refs, checks, comp, mem, mach, P, wall, failures):
                 w(f"| {m} | {sn}={sv:g} | {e:.1e} | {t * 1e3:.2f} |")
         w("")
     w("## fast vs paper at equal error\n")
-    w("For each accuracy a paper-method run reaches: (fastest paper time reaching it) / (fastest "
-      "fast time reaching it). Adhesive cases (*): the paper method differs only on the free path "
-      "to onset.\n")
-    w("| case | min speed-up | max speed-up | over errors |")
-    w("|---|---|---|---|")
+    w("For each paper-method run: its time over the time the fast method needs for the same "
+      "error (log-log interpolation between fast runs; the cheapest fast run where that is "
+      "already more accurate). Both methods solve the same discrete equations.\n")
+    w("| case | min speed-up | max speed-up | over errors | slowest-ratio paper run |")
+    w("|---|---|---|---|---|")
     for cs, rat in speedups(rows).items():
         if rat:
-            r = [x[1] for x in rat]
-            w(f"| {cs}{' *' if cs in PAPER_CAVEAT else ''} | {min(r):.0f}x | {max(r):.0f}x | "
-              f"{min(x[0] for x in rat):.0e} .. {max(x[0] for x in rat):.0e} |")
+            worst = min(rat, key=lambda x: x[1])
+            w(f"| {cs} | {worst[1]:.0f}x | {max(x[1] for x in rat):.0f}x | "
+              f"{min(x[0] for x in rat):.0e} .. {max(x[0] for x in rat):.0e} | {worst[2]} |")
     w("")
     w("## Default settings (n = 100, tol = 1e-12, fast)\n")
     w("| case | quantity | rel. error at n=100 |")

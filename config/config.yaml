@@ -9,7 +9,7 @@ defaults:
 
 # Numerical settings (membrane_contact.solvers.Settings; unknown keys are passed through).
 solver:
-  method: fast      # fast (Newton shooting) | paper (nested bisection, sec. 3.1)
+  method: fast      # fast (Newton shooting) | paper (nested bisection, secs. 3.1-3.3)
   n: 100            # intervals of the material grid on [0, 1/beta]
   tol: 1.0e-12
   x0_frac: 0.01

@@ -128,7 +128,7 @@ def test_edge_force_continuity_in_deflation(inflation, deflation):
     st = deflation.isel(step=-1)
     zz, _, _ = solver.contact_state(lm, float(st.p), (float(st.t0), 1.0))
     out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, zz[0], float(st.p), lm.x_end, 1, zz[1])
-    _, _, _, eta_e, _, lam1_m, s_lock, th_m, th_p, V = res
+    _, _, _, eta_e, _, lam1_m, s_lock, th_m, th_p, V, _ = res
     x = lm.x_end
     lam2 = float(lm(x)[0]) / x
     lam1_p = zz[1] / math.cos(th_p)
@@ -183,3 +183,30 @@ def test_first_order_history_is_first_order():
                                          log=quiet)["rho_star"].values[-1]) for n in (50, 100, 200)]
     ratio = abs(vals[0] - vals[1]) / abs(vals[1] - vals[2])
     assert 1.6 < ratio < 2.6
+
+
+def test_paper_bisection_solves_the_same_locked_zone_equations():
+    """The paper's nested bisection (bisection.py) and Newton-Broyden reach the same discrete
+    states: adhesive inflation end state (a listed-pressure side state), a deflation state with
+    its outer slope, and the peel energy release rate from it. Same grid, so only the root
+    finders differ; they agree to round-off times the conditioning, far below the 1e-8
+    discretisation error at this n."""
+    from membrane_contact.peel import PeelSolver
+
+    def run(method):
+        s = Settings(method, n=16)
+        inf = run_adhesive_inflation(CASE, s, [P_END], log=quiet)
+        dfl = run_deflation(inf, s, [1.4], P_END, log=quiet)
+        ps = PeelSolver(inf, s)
+        zz, e = ps.state(1.4, 0.9 * ps.lm.x_end, (float(dfl["t0"].values[-1]),
+                                                  float(ps.lm.slope(ps.lm.x_end)[0])))
+        return (inf["t0"].values[-1], inf["x_star"].values[-1], inf["rho_star"].values[-1],
+                dfl["t0"].values[-1], zz[1], e["G"]), inf
+
+    fast, inf_fast = run("fast")
+    paper, inf_paper = run("paper")
+    assert inf_paper.attrs["method"] == "paper"
+    # the paper root finder is a bisection: many shots per state, recorded as its iterations
+    assert inf_paper["iterations"].values[-1] > 100 * max(inf_fast["iterations"].values[-1], 1)
+    np.testing.assert_allclose(paper, fast, rtol=1e-9, atol=0)
+    assert fast[-1] > 0.01  # a real peel G, not a trivial zero

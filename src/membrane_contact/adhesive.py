@@ -287,7 +287,7 @@ def _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l):
 
 @njit(cache=True)
 def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa, m, n, x0,
-                 out):
+                 out, shift=False):
     """Integrate a state with the locked zone ``[0, x_edge]`` and a free outer zone.
 
     ``mode`` 0 (inflation): the outer slope is the locked map's slope at the edge (rho' continuous);
@@ -295,7 +295,15 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
     continuity. Nodes are ``x_i = i h``, ``i = 1 .. n`` (``n h = 1/beta``). ``out`` (n + 1, 4) or
     (0, 4) receives ``(rho, eta, lam1, th)`` at the nodes (contact side at a node on the edge).
 
-    Returns ``(status, rho_f, eta_f, eta_edge, Pi, lam1_minus, s_edge, th_minus, th_plus, V)``.
+    ``shift``: the locked-zone equations see ``t0`` and ``p`` only through ``q = p - k (eta - l)``,
+    so the state ``(t0 + c, p + k c)`` has the same locked zone shifted up by ``c``. With ``shift``
+    the locked zone is integrated from ``(t0, p)``, then shifted by ``c = l - eta(x_edge)`` so that
+    the edge is at ``eta = l`` exactly, and the outer zone is integrated at ``p + k c`` (the paper
+    method's inflation unknowns, ``bisection.py``). ``Pi`` and ``out`` then refer to the unshifted
+    locked zone and are not meaningful.
+
+    Returns ``(status, rho_f, eta_f, eta_edge, Pi, lam1_minus, s_edge, th_minus, th_plus, V,
+    p_outer)``; ``eta_edge`` is before the shift, ``p_outer`` the outer zone's pressure.
     """
     store = out.shape[0] > 0
     r0, s0, sp0 = _lock_eval(0.0, h, coef, R, xa, m)
@@ -328,7 +336,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
             if abs(u - target) < 1e-14 * target:
                 u = target
             if not (math.isfinite(eta) and math.isfinite(T)):
-                return 1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                return 1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
         if xi <= x_edge * (1.0 + 1e-14):
             if store and i <= n:
                 r, s, sp = _lock_eval(xi, h, coef, R, xa, m)
@@ -354,6 +362,10 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
     else:
         sp_out = s_plus
         th_p = _theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
+    eta_edge = eta
+    if shift:
+        p = p + k * (l - eta)
+        eta = l
     z0, z1, z2, z3 = lam2, eta, sp_out / math.cos(th_p), th_p / x_edge
     # outer (free) zone from the edge to the clamped edge. A kink at the edge (rho' jumps) excites
     # the modes of the regular singular point, which vary on the scale x: steps stay below
@@ -370,7 +382,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
             if x_next >= xi:
                 u = target
             if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3)):
-                return 1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                return 1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
         if store:
             out[i, 0] = xi * z0
             out[i, 1] = z1
@@ -378,7 +390,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
             out[i, 3] = xi * z3
         i += 1
     xf = math.sqrt(u)
-    return 0, xf * z0, z1, eta, Pi, lam1_m, s, th_m, th_p, V
+    return 0, xf * z0, z1, eta_edge, Pi, lam1_m, s, th_m, th_p, V, p
 
 
 @njit(cache=True)
@@ -627,6 +639,9 @@ class AdhesiveSolver:
         s = self.settings
         txs, tss, npts = lm.stencil(0.0)
         fix_x = x_edge is not None
+        if s.method == "paper":
+            return (self._paper_node(lm, guess, x_edge) if fix_x
+                    else self._paper_at_p(lm, guess, p))
         zz = np.array(guess, dtype=float)
         args = (fix_x, x_edge if fix_x else 0.0, p if p is not None else 0.0, *self._args(),
                 self.h, lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n, self.x0, s.tol,
@@ -656,6 +671,8 @@ class AdhesiveSolver:
         """Locked zone ``[0, x_edge]`` (default ``lm.x_end``) at pressure ``p``; ``guess = (t0, s+)``."""
         s = self.settings
         x_edge = lm.x_end if x_edge is None else float(x_edge)
+        if s.method == "paper":
+            return self._paper_fixed_zone(lm, p, guess, x_edge)
         zz = np.array(guess, dtype=float)
         st, zz, it, res = newton_contact(zz, p, x_edge, *self._args(), self.h, lm.coef, lm.R,
                                          lm.xa, lm.m, self.n, self.x0, s.tol, s.max_iter)
@@ -663,6 +680,76 @@ class AdhesiveSolver:
             self.fail(f"state p={p:.6g} with x*={x_edge:.6g}",
                       f"residual {res:.3g} after {it} iterations")
         return zz, it, res
+
+
+    # -- the paper's nested bisection (bisection.py) -------------------------------------------
+    def _paper(self, mode, lm, a, b, p_fixed, x_edge, what):
+        """One nested-bisection solve; ``(t0, p, b)``, shots, residual or a SolveError."""
+        from . import bisection  # the paper method compiles on its first use only
+
+        s = self.settings
+        txs, tss, npts = lm.stencil(0.0)
+        wa, wb = 1e-3 * max(1.0, abs(a)), 1e-3 * max(1.0, abs(b))
+        st, t0, pp, aa, bb, shots, res = bisection.paper_pair(
+            mode, a, b, wa, wb, p_fixed, x_edge, *self._args(), self.h, lm.coef, lm.R, lm.xa,
+            lm.m, txs, tss, npts, self.n, self.x0, s.tol, s.max_iter)
+        if st != 0:
+            self.fail(what, f"nested bisection from ({a:.6g}, {b:.6g}): no bracket or no "
+                            f"solution (residual {res:.3g}, {shots} shots)")
+        return (t0, pp, aa, bb), shots, res
+
+    def _paper_node(self, lm, guess, x_edge):
+        t0, p, s_edge = guess
+        q0 = p - self.case.k * (t0 - self.case.l)
+        (t0, p, _, s_edge), shots, res = self._paper(0, lm, q0, s_edge, 0.0, x_edge,
+                                                     f"inflation state x*={x_edge:.6g}")
+        return np.array([t0, p, s_edge]), shots, res
+
+    def _paper_at_p(self, lm, guess, p):
+        """Bisection on ``x*`` in the trial interval until the node-type solve lands on ``p``."""
+        c, h = self.case, self.h
+        t0, x_g, s_g = guess
+        lo_lim, hi_lim = lm.x_end + 1e-6 * h, lm.x_end + h
+        q0 = p - c.k * (t0 - c.l)
+        shots = 0
+
+        def at(xe, q0, s_edge):
+            nonlocal shots
+            (t0, pp, _, s_edge), ns, res = self._paper(0, lm, q0, s_edge, 0.0, xe,
+                                                       f"inflation state p={p:.6g} (x*={xe:.6g})")
+            shots += ns
+            return (t0, pp, s_edge), res
+
+        lo, hi = max(lo_lim, x_g - 0.05 * h), min(hi_lim, x_g + 0.05 * h)
+        z_lo, _ = at(lo, q0, s_g)
+        z_hi, _ = at(hi, q0, s_g)
+        for _ in range(30):  # widen to the trial interval until p is bracketed
+            if z_lo[1] <= p <= z_hi[1]:
+                break
+            if z_lo[1] > p:
+                lo = max(lo_lim, lo - 2.0 * (hi - lo))
+                z_lo, _ = at(lo, q0, s_g)
+            if z_hi[1] < p:
+                hi = min(hi_lim, hi + 2.0 * (hi - lo))
+                z_hi, _ = at(hi, q0, s_g)
+        if not z_lo[1] <= p <= z_hi[1]:
+            self.fail(f"inflation state p={p:.6g}", f"p not bracketed on x* in [{lo:.6g}, {hi:.6g}]")
+        z, res = z_lo, 0.0
+        for _ in range(200):
+            xm = 0.5 * (lo + hi)
+            z, res = at(xm, z[1] - c.k * (z[0] - c.l), z[2])
+            if z[1] > p:
+                hi = xm
+            else:
+                lo = xm
+            if abs(z[1] - p) <= self.settings.tol * p or hi - lo < 1e-15 * hi:
+                break
+        return np.array([z[0], xm, z[2]]), shots, res
+
+    def _paper_fixed_zone(self, lm, p, guess, x_edge):
+        (t0, _, s_plus, _), shots, res = self._paper(1, lm, float(guess[1]), float(guess[0]), p,
+                                                     x_edge, f"state p={p:.6g} with x*={x_edge:.6g}")
+        return np.array([t0, s_plus]), shots, res
 
 
 def _fields(case: Case, x: np.ndarray, out: np.ndarray, lam0: float, x_star: float,

@@ -86,7 +86,7 @@ class PeelSolver:
                          self.lm.R, self.lm.xa, self.lm.m, sv.n, sv.x0, np.zeros((0, 4)))
         if r[0] != 0:
             raise SolveError(f"{c.describe()}: peel state p={p:.6g} x*={x_edge:.6g} failed")
-        _, _, _, eta_e, Pi, lam1_m, s_lock, th_m, th_p, V = r
+        _, _, _, eta_e, Pi, lam1_m, s_lock, th_m, th_p, V, _ = r
         rho = float(self.lm(x_edge)[0])
         lam2 = rho / x_edge
         s_plus = zz[1]

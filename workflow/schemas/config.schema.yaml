@@ -33,7 +33,7 @@ properties:
     default: {}
     properties:
       method:
-        description: "fast: damped Newton shooting on the edge conditions; paper: nested bisection of sec. 3.1"
+        description: "fast: Newton-Broyden shooting on the edge conditions; paper: the nested bisection of secs. 3.1-3.3 (free, frictionless and locked-zone states)"
         units: "-"
         type: string
         enum: [fast, paper]
