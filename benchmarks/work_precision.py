@@ -16,7 +16,8 @@ warm-up (numba compiled and cached before any timing). The compile cost is measu
 fresh subprocess with ``NUMBA_CACHE_DIR`` pointed at an empty directory.
 
 Methods
-    fast       Newton shooting (Settings(method="fast")), accuracy setting n
+    fast       Newton-Broyden shooting (Settings(method="fast")), settings n (tol 1e-12) and the
+               Newton tolerance tol (at fixed n)
     paper      the paper's nested bisection (Settings(method="paper")), settings n (tol 1e-12)
                and tol (at fixed n): solvers.paper_solve on the free path (sec. 3.1),
                bisection.paper_pair for the locked-zone states (secs. 3.2, 3.3) - the same
@@ -289,15 +290,17 @@ def peak_memory(n, n_extent):
 
 def plan(quick):
     if quick:
-        return dict(fast_n=[25, 50, 100], paper_n=[12, 25], paper_tol=[1e-6, 1e-10], paper_tol_n=50,
+        return dict(fast_n=[25, 50, 100], fast_tol=[1e-6], fast_tol_n=25,
+                    paper_n=[12, 25], paper_tol=[1e-6, 1e-10], paper_tol_n=50,
                     adh_fast_n=[25, 50, 100], adh_paper_n=[25], adh_paper_tol=[],
                     adh_paper_tol_n=25, bvp_tol=[1e-5, 1e-8],
                     ref_n=800, ref_adh_n=400, ref_bvp_tol=1e-9, repeats=5,
                     steps_ds=[0.06, 0.03, 0.015], peel_sizes=[5, 10, 20], mem=(200, 10))
-    return dict(fast_n=[12, 25, 50, 100, 200, 400, 800], paper_n=[12, 25, 50, 100, 200],
-                paper_tol=[1e-6, 1e-8, 1e-9, 1e-10, 1e-11], paper_tol_n=200,
+    return dict(fast_n=[12, 25, 50, 100, 200, 400, 800], fast_tol=[1e-4, 1e-6, 1e-8],
+                fast_tol_n=25, paper_n=[12, 25, 50, 100, 200],
+                paper_tol=[1e-5, 1e-6, 1e-7, 1e-8, 1e-10], paper_tol_n=50,
                 adh_fast_n=[25, 50, 100, 200, 400, 800], adh_paper_n=[25, 50, 100],
-                adh_paper_tol=[1e-6, 1e-8, 1e-10], adh_paper_tol_n=50,
+                adh_paper_tol=[1e-6, 1e-9], adh_paper_tol_n=50,
                 bvp_tol=[1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9], ref_n=3200, ref_adh_n=1600,
                 ref_bvp_tol=1e-10, repeats=5,
                 steps_ds=[0.06, 0.03, 0.015, 0.0075, 0.00375], peel_sizes=[5, 10, 20, 40, 80],
@@ -398,6 +401,11 @@ def main(argv=None):
             got = attempt("fast", name, "n", n, lambda: run_case(name, s))
             if got:
                 record("fast", name, "n", n, n, s.tol, *got)
+        for tol in P["fast_tol"]:
+            s = Settings(n=P["fast_tol_n"], tol=tol)
+            got = attempt("fast", name, "tol", tol, lambda: run_case(name, s))
+            if got:
+                record("fast", name, "tol", tol, s.n, tol, *got)
         for n in (P["adh_paper_n"] if adh else P["paper_n"]):
             s = Settings("paper", n=n)
             got = attempt("paper", name, "n", n, lambda: run_case(name, s))
@@ -524,7 +532,7 @@ def plot(out, rows, scal, mach):
                 continue
             t, e, sv = map(np.array, zip(*pts))
             color, marker = STYLE[m]
-            ls = "--" if (m == "paper" and sn == "tol") else "-"
+            ls = "--" if sn == "tol" else "-"
             ax.loglog(t, np.maximum(e, 1e-16), marker=marker, color=color, ms=4, ls=ls,
                       label=f"{m} ({sn})")
         ax.axhline(1e-6, color="0.6", lw=0.8, ls=":")

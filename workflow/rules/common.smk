@@ -8,7 +8,7 @@ from membrane_contact.archive import archive_name
 
 PKG = Path(membrane_contact.__file__).parent
 SOLVER_MODULES = ["physics", "integrator", "solvers", "paths", "runs", "datasets", "adhesive",
-                  "peel", "warmup"]
+                  "peel", "bisection", "warmup"]
 SOLVER_CODE = [str(PKG / f"{m}.py") for m in SOLVER_MODULES]
 PLOTTING_CODE = sorted(str(f) for f in (PKG / "plotting").glob("*")
                        if f.suffix in (".py", ".mplstyle"))
