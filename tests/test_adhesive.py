@@ -206,7 +206,8 @@ def test_paper_bisection_solves_the_same_locked_zone_equations():
     fast, inf_fast = run("fast")
     paper, inf_paper = run("paper")
     assert inf_paper.attrs["method"] == "paper"
-    # the paper root finder is a bisection: many shots per state, recorded as its iterations
-    assert inf_paper["iterations"].values[-1] > 100 * max(inf_fast["iterations"].values[-1], 1)
+    # a bisection to tol = 1e-12 from a bracket of ~1e-3: >= 30 halvings of its outer level
+    locked = inf_paper["x_star"].values > 0
+    assert inf_paper["iterations"].values[locked].min() >= 30
     np.testing.assert_allclose(paper, fast, rtol=1e-9, atol=0)
     assert fast[-1] > 0.01  # a real peel G, not a trivial zero

@@ -684,40 +684,39 @@ class AdhesiveSolver:
 
     # -- the paper's nested bisection (bisection.py) -------------------------------------------
     def _paper(self, mode, lm, a, b, p_fixed, x_edge, what):
-        """One nested-bisection solve; ``(t0, p, b)``, shots, residual or a SolveError."""
+        """One nested-bisection solve: ``(t0, p, a, b)``, outer halvings, residual; or a
+        SolveError naming the state."""
         from . import bisection  # the paper method compiles on its first use only
 
         s = self.settings
         txs, tss, npts = lm.stencil(0.0)
         wa, wb = 1e-3 * max(1.0, abs(a)), 1e-3 * max(1.0, abs(b))
-        st, t0, pp, aa, bb, shots, res = bisection.paper_pair(
+        st, t0, pp, aa, bb, halvings, shots, res = bisection.paper_pair(
             mode, a, b, wa, wb, p_fixed, x_edge, *self._args(), self.h, lm.coef, lm.R, lm.xa,
             lm.m, txs, tss, npts, self.n, self.x0, s.tol, s.max_iter)
         if st != 0:
             self.fail(what, f"nested bisection from ({a:.6g}, {b:.6g}): no bracket or no "
                             f"solution (residual {res:.3g}, {shots} shots)")
-        return (t0, pp, aa, bb), shots, res
+        return (t0, pp, aa, bb), halvings, res
 
     def _paper_node(self, lm, guess, x_edge):
         t0, p, s_edge = guess
         q0 = p - self.case.k * (t0 - self.case.l)
-        (t0, p, _, s_edge), shots, res = self._paper(0, lm, q0, s_edge, 0.0, x_edge,
-                                                     f"inflation state x*={x_edge:.6g}")
-        return np.array([t0, p, s_edge]), shots, res
+        (t0, p, _, s_edge), halvings, res = self._paper(0, lm, q0, s_edge, 0.0, x_edge,
+                                                        f"inflation state x*={x_edge:.6g}")
+        return np.array([t0, p, s_edge]), halvings, res
 
     def _paper_at_p(self, lm, guess, p):
-        """Bisection on ``x*`` in the trial interval until the node-type solve lands on ``p``."""
+        """Bisection on ``x*`` in the trial interval until the node-type solve lands on ``p``
+        (as the free paper method bisects on ``t0``); its iterations are the ``x*`` halvings."""
         c, h = self.case, self.h
         t0, x_g, s_g = guess
         lo_lim, hi_lim = lm.x_end + 1e-6 * h, lm.x_end + h
         q0 = p - c.k * (t0 - c.l)
-        shots = 0
 
         def at(xe, q0, s_edge):
-            nonlocal shots
-            (t0, pp, _, s_edge), ns, res = self._paper(0, lm, q0, s_edge, 0.0, xe,
-                                                       f"inflation state p={p:.6g} (x*={xe:.6g})")
-            shots += ns
+            (t0, pp, _, s_edge), _, res = self._paper(0, lm, q0, s_edge, 0.0, xe,
+                                                      f"inflation state p={p:.6g} (x*={xe:.6g})")
             return (t0, pp, s_edge), res
 
         lo, hi = max(lo_lim, x_g - 0.05 * h), min(hi_lim, x_g + 0.05 * h)
@@ -735,7 +734,7 @@ class AdhesiveSolver:
         if not z_lo[1] <= p <= z_hi[1]:
             self.fail(f"inflation state p={p:.6g}", f"p not bracketed on x* in [{lo:.6g}, {hi:.6g}]")
         z, res = z_lo, 0.0
-        for _ in range(200):
+        for halvings in range(1, 201):
             xm = 0.5 * (lo + hi)
             z, res = at(xm, z[1] - c.k * (z[0] - c.l), z[2])
             if z[1] > p:
@@ -744,7 +743,7 @@ class AdhesiveSolver:
                 lo = xm
             if abs(z[1] - p) <= self.settings.tol * p or hi - lo < 1e-15 * hi:
                 break
-        return np.array([z[0], xm, z[2]]), shots, res
+        return np.array([z[0], xm, z[2]]), halvings, res
 
     def _paper_fixed_zone(self, lm, p, guess, x_edge):
         (t0, _, s_plus, _), shots, res = self._paper(1, lm, float(guess[1]), float(guess[0]), p,

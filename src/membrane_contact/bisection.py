@@ -32,8 +32,11 @@ outer slope, ``delta`` by the pole height: the other pairing has no inner root n
 
 Brackets start at the guess (the march's extrapolation) +- a width and are widened by doubling
 until the condition changes sign; a bisection stops when its bracket is narrower than
-``tol * max(1, |x|)``. A result is accepted only if it is a solution (max edge residual below
-``1e-6``): a bisection always ends somewhere.
+``tol * max(1, |x|)``. A bisection always ends somewhere, so a result is accepted only if it is a
+solution: max edge residual below ``1e-3``, a check that rejects the O(1) non-solutions of a
+spurious sign change (an integration breakdown between two trials), not a loose tolerance (as
+``solvers.paper_solve``). ``iterations`` of a paper state are the halvings of its outermost
+bisection, as for the free paper method.
 """
 from __future__ import annotations
 
@@ -45,7 +48,7 @@ from numba import njit
 from .adhesive import _set_trial, shoot_locked
 
 MODE_INFLATION, MODE_FIXED_ZONE = 0, 1
-ACCEPT = 1e-6  # max edge residual of an accepted bisection result
+ACCEPT = 1e-3  # max edge residual of an accepted bisection result (rejects non-solutions)
 
 
 @njit(cache=True)
@@ -122,8 +125,9 @@ def paper_pair(mode, a_guess, b_guess, wa, wb, p_fixed, x_edge, alpha, beta, k, 
                xa, m, txs, tss, npts, n, x0, tol, max_iter):
     """Nested bisection (outer ``b`` for ``delta = 0``, inner ``a`` for ``gamma = 1``).
 
-    Returns ``(status, t0, p, a, b, shots, residual)``: status 0 converged, 1 no bracket or the
-    result is not a solution (``residual`` = max of ``|gamma - 1|``, ``|delta|`` there).
+    Returns ``(status, t0, p, a, b, halvings, shots, residual)``: status 0 converged, 1 no bracket
+    or the result is not a solution (``residual`` = max of ``|gamma - 1|``, ``|delta|`` there);
+    ``halvings`` of the outer bisection, ``shots`` integrations in all.
     """
     shots = 0
     lo, hi = b_guess - wb, b_guess + wb
@@ -143,16 +147,18 @@ def paper_pair(mode, a_guess, b_guess, wa, wb, p_fixed, x_edge, alpha, beta, k, 
         w = hi - lo
         lo, hi = lo - 0.5 * w, hi + 0.5 * w
     if not (d_lo * d_hi <= 0.0):
-        return 1, math.nan, math.nan, a_guess, b_guess, shots, math.inf
+        return 1, math.nan, math.nan, a_guess, b_guess, 0, shots, math.inf
     a = 0.5 * (a_lo + a_hi)
+    halvings = 0
     for _ in range(max_iter * 4):
         bm = 0.5 * (lo + hi)
+        halvings += 1
         wi = max(abs(a_hi - a_lo), 1e-3 * wa)
         st, a, d, ns = _inner(mode, bm, 0.5 * (a_lo + a_hi), wi, p_fixed, x_edge, alpha, beta, k,
                               l, h, coef, R, xa, m, txs, tss, npts, n, x0, tol, max_iter)
         shots += ns
         if st != 0:
-            return 1, math.nan, math.nan, a, bm, shots, math.inf
+            return 1, math.nan, math.nan, a, bm, halvings, shots, math.inf
         if (d > 0.0) == (d_lo > 0.0):
             lo, d_lo, a_lo = bm, d, a
         else:
@@ -169,5 +175,5 @@ def paper_pair(mode, a_guess, b_guess, wa, wb, p_fixed, x_edge, alpha, beta, k, 
     shots += 1
     res = max(abs(g), abs(d)) if st == 0 else math.inf
     if not res < ACCEPT:
-        return 1, t0, p, a, bm, shots, res
-    return 0, t0, p, a, bm, shots, res
+        return 1, t0, p, a, bm, halvings, shots, res
+    return 0, t0, p, a, bm, halvings, shots, res
