@@ -351,7 +351,7 @@ def relerr(v, ref):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("outdir", type=Path)
-    ap.add_argument("--quick", action="store_true", help="few settings (a smoke run, ~1 min)")
+    ap.add_argument("--quick", action="store_true", help="few settings (a smoke run, ~2 min)")
     ap.add_argument("--skip-compile", action="store_true")
     a = ap.parse_args(argv)
     out = a.outdir

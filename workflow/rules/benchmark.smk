@@ -1,6 +1,6 @@
 # Work-precision benchmark (issue 5): error against time of the fast, paper and collocation
 # methods on five fixed states, compile cost, scaling and peak memory. Not part of `rule all`:
-#     snakemake -c1 results/benchmarks/work_precision.nc      (about 15 min on 2 cores)
+#     snakemake -c1 results/benchmarks/work_precision.nc      (about 12 min on 2 cores)
 # Runs alone (all cores reserved) so the timings are not disturbed by other jobs.
 
 
