@@ -211,3 +211,26 @@ def test_paper_bisection_solves_the_same_locked_zone_equations():
     assert inf_paper["iterations"].values[locked].min() >= 30
     np.testing.assert_allclose(paper, fast, rtol=1e-9, atol=0)
     assert fast[-1] > 0.01  # a real peel G, not a trivial zero
+
+
+def test_locked_zone_sees_t0_and_p_only_through_the_contact_pressure(inflation):
+    """The identity the paper method's inflation trials rest on (bisection.py): the state
+    (t0 - c, p - k c) has the locked zone of (t0, p) lowered by c, so shifting it back onto
+    eta(x*) = l (shoot_locked(shift=True)) reproduces the outer zone and the edge residuals."""
+    from membrane_contact.adhesive import shoot_locked
+
+    lm = locked_map_of(inflation)
+    end = inflation.isel(step=-1)
+    t0, p = float(end["t0"]), float(end["p"])
+    sv = AdhesiveSolver(CASE, Settings())
+    common = (lm.x_end, 0, 0.0, CASE.alpha, CASE.beta, CASE.k, CASE.l, sv.h, lm.coef, lm.R, lm.xa,
+              lm.m, sv.n, sv.x0, np.zeros((0, 4)))
+    ref = shoot_locked(t0, p, *common)
+    assert ref[0] == 0 and abs(ref[3] - CASE.l) < 1e-10  # the end state's edge is on eta = l
+    for c in (0.02, -0.01):
+        sh = shoot_locked(t0 - c, p - CASE.k * c, *common, True)
+        assert sh[0] == 0
+        assert sh[3] == pytest.approx(ref[3] - c, abs=1e-13)  # edge height before the shift
+        assert sh[10] == pytest.approx(p, rel=1e-13)  # the outer zone's pressure after it
+        np.testing.assert_allclose(sh[1:3], ref[1:3], rtol=0, atol=1e-12)  # rho_f, eta_f
+        np.testing.assert_allclose(sh[5:10], ref[5:10], rtol=1e-12, atol=1e-13)
