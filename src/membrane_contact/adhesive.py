@@ -637,11 +637,11 @@ class AdhesiveSolver:
         interval is ``[lm.x_end, x*]``; ``lm`` is not changed.
         """
         s = self.settings
-        txs, tss, npts = lm.stencil(0.0)
         fix_x = x_edge is not None
         if s.method == "paper":
             return (self._paper_node(lm, guess, x_edge) if fix_x
                     else self._paper_at_p(lm, guess, p))
+        txs, tss, npts = lm.stencil(0.0)
         zz = np.array(guess, dtype=float)
         args = (fix_x, x_edge if fix_x else 0.0, p if p is not None else 0.0, *self._args(),
                 self.h, lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n, self.x0, s.tol,
@@ -680,7 +680,6 @@ class AdhesiveSolver:
             self.fail(f"state p={p:.6g} with x*={x_edge:.6g}",
                       f"residual {res:.3g} after {it} iterations")
         return zz, it, res
-
 
     # -- the paper's nested bisection (bisection.py) -------------------------------------------
     def _paper(self, mode, lm, a, b, p_fixed, x_edge, what):
@@ -746,9 +745,10 @@ class AdhesiveSolver:
         return np.array([z[0], xm, z[2]]), halvings, res
 
     def _paper_fixed_zone(self, lm, p, guess, x_edge):
-        (t0, _, s_plus, _), shots, res = self._paper(1, lm, float(guess[1]), float(guess[0]), p,
-                                                     x_edge, f"state p={p:.6g} with x*={x_edge:.6g}")
-        return np.array([t0, s_plus]), shots, res
+        (t0, _, s_plus, _), halvings, res = self._paper(
+            1, lm, float(guess[1]), float(guess[0]), p, x_edge,
+            f"state p={p:.6g} with x*={x_edge:.6g}")
+        return np.array([t0, s_plus]), halvings, res
 
 
 def _fields(case: Case, x: np.ndarray, out: np.ndarray, lam0: float, x_star: float,

@@ -81,32 +81,32 @@ def _inner(mode, b, a_guess, wa, p_fixed, x_edge, alpha, beta, k, l, h, coef, R,
            npts, n, x0, tol, max_iter):
     """Inner bisection: ``a`` with ``gamma = 1`` at fixed ``b``.
 
-    Returns ``(status, a, delta, shots)``; status 1 if no sign change of ``gamma - 1`` was found.
+    Returns ``(status, a, gamma - 1, delta, t0, p, shots)`` of the final trial; status 1 if no
+    sign change of ``gamma - 1`` was found or an integration broke down.
     """
     lo, hi = a_guess - wa, a_guess + wa
     shots = 0
     g_lo = math.nan
     g_hi = math.nan
     for _ in range(40):  # widen until gamma - 1 changes sign
-        st, g_lo, d, t0, p = _trial(mode, lo, b, p_fixed, x_edge, alpha, beta, k, l, h, coef, R,
+        st, g_lo, _, _, _ = _trial(mode, lo, b, p_fixed, x_edge, alpha, beta, k, l, h, coef, R,
+                                   xa, m, txs, tss, npts, n, x0)
+        st2, g_hi, _, _, _ = _trial(mode, hi, b, p_fixed, x_edge, alpha, beta, k, l, h, coef, R,
                                     xa, m, txs, tss, npts, n, x0)
-        st2, g_hi, d2, t02, p2 = _trial(mode, hi, b, p_fixed, x_edge, alpha, beta, k, l, h, coef,
-                                        R, xa, m, txs, tss, npts, n, x0)
         shots += 2
         if st == 0 and st2 == 0 and g_lo * g_hi <= 0.0:
             break
         w = hi - lo
         lo, hi = lo - 0.5 * w, hi + 0.5 * w
     if not (g_lo * g_hi <= 0.0):
-        return 1, a_guess, math.nan, shots
-    delta = math.nan
+        return 1, a_guess, math.nan, math.nan, math.nan, math.nan, shots
     for _ in range(max_iter * 4):
         am = 0.5 * (lo + hi)
-        st, g, delta, t0, p = _trial(mode, am, b, p_fixed, x_edge, alpha, beta, k, l, h, coef, R,
-                                     xa, m, txs, tss, npts, n, x0)
+        st, g, _, _, _ = _trial(mode, am, b, p_fixed, x_edge, alpha, beta, k, l, h, coef, R, xa,
+                                m, txs, tss, npts, n, x0)
         shots += 1
         if st != 0:
-            return 1, am, math.nan, shots
+            return 1, am, math.nan, math.nan, math.nan, math.nan, shots
         if (g > 0.0) == (g_lo > 0.0):
             lo, g_lo = am, g
         else:
@@ -117,7 +117,7 @@ def _inner(mode, b, a_guess, wa, p_fixed, x_edge, alpha, beta, k, l, h, coef, R,
     st, g, delta, t0, p = _trial(mode, am, b, p_fixed, x_edge, alpha, beta, k, l, h, coef, R, xa,
                                  m, txs, tss, npts, n, x0)
     shots += 1
-    return (0 if st == 0 else 1), am, delta, shots
+    return (0 if st == 0 else 1), am, g, delta, t0, p, shots
 
 
 @njit(cache=True)
@@ -136,11 +136,13 @@ def paper_pair(mode, a_guess, b_guess, wa, wb, p_fixed, x_edge, alpha, beta, k, 
     d_lo = math.nan
     d_hi = math.nan
     for _ in range(40):  # widen until delta changes sign
-        st, a_lo, d_lo, ns = _inner(mode, lo, a_guess, wa, p_fixed, x_edge, alpha, beta, k, l, h,
-                                    coef, R, xa, m, txs, tss, npts, n, x0, tol, max_iter)
+        st, a_lo, _, d_lo, _, _, ns = _inner(mode, lo, a_guess, wa, p_fixed, x_edge, alpha, beta,
+                                             k, l, h, coef, R, xa, m, txs, tss, npts, n, x0, tol,
+                                             max_iter)
         shots += ns
-        st2, a_hi, d_hi, ns = _inner(mode, hi, a_guess, wa, p_fixed, x_edge, alpha, beta, k, l,
-                                     h, coef, R, xa, m, txs, tss, npts, n, x0, tol, max_iter)
+        st2, a_hi, _, d_hi, _, _, ns = _inner(mode, hi, a_guess, wa, p_fixed, x_edge, alpha, beta,
+                                              k, l, h, coef, R, xa, m, txs, tss, npts, n, x0, tol,
+                                              max_iter)
         shots += ns
         if st == 0 and st2 == 0 and d_lo * d_hi <= 0.0:
             break
@@ -154,8 +156,9 @@ def paper_pair(mode, a_guess, b_guess, wa, wb, p_fixed, x_edge, alpha, beta, k, 
         bm = 0.5 * (lo + hi)
         halvings += 1
         wi = max(abs(a_hi - a_lo), 1e-3 * wa)
-        st, a, d, ns = _inner(mode, bm, 0.5 * (a_lo + a_hi), wi, p_fixed, x_edge, alpha, beta, k,
-                              l, h, coef, R, xa, m, txs, tss, npts, n, x0, tol, max_iter)
+        st, a, _, d, _, _, ns = _inner(mode, bm, 0.5 * (a_lo + a_hi), wi, p_fixed, x_edge, alpha,
+                                       beta, k, l, h, coef, R, xa, m, txs, tss, npts, n, x0, tol,
+                                       max_iter)
         shots += ns
         if st != 0:
             return 1, math.nan, math.nan, a, bm, halvings, shots, math.inf
@@ -166,13 +169,11 @@ def paper_pair(mode, a_guess, b_guess, wa, wb, p_fixed, x_edge, alpha, beta, k, 
         if hi - lo < tol * max(1.0, abs(bm)):
             break
     bm = 0.5 * (lo + hi)
-    st, a, d, ns = _inner(mode, bm, 0.5 * (a_lo + a_hi), max(abs(a_hi - a_lo), 1e-3 * wa),
-                          p_fixed, x_edge, alpha, beta, k, l, h, coef, R, xa, m, txs, tss, npts,
-                          n, x0, tol, max_iter)
+    wi = max(abs(a_hi - a_lo), 1e-3 * wa)
+    st, a, g, d, t0, p, ns = _inner(mode, bm, 0.5 * (a_lo + a_hi), wi, p_fixed, x_edge, alpha,
+                                    beta, k, l, h, coef, R, xa, m, txs, tss, npts, n, x0, tol,
+                                    max_iter)
     shots += ns
-    st, g, d, t0, p = _trial(mode, a, bm, p_fixed, x_edge, alpha, beta, k, l, h, coef, R, xa, m,
-                             txs, tss, npts, n, x0)
-    shots += 1
     res = max(abs(g), abs(d)) if st == 0 else math.inf
     if not res < ACCEPT:
         return 1, t0, p, a, bm, halvings, shots, res
