@@ -1,0 +1,132 @@
+"""Which of the package's own source files a piece of code depends on, read from its imports.
+
+Two consumers need the same answer and must never keep it by hand:
+
+- the workflow: each rule's ``code`` input is the closure of the package modules its adapter
+  script imports (so editing ``analysis.py`` reruns the figures that import it and nothing else);
+- the compiled-kernel cache (:mod:`membrane_contact.jit`): its key is a digest of every module a
+  kernel module imports, so an edited callee can never be served from an old cache.
+
+The closure follows every ``import`` / ``from ... import`` statement anywhere in a module (also
+the lazy ones inside functions), resolves relative imports, counts a package's ``__init__`` for
+each of its submodules (Python runs it first), and adds the package-data files (``*.mplstyle``)
+of every package directory it visits. Imports of other distributions are ignored.
+"""
+from __future__ import annotations
+
+import ast
+import hashlib
+import os
+from pathlib import Path
+from typing import Iterable
+
+PACKAGE = __name__.rpartition(".")[0]  # "membrane_contact"
+PKG_DIR = Path(__file__).resolve().parent
+DATA_SUFFIXES = (".mplstyle",)
+
+
+def module_file(name: str) -> Path | None:
+    """The source file of package module ``name`` (dotted, absolute), or None if not ours."""
+    if name != PACKAGE and not name.startswith(PACKAGE + "."):
+        return None
+    rel = Path(*name.split(".")[1:])
+    for cand in (PKG_DIR / rel / "__init__.py", (PKG_DIR / rel).with_suffix(".py")):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def module_name(path: Path) -> str | None:
+    """The dotted name of a package source file, or None for a file outside the package."""
+    path = Path(path).resolve()
+    try:
+        rel = path.relative_to(PKG_DIR)
+    except ValueError:
+        return None
+    parts = [PACKAGE, *rel.with_suffix("").parts]
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Package modules named by the import statements of ``path`` (absolute dotted names)."""
+    path = Path(path)
+    tree = ast.parse(path.read_text(), filename=str(path))
+    me = module_name(path)
+    is_pkg = path.name == "__init__.py"
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                if me is None:
+                    continue
+                base = me.split(".") if is_pkg else me.split(".")[:-1]
+                base = base[: len(base) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            found.add(mod)
+            # ``from pkg import sub``: ``sub`` may be a submodule
+            found.update(f"{mod}.{a.name}" for a in node.names)
+    out = set()
+    for name in found:
+        # every parent package's __init__ runs before the module itself
+        parts = name.split(".")
+        for i in range(1, len(parts) + 1):
+            sub = ".".join(parts[:i])
+            if module_file(sub) is not None:
+                out.add(sub)
+    return out
+
+
+def closure(entries: Iterable[str | os.PathLike]) -> list[Path]:
+    """Every package source file (and package-data file) that ``entries`` import, transitively.
+
+    ``entries``: dotted module names of this package, or paths of scripts (e.g. the workflow's
+    adapters; the script itself is not in the result unless it is a package module).
+    """
+    todo: list[Path] = []
+    for e in entries:
+        f = module_file(e) if isinstance(e, str) and not e.endswith(".py") else Path(e)
+        if f is None:
+            raise ValueError(f"{e!r} is neither a {PACKAGE} module nor a file")
+        todo.append(Path(f).resolve())
+        name = module_name(f)
+        while name and "." in name:  # the parent packages' __init__ run first
+            name = name.rpartition(".")[0]
+            todo.append(module_file(name).resolve())
+    seen: set[Path] = set()
+    files: set[Path] = set()
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        if module_name(f) is not None:
+            files.add(f)
+            files.update(p.resolve() for p in f.parent.iterdir()
+                         if p.suffix in DATA_SUFFIXES)
+        for mod in _imports(f):
+            g = module_file(mod)
+            if g is not None:
+                todo.append(g.resolve())
+    return sorted(files)
+
+
+def digest(files: Iterable[os.PathLike]) -> str:
+    """SHA-256 over the package-relative names and bytes of ``files`` (order independent)."""
+    h = hashlib.sha256()
+    for f in sorted(Path(p).resolve() for p in files):
+        try:
+            name = f.relative_to(PKG_DIR).as_posix()
+        except ValueError:
+            name = f.name
+        h.update(name.encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def relative(files: Iterable[os.PathLike], start: os.PathLike) -> list[str]:
+    """``files`` as paths relative to ``start`` (the workflow's directory: a moved checkout keeps
+    the same code inputs)."""
+    return [os.path.relpath(Path(f).resolve(), Path(start).resolve()) for f in files]
