@@ -48,6 +48,69 @@ def edge_jumps(state: xr.Dataset) -> dict:
     return out
 
 
+# ----------------------------------------------------------------------------------------------
+# verdict rules: one small function per claim (unit-tested in tests/test_claims.py)
+
+AXIS_SLACK = 1e-9  # an axis range check lets values this far outside the printed axis pass
+
+
+def verdict(ok) -> str:
+    """``agrees`` if ``ok``, else ``differs``."""
+    return "agrees" if ok else "differs"
+
+
+def free_profile_agrees(t0, rho_star, l, t0_paper=0.25, tol=0.01) -> bool:
+    """Fig. 3/4: the first listed pressure is free (pole below ``l``, no contact) and its pole
+    height is within ``tol`` of the paper's ``t0_paper``."""
+    return float(t0) < l and float(rho_star) == 0.0 and abs(float(t0) - t0_paper) < tol
+
+
+def range_within_axis(vmin, vmax, lo, hi, slack=AXIS_SLACK) -> bool:
+    """Axis check: the computed range ``[vmin, vmax]`` lies inside the paper's axis ``[lo, hi]``."""
+    return lo - slack <= vmin and vmax <= hi + slack
+
+
+def G_within_axis(g_min, g_max, G_max) -> bool:
+    """Figs. 11-12: ``G`` is non-negative (to 1e-10) and below the top of the paper's axis."""
+    return g_min >= -1e-10 and g_max <= G_max
+
+
+def stretch_locked(max_change) -> bool:
+    """Sec. 5.2: ``lam2`` of a locked point does not change (to 1e-12) as the zone grows."""
+    return max_change < 1e-12
+
+
+def inflation_edge_smoothness(j) -> bool:
+    """Inflation: ``lam1`` C0 (jump < 1e-4) and ``lam2`` C1 (slope jump < 1e-3) at the edge, while
+    ``lam1'`` does jump (by more than ten times the ``lam2'`` jump). ``j`` as :func:`edge_jumps`."""
+    return j["lam1"][0] < 1e-4 and j["lam2"][1] < 1e-3 and j["lam1"][1] > 10 * j["lam2"][1]
+
+
+def deflation_edge_smoothness(j) -> bool:
+    """Deflation: ``lam1`` jumps (> 1e-2), ``lam2`` is C0 (jump < 1e-4) but not C1 (slope jump
+    > 1e-2) at the edge. ``j`` as :func:`edge_jumps`."""
+    return j["lam1"][0] > 1e-2 and j["lam2"][0] < 1e-4 and j["lam2"][1] > 1e-2
+
+
+def adhesive_indents_more(vals, betas=(1, 2)) -> bool:
+    """Fig. 6: adhesive pole height above the frictionless one for every ``beta``;
+    ``vals[(beta, contact)] = t0``."""
+    return all(vals[(b, "adhesive")] > vals[(b, "frictionless")] for b in betas)
+
+
+def tensile_from_edge(sigma_inside) -> bool:
+    """Fig. 10c: the tensile (``sigma > 0``) nodes of the contact zone, if any, are one contiguous
+    run ending at the contact edge (the last node)."""
+    tens = np.flatnonzero(np.asarray(sigma_inside) > 0)
+    return bool(tens.size == 0 or (tens[-1] == len(sigma_inside) - 1
+                                   and np.all(np.diff(tens) == 1)))
+
+
+def G_vanishes(max_abs_G) -> bool:
+    """Sec. 5.4: ``|G|`` at the inflation contact radius is zero (to 1e-8)."""
+    return max_abs_G < 1e-8
+
+
 def _fmt(v, n=4):
     return f"{v:.{n}g}"
 
@@ -62,12 +125,11 @@ def _rows_profiles(runs, rows):
         st = _listed(ds, first)
         t0s = ", ".join(f"{float(s.p):g}: {float(s.t0):.4f}" for s in
                         (datasets.listed(ds).isel(step=i) for i in range(datasets.listed(ds).sizes["step"])))
-        free = float(st.t0) < l and float(st.rho_star) == 0.0
         rows.append(Row(f"Fig. {run[3:5].lstrip('0')}{run[-1]}",
                         f"p = {first} is the farthest (free) profile, pole near eta = 0.25",
                         f"t0 = {float(st.t0):.4f}, no contact; onset at p = "
                         f"{float(ds.attrs['p_onset']):.4f}; pole heights (p: t0) {t0s}",
-                        "agrees" if free and abs(float(st.t0) - 0.25) < 0.01 else "differs"))
+                        verdict(free_profile_agrees(st.t0, st.rho_star, l))))
 
 
 def _rows_axes(runs, rows):
@@ -92,10 +154,10 @@ def _rows_axes(runs, rows):
             inside = sel["x"].values[None, :] <= sel["x_star"].values[:, None] * (1 + 1e-12)
             vals = sel["sigma"].values[inside & (sel["x_star"].values[:, None] > 0)]
         vmin, vmax = float(vals.min()), float(vals.max())
-        ok = lo - 1e-9 <= vmin and vmax <= hi + 1e-9
+        ok = range_within_axis(vmin, vmax, lo, hi)
         rows.append(Row(where, f"{'/'.join(names)} axis {lo} .. {hi} (pressures "
                         f"{', '.join(f'{p:g}' for p in sel['p'].values)})",
-                        f"range {vmin:.3f} .. {vmax:.3f}", "agrees" if ok else "differs"))
+                        f"range {vmin:.3f} .. {vmax:.3f}", verdict(ok)))
     for where, run, Gmax in (("Fig. 11a", "fig11a", 0.4), ("Fig. 11b", "fig11b", 0.4),
                              ("Fig. 12a", "fig12a", 0.5), ("Fig. 12b", "fig12b", 0.4)):
         ds = runs.get(run)
@@ -110,7 +172,7 @@ def _rows_axes(runs, rows):
         rows.append(Row(where, f"G axis 0 .. {Gmax} over rho* 0 .. 0.6, pull-off points q marked",
                         f"G {g.min():.3g} .. {g.max():.3f} for rho* <= 0.6; q (rho*, G) "
                         + ("; ".join(q) if q else "none"),
-                        "agrees" if g.min() >= -1e-10 and g.max() <= Gmax else "differs"))
+                        verdict(G_within_axis(g.min(), g.max(), Gmax))))
 
 
 def _rows_adhesive(runs, rows):
@@ -127,7 +189,7 @@ def _rows_adhesive(runs, rows):
         rows.append(Row("Sec. 5.2 / Fig. 8", "stretches are locked in the contact zone",
                         f"lam2 unchanged once locked (max change {d2:.1e}); lam1 = r'/cos(th) "
                         f"changes only through the slope, max step change {d1:.1e}",
-                        "agrees" if d2 < 1e-12 else "differs"))
+                        verdict(stretch_locked(d2))))
         # smoothness at the edge of a node state during inflation
         i = adh[len(adh) // 2]
         j = edge_jumps(ds.isel(step=i))
@@ -135,8 +197,7 @@ def _rows_adhesive(runs, rows):
                         f"at x* = {float(xs[i]):.3f}: jump lam1 {j['lam1'][0]:.1e}, jump lam1' "
                         f"{j['lam1'][1]:.2g} (|lam1'| ~ {j['lam1'][2] / 2:.2g}); jump lam2 "
                         f"{j['lam2'][0]:.1e}, jump lam2' {j['lam2'][1]:.1e}",
-                        "agrees" if j["lam1"][0] < 1e-4 and j["lam2"][1] < 1e-3
-                        and j["lam1"][1] > 10 * j["lam2"][1] else "differs"))
+                        verdict(inflation_edge_smoothness(j))))
     dd = runs.get("fig09a") or runs.get("fig05a")
     if dd is not None:
         st = dd.isel(step=-1)
@@ -144,8 +205,7 @@ def _rows_adhesive(runs, rows):
         rows.append(Row("Sec. 5.2 / Fig. 9", "deflation: lam1 jumps and lam2 is C0 at the edge",
                         f"p = {float(st.p):g}: jump lam1 {j['lam1'][0]:.3f}; jump lam2 "
                         f"{j['lam2'][0]:.1e}, jump lam2' {j['lam2'][1]:.3f}",
-                        "agrees" if j["lam1"][0] > 1e-2 and j["lam2"][0] < 1e-4
-                        and j["lam2"][1] > 1e-2 else "differs"))
+                        verdict(deflation_edge_smoothness(j))))
     for panel, p in (("a", 4.0), ("b", 6.0)):
         vals = {}
         for beta in (1, 2):
@@ -159,10 +219,10 @@ def _rows_adhesive(runs, rows):
             continue
         txt = "; ".join(f"beta={b}: t0 - l adhesive {vals[(b, 'adhesive')] - 0.5:.5f}, "
                         f"frictionless {vals[(b, 'frictionless')] - 0.5:.5f}" for b in (1, 2))
-        ok = all(vals[(b, "adhesive")] > vals[(b, "frictionless")] for b in (1, 2))
+        ok = adhesive_indents_more(vals)
         rows.append(Row(f"Fig. 6{panel} (p = {p:g})",
                         "adhesive indentation higher than frictionless at the same pressure",
-                        txt, "agrees" if ok else "differs"))
+                        txt, verdict(ok)))
     dd = runs.get("fig10c")
     if dd is not None:
         sel = datasets.listed(dd)
@@ -173,13 +233,12 @@ def _rows_adhesive(runs, rows):
             inside = (x <= xs * (1 + 1e-12))
             sg = st["sigma"].values[inside]
             tens = np.flatnonzero(sg > 0)
-            contiguous = tens.size == 0 or (tens[-1] == sg.size - 1 and np.all(np.diff(tens) == 1))
-            ok &= bool(contiguous)
+            ok &= tensile_from_edge(sg)
             parts.append(f"p={float(st.p):g}: tensile on X in [{st['X'].values[inside][tens[0]]:.3f}, "
                          f"{float(st.x_star) * float(dd.attrs['beta']):.3f}]" if tens.size else
                          f"p={float(st.p):g}: compressive")
         rows.append(Row("Fig. 10c", "on deflation the contact stress turns tensile, starting from "
-                        "the contact boundary", "; ".join(parts), "agrees" if ok else "differs"))
+                        "the contact boundary", "; ".join(parts), verdict(ok)))
 
 
 def _rows_peel(runs, rows):
@@ -194,7 +253,7 @@ def _rows_peel(runs, rows):
                             "adhesive inflation at that pressure",
                             f"max |G| there {g:.1e} (p = "
                             f"{', '.join(f'{p:g}' for p in ds['pressure'].values[above])})",
-                            "agrees" if g < 1e-8 else "differs"))
+                            verdict(G_vanishes(g))))
 
 
 def paper_comparison(runs: Mapping[str, xr.Dataset]) -> list[Row]:
