@@ -48,7 +48,7 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
+from .jit import njit
 
 from . import datasets
 from .integrator import _rhs_u

@@ -69,7 +69,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import njit
 
 __all__ = [
     "strain_energy",

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from .jit import njit
 
 from . import integrator as itg
 from .physics import stress_resultants

@@ -1,0 +1,156 @@
+"""The compiled-kernel cache (membrane_contact.jit) never serves code older than the sources.
+
+numba's own ``cache=True`` checks only the file of the function it compiles, so a kernel whose
+callee in another file changed kept its old machine code (numba #1833). These tests run solves in
+fresh processes on a temporary copy of the package (PYTHONPATH on the copy, cache root in tmp):
+an edit of a *called* kernel (physics.dw_dlam1, called by the integrator kernels) must change the
+result, exactly to what a cold compile of the edited copy gives; an unchanged tree must load every
+kernel from the cache without rewriting it, also when the cache was filled by two processes at
+once.
+"""
+from __future__ import annotations
+
+import ast
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from membrane_contact import jit, sources
+
+PKG = Path(__file__).resolve().parents[1] / "src" / "membrane_contact"
+
+# frictionless state at p = 4.83 (Fig. 3, beta 1), small grid: only the free kernels compile
+SOLVE = r"""
+import json
+import membrane_contact
+from membrane_contact import integrator, jit, physics, solvers
+from membrane_contact.paths import KIND_LISTED, trace_inflation
+from membrane_contact.solvers import Case, MembraneSolver, Settings
+
+solver = MembraneSolver(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "cache"), Settings(n=16))
+pts = trace_inflation(solver, [4.83], p_end=4.83)
+t0 = [pp.state.t0 for pp in pts if pp.kind == KIND_LISTED][0]
+disps = [d for m in (physics, integrator, solvers) for d in vars(m).values()
+         if hasattr(d, "stats") and hasattr(d, "py_func")]
+print(json.dumps({
+    "file": membrane_contact.__file__,
+    "cache_dir": str(jit.cache_dir()),
+    "t0": t0.hex(),
+    "hits": sum(sum(d.stats.cache_hits.values()) for d in disps),
+    "misses": sum(sum(d.stats.cache_misses.values()) for d in disps),
+}))
+"""
+
+
+def copy_package(dst: Path) -> Path:
+    """``dst/src/membrane_contact``: the package's sources without any compiled caches."""
+    shutil.copytree(PKG, dst / "src" / "membrane_contact",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    return dst / "src"
+
+
+def start(src: Path, root: Path) -> subprocess.Popen:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    env.update(PYTHONPATH=str(src), MEMBRANE_CONTACT_CACHE_DIR=str(root),
+               PYTHONDONTWRITEBYTECODE="1")
+    return subprocess.Popen([sys.executable, "-c", SOLVE], cwd=src.parent, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish(proc: subprocess.Popen, src: Path) -> dict:
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    res = json.loads(out.strip().splitlines()[-1])
+    assert Path(res["file"]).resolve().is_relative_to(src.resolve())  # the copy, not the repo
+    return res
+
+
+def solve(src: Path, root: Path) -> dict:
+    return finish(start(src, root), src)
+
+
+def cache_files(root: Path) -> dict[str, tuple[int, bytes]]:
+    return {str(f.relative_to(root)): (f.stat().st_mtime_ns, f.read_bytes())
+            for f in root.rglob("*") if f.is_file()}
+
+
+@pytest.fixture(scope="module")
+def filled(tmp_path_factory):
+    """A package copy and a cache root filled by two cold processes running at the same time."""
+    base = tmp_path_factory.mktemp("kernel_cache")
+    src, root = copy_package(base), base / "cache"
+    a, b = start(src, root), start(src, root)
+    ra, rb = finish(a, src), finish(b, src)
+    assert ra["t0"] == rb["t0"]
+    assert ra["misses"] > 0 and rb["misses"] > 0  # cold (each may load what the other saved)
+    return base, src, root, ra
+
+
+def test_unchanged_tree_loads_every_kernel_from_the_cache(filled):
+    base, src, root, cold = filled
+    before = cache_files(root)
+    warm = solve(src, root)
+    assert warm["cache_dir"] == cold["cache_dir"]
+    assert Path(warm["cache_dir"]).is_relative_to(root)
+    assert warm["hits"] > 0 and warm["misses"] == 0
+    assert warm["t0"] == cold["t0"]
+    assert cache_files(root) == before  # nothing rewritten
+    assert not list(src.rglob("*.nb[ic]"))  # nothing cached next to the sources
+
+
+def test_edited_callee_is_never_served_from_the_cache(filled, tmp_path):
+    base, _, _, before = filled
+    src, root = tmp_path / "src", tmp_path / "cache"
+    shutil.copytree(base / "src", src)
+    shutil.copytree(base / "cache", root)
+    physics = src / "membrane_contact" / "physics.py"
+    text = physics.read_text()
+    # scale the alpha term of W1 = dw/dlam1 (called by the integrator's kernels) by 1.05 (the
+    # other derivatives unchanged; doubling it leaves no path from the flat state at n = 16)
+    head, sep, body = text.partition("def dw_dlam1(")
+    new_body, count = re.subn(r"\+ alpha \* \(", "+ 1.05 * alpha * (", body, count=1)
+    assert sep and count == 1
+    physics.write_text(head + sep + new_body)
+
+    edited = solve(src, root)
+    assert edited["t0"] != before["t0"]
+    assert edited["cache_dir"] != before["cache_dir"]
+    assert edited["hits"] == 0
+
+    cold = solve(src, tmp_path / "cold")  # the edited copy compiled from nothing
+    assert edited["t0"] == cold["t0"]
+    assert cold["hits"] == 0
+
+
+def test_every_module_with_kernels_keys_the_cache():
+    """Every package module that uses numba does so through jit (so it is in the key), and the
+    key covers what those modules import."""
+    uses_numba = set()
+    for f in PKG.rglob("*.py"):
+        tree = ast.parse(f.read_text())
+        for node in ast.walk(tree):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level
+                     else [])
+            if any(n == "numba" or n.startswith("numba.") for n in names):
+                uses_numba.add(f.resolve())
+    assert uses_numba == {(PKG / "jit.py").resolve()}, "use `from .jit import njit`"
+    kernels = set(jit.kernel_modules())
+    assert {(PKG / f"{m}.py").resolve() for m in ("physics", "integrator", "solvers",
+                                                  "adhesive", "bisection")} <= kernels
+    assert set(sources.closure(str(f) for f in kernels)) <= set(jit._kernel_files())
+
+
+def test_cache_root_from_the_environment(monkeypatch, tmp_path):
+    monkeypatch.setenv(jit.ENV_VAR, str(tmp_path / "c"))
+    assert jit.cache_root() == tmp_path / "c"
+    monkeypatch.delenv(jit.ENV_VAR)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    monkeypatch.setattr(jit.numba.config, "CACHE_DIR", "")
+    assert jit.cache_root() == tmp_path / "xdg" / "membrane-contact" / "numba"
