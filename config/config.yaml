@@ -146,21 +146,26 @@ figures:
     paper_figure: 11
     caption: >-
       Energy release rate G (eq. 25) vs contact radius rho* for peeling on deflation, one curve per
-      pressure, pull-off point q marked (beta = 1, k = 50, l = 0.5, inflated adhesively to
-      p = 3.477): (a) NH, alpha = 0; (b) MR, alpha = 0.1.
+      pressure, pull-off point q marked (beta = 1, k = 50, l = 0.5): (a) NH, alpha = 0, inflated
+      adhesively to p = 4.1; (b) MR, alpha = 0.1, inflated adhesively to p = 4.7. The inflation
+      pressures (not given in the paper) are the ones whose contact radius passes rho* = 0.6, so
+      that every curve spans the printed rho* axis 0-0.6.
     panels:
-      a: {alpha: 0, beta: 1, contact: adhesive, stage: peel, p_inflate: 3.477, n_extent: 40,
+      a: {alpha: 0, beta: 1, contact: adhesive, stage: peel, p_inflate: 4.1, n_extent: 40,
           pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}
-      b: {alpha: 0.1, beta: 1, contact: adhesive, stage: peel, p_inflate: 3.477, n_extent: 40,
+      b: {alpha: 0.1, beta: 1, contact: adhesive, stage: peel, p_inflate: 4.7, n_extent: 40,
           pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}
   fig12:
     paper_figure: 12
     caption: >-
       Energy release rate G vs contact radius rho*, MR, alpha = 0.1, l = 0.5, pull-off point q
-      marked: (a) stiffer substrate k = 100, beta = 1, inflated to p = 3.477; (b) pre-stretched
-      membrane beta = 2, k = 50, inflated to p = 8.49.
+      marked: (a) stiffer substrate k = 100, beta = 1, inflated to p = 5.1; (b) pre-stretched
+      membrane beta = 2, k = 50, inflated to p = 8.49 (the end of Fig. 4b). The inflation pressures
+      are the ones whose contact radius passes rho* = 0.6. (b) is drawn on an axis that fits our
+      data (G 0.57-3.9): the printed axis (G 0-0.4) and legend fit only beta = 1 (alpha = 0,
+      beta = 1 repeats Fig. 11a); see the paper comparison.
     panels:
-      a: {alpha: 0.1, beta: 1, k: 100, contact: adhesive, stage: peel, p_inflate: 3.477,
+      a: {alpha: 0.1, beta: 1, k: 100, contact: adhesive, stage: peel, p_inflate: 5.1,
           n_extent: 40, pressures: [1.4, 1.6, 1.8, 2.3, 2.7]}
       b: {alpha: 0.1, beta: 2, contact: adhesive, stage: peel, p_inflate: 8.49, n_extent: 40,
           pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}

@@ -752,8 +752,9 @@ class AdhesiveSolver:
 
 
 def _fields(case: Case, x: np.ndarray, out: np.ndarray, lam0: float, x_star: float,
-            locked_sigma: bool):
-    """Per-node fields from the integrator output ``(rho, eta, lam1, th)``."""
+            locked_sigma: bool, eta_star: float = 0.0):
+    """Per-node fields from the integrator output ``(rho, eta, lam1, th)``; ``eta_star`` is the
+    edge height ``eta(x*)`` (the integrator's ``eta_edge``)."""
     rho, eta, lam1 = out[:, 0], out[:, 1], out[:, 2]
     lam2 = np.empty_like(rho)
     lam2[0] = lam0
@@ -764,7 +765,8 @@ def _fields(case: Case, x: np.ndarray, out: np.ndarray, lam0: float, x_star: flo
         sigma = np.where(inside, -case.k * (eta - case.l), 0.0)
     else:
         sigma = -case.k * np.clip(eta - case.l, 0.0, None)
-    return dict(rho=rho, eta=eta, lam1=lam1, lam2=lam2, t1=t1, t2=t2, sigma=sigma)
+    return dict(rho=rho, eta=eta, lam1=lam1, lam2=lam2, t1=t1, t2=t2, sigma=sigma,
+                eta_star=eta_star)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -835,7 +837,7 @@ def run_adhesive_inflation(case: Case, settings: Settings, pressures, p_end=None
                                     0.0)
             kind = KIND_LISTED if target in remaining else KIND_PATH
             rows.append((kind, target, zs[0], onset.lam0, zs[1], float(side(zs[1])[0]),
-                         _fields(case, x, out, onset.lam0, zs[1], True), its, ress))
+                         _fields(case, x, out, onset.lam0, zs[1], True, r[3]), its, ress))
             if target in remaining:
                 remaining.remove(target)
             if target == p_end:
@@ -846,7 +848,7 @@ def run_adhesive_inflation(case: Case, settings: Settings, pressures, p_end=None
         hist.append(zz)
         out, r = solver.profile(lm.coef, lm.R, lm.xa, lm.m, t0, p, x_new, 0, 0.0)
         rows.append((KIND_PATH, p, t0, onset.lam0, x_new, float(lm(x_new)[0]),
-                     _fields(case, x, out, onset.lam0, x_new, True), it, res))
+                     _fields(case, x, out, onset.lam0, x_new, True, r[3]), it, res))
         if j % 20 == 0:
             log(f"[{case.name}] adhesive step {j}: x*={x_new:.4f} p={p:.5f}")
     ds = _dataset(case, settings, "inflation", rows, x, p_onset,
@@ -916,15 +918,15 @@ def run_deflation(inflation, settings: Settings, pressures, p_start, log=print,
         kind = KIND_LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
             else KIND_PATH
         rows.append((kind, p, zz[0], lam0, lm.x_end, float(lm(lm.x_end)[0]),
-                     _fields(case, x, out, lam0, lm.x_end, True), it, res))
+                     _fields(case, x, out, lam0, lm.x_end, True, r[3]), it, res))
         if peel_dx and kind == KIND_LISTED:
             xp = lm.x_end - peel_dx
             if xp <= 0.0:
                 raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
             zp, itp, resp = solver.contact_state(lm, p, zz, x_edge=xp)
-            outp, _ = solver.profile(lm.coef, lm.R, lm.xa, lm.m, zp[0], p, xp, 1, zp[1])
+            outp, rp = solver.profile(lm.coef, lm.R, lm.xa, lm.m, zp[0], p, xp, 1, zp[1])
             rows.append((KIND_PEELED, p, zp[0], lam0, xp, float(lm(xp)[0]),
-                         _fields(case, x, outp, lam0, xp, True), itp, resp))
+                         _fields(case, x, outp, lam0, xp, True, rp[3]), itp, resp))
     ds = _dataset(case, settings, "deflation", rows, x, float(inflation.attrs["p_onset"]),
                   dict(listed_pressures=pressures, p_start=p_start,
                        parent_run=str(inflation.attrs["run"]),
@@ -944,6 +946,7 @@ def _dataset(case, settings, stage, rows, x, p_onset, attrs, lm):
         "lam0": [r[3] for r in rows],
         "x_star": [r[4] for r in rows],
         "rho_star": [r[5] for r in rows],
+        "eta_star": [r[6].get("eta_star", 0.0) for r in rows],
         "iterations": np.array([r[7] for r in rows], dtype=np.int32),
         "residual": [r[8] for r in rows],
     }

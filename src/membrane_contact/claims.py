@@ -12,7 +12,7 @@ from typing import Mapping
 import numpy as np
 import xarray as xr
 
-from . import datasets
+from . import analysis, datasets
 
 
 @dataclass
@@ -256,12 +256,149 @@ def _rows_peel(runs, rows):
                             verdict(G_vanishes(g))))
 
 
+# ----------------------------------------------------------------------------------------------
+# axis ranges: what each figure draws (as membrane_contact.plotting draws it), through the same rule
+
+
+def _profile_curves(ds, edge=False):
+    out = [(ds["rho"].values[:, i], ds["eta"].values[:, i]) for i in analysis.material_points(ds)]
+    for st in analysis.listed_states(ds):
+        out.append((st["rho"].values, st["eta"].values))
+        if edge and float(st["rho_star"]) > 0:
+            out.append(tuple(np.array([v]) for v in analysis.edge_point(st)))
+    return out
+
+
+def _field_curves(*names):
+    def curves(ds):
+        return [(st["X"].values, st[nm].values) for st in analysis.listed_states(ds)
+                for nm in names]
+    return curves
+
+
+def _sigma_curves(ds):
+    return [c for c in (analysis.contact_stress(st) for st in analysis.listed_states(ds))
+            if c[0].size]
+
+
+def _x_iso_curves(ds):
+    p, xi = analysis.x_iso_path(ds)
+    out = [(p, xi)]
+    p_on = float(ds.attrs.get("p_onset", -1.0))
+    if p_on > 0:
+        out.append((np.array([p_on]), np.array([np.interp(p_on, p, xi)])))
+    return out
+
+
+def _peel_lines(ds):
+    out = []
+    for cv in analysis.peel_curves(ds):
+        out.append((cv["rho_star"], cv["G"]))
+        if cv["q"] is not None:
+            out.append((np.array([cv["q"][0]]), np.array([cv["q"][1]])))
+    return out
+
+
+# (figure, panel) -> (runs of the panel, curves of one run): the curves the figure draws
+_PROFILES = {(f, c): ([f"{f}{c}"], lambda ds, e=(f == "fig05"): _profile_curves(ds, e))
+             for f in ("fig03", "fig04", "fig05") for c in "ab"}
+PANEL_CURVES = {
+    **_PROFILES,
+    **{("fig06", c): ([f"fig06{c}_b{b}_{m}" for b in (1, 2) for m in ("frictionless", "adhesive")],
+                      lambda ds: [(st["rho"].values, st["eta"].values)
+                                  for st in analysis.listed_states(ds)])
+       for c in "ab"},
+    ("fig07", "a"): (["fig07a"], _field_curves("lam1", "lam2")),
+    ("fig07", "b"): (["fig07b"], _x_iso_curves),
+    ("fig08", "a"): (["fig08a"], _field_curves("lam1")),
+    ("fig08", "b"): (["fig08b"], _field_curves("lam2")),
+    ("fig09", "a"): (["fig09a"], _field_curves("lam1")),
+    ("fig09", "b"): (["fig09b"], _field_curves("lam2")),
+    **{("fig10", c): ([f"fig10{c}"], _sigma_curves) for c in "abc"},
+    **{(f, c): ([f"{f}{c}"], _peel_lines) for f in ("fig11", "fig12") for c in "ab"},
+}
+AXIS_NAMES = {"fig03": ("rho", "eta"), "fig04": ("rho", "eta"), "fig05": ("rho", "eta"),
+              "fig06": ("rho", "eta"), "fig07": ("X", "lam"), ("fig07", "b"): ("p", "X_iso"),
+              "fig08": ("X", "lam"), "fig09": ("X", "lam"), "fig10": ("X", "sigma"),
+              "fig11": ("rho*", "G"), "fig12": ("rho*", "G")}
+
+
+def panel_views(runs, fig: str, letter: str):
+    """``(x, y)`` views (:func:`membrane_contact.analysis.view_range`) of a panel from the curves
+    its figure draws, or None if a run is missing."""
+    names, curves = PANEL_CURVES[(fig, letter)]
+    if any(n not in runs for n in names):
+        return None
+    cs = [c for n in names for c in curves(runs[n])]
+    xl, yl = analysis.printed_axes(fig, letter)
+    return (analysis.view_range(xl, [c[0] for c in cs]),
+            analysis.view_range(yl, [c[1] for c in cs]))
+
+
+def _rows_views(runs, rows):
+    """One row per axis whose range the data decide (the printed range does not fit them)."""
+    for (fig, letter) in PANEL_CURVES:
+        v = panel_views(runs, fig, letter)
+        if v is None:
+            continue
+        names = AXIS_NAMES.get((fig, letter), AXIS_NAMES[fig])
+        for nm, view in zip(names, v):
+            if not view.fitted:
+                continue
+            rows.append(Row(f"Fig. {int(fig[3:])}{letter} ({nm} axis)",
+                            f"{nm} axis printed {view.printed[0]:g} .. {view.printed[1]:g}",
+                            f"{nm} of our data {view.data[0]:.3g} .. {view.data[1]:.3g} "
+                            f"({view.reason}); the figure shows {view.lo:.3g} .. {view.hi:.3g}",
+                            "differs"))
+
+
+def _G_range(ds, rho_max=0.6):
+    m = ds["rho_star"].values <= rho_max + 1e-12
+    return float(ds["G"].values[m].min()), float(ds["G"].values[m].max())
+
+
+def _rows_fig12b(runs, rows):
+    """Fig. 12b: legend (alpha = 0, beta = 1) or caption and text (pre-stretched, MR)?"""
+    ds = runs.get("fig12b")
+    if ds is None:
+        rows.append(Row("Fig. 12b (reading)", "printed axis G 0 .. 0.4", "run missing", "n/a"))
+        return
+    (_, g_hi), = [analysis.printed_axes("fig12", "b")[1]]
+    lo, hi = _G_range(ds)
+    a, b = float(ds.attrs["alpha"]), float(ds.attrs["beta"])
+    fits = lambda rng: rng[0] >= -1e-9 and rng[1] <= g_hi  # noqa: E731
+    parts = [f"drawn (caption, text): alpha = {a:g}, beta = {b:g}: G {lo:.3g} .. {hi:.3g} over "
+             f"rho* <= 0.6, {'inside' if fits((lo, hi)) else 'outside'} 0 .. {g_hi:g}"]
+    same = []
+    for run in ("fig11a", "fig11b"):
+        d = runs.get(run)
+        if d is None:
+            continue
+        rng = _G_range(d)
+        same_p = np.allclose(np.sort(d["pressure"].values), np.sort(ds["pressure"].values))
+        same.append((run, fits(rng)))
+        parts.append(f"alpha = {float(d.attrs['alpha']):g}, beta = {float(d.attrs['beta']):g} "
+                     f"(the {run[:5].replace('fig', 'Fig. ')}{run[-1]} run"
+                     f"{', same pressures' if same_p else ''}): G {rng[0]:.3g} .. {rng[1]:.3g}, "
+                     f"{'inside' if fits(rng) else 'outside'} 0 .. {g_hi:g}")
+    only_beta1 = not fits((lo, hi)) and any(f for r, f in same if r == "fig11a")
+    rows.append(Row("Fig. 12b (reading)",
+                    "legend alpha = 0, beta = 1; caption and text: pre-stretched membrane (MR); "
+                    f"printed axes rho* 0 .. 0.6, G 0 .. {g_hi:g}",
+                    "; ".join(parts) + (". The printed axis fits only beta = 1: alpha = 0, "
+                                        "beta = 1 reproduces it (it repeats Fig. 11a)"
+                                        if only_beta1 else ""),
+                    "differs" if only_beta1 else "agrees" if fits((lo, hi)) else "differs"))
+
+
 def paper_comparison(runs: Mapping[str, xr.Dataset]) -> list[Row]:
     rows: list[Row] = []
     _rows_profiles(runs, rows)
     _rows_adhesive(runs, rows)
     _rows_peel(runs, rows)
     _rows_axes(runs, rows)
+    _rows_fig12b(runs, rows)
+    _rows_views(runs, rows)
     return rows
 
 

@@ -30,6 +30,7 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "lam0": (("step",), "1", "pole stretch lam1(0) = lam2(0)"),
     "rho_star": (("step",), "1", "contact radius (0 before contact)"),
     "x_star": (("step",), "1", "material radius of the contact edge (0 before contact)"),
+    "eta_star": (("step",), "1", "height eta(x*) of the contact edge (0 before contact)"),
     "kind": (("step",), "1", "state kind: 0 path, 1 listed pressure, 2 contact onset, 3 flat, "
                              "4 peeled by peel_dx at a listed pressure"),
     "iterations": (("step",), "1", "solver iterations (Newton) or outer halvings (paper)"),

@@ -45,6 +45,7 @@ def run_inflation(case: Case, settings: Settings, pressures, p_end: float | None
         "lam0": [pp.state.lam0 for pp in pts],
         "rho_star": [pr.rho_star for pr in profiles],
         "x_star": [pr.x_star for pr in profiles],
+        "eta_star": [case.l if pr.x_star > 0 else 0.0 for pr in profiles],  # edge at eta = l
         "kind": np.array([pp.kind for pp in pts], dtype=np.int8),
         "iterations": np.array([pp.state.iterations for pp in pts], dtype=np.int32),
         "residual": [pp.state.residual for pp in pts],

@@ -2,8 +2,10 @@
 
 ``runs`` maps run names to datasets (:mod:`membrane_contact.datasets` schema), ``spec`` is the
 resolved figure entry (:func:`membrane_contact.config.figure_spec`): ``spec['panels'][letter]`` has
-the panel's config keys plus ``run`` (or ``curves``, each with ``run``). Axis ranges default to the
-ones printed in the paper (:data:`AXES`) and can be overridden per panel by ``xlim`` / ``ylim``.
+the panel's config keys plus ``run`` (or ``curves``, each with ``run``). Axis ranges follow one rule,
+:func:`membrane_contact.analysis.view_range`: the range printed in the paper (:data:`AXES`) unless
+our data fill less than half of it or leave it; then our data's range. A panel's ``xlim`` /
+``ylim`` overrides the rule.
 """
 from __future__ import annotations
 
@@ -16,29 +18,31 @@ from .. import analysis
 from .style import label, panels, style
 
 # (xlim, ylim) as printed in the paper (FIGURES.md); per figure, or per (figure, panel)
-AXES = {
-    "fig03": ((0, 1.2), (0, 1)), "fig04": ((0, 1.2), (0, 1)), "fig05": ((0, 1.2), (0, 1)),
-    "fig06": ((0, 1.2), (0, 1)),
-    ("fig07", "a"): ((0, 1), (0.8, 1.6)), ("fig07", "b"): ((0, 7), (0, 0.35)),
-    ("fig08", "a"): ((0, 1), (1.0, 1.6)), ("fig08", "b"): ((0, 1), (1.0, 1.3)),
-    ("fig09", "a"): ((0, 1), (0.6, 1.8)), ("fig09", "b"): ((0, 1), (1.0, 1.3)),
-    ("fig10", "a"): ((0, 1), (-8, 0)), ("fig10", "b"): ((0, 1), (-6, 0)),
-    ("fig10", "c"): ((0, 1), (-10, 15)),
-    ("fig11", "a"): ((0, 0.6), (0, 0.4)), ("fig11", "b"): ((0, 0.6), (0, 0.4)),
-    ("fig12", "a"): ((0, 0.6), (0, 0.5)), ("fig12", "b"): ((0, 0.6), (0, 0.4)),
-}
+AXES = analysis.PRINTED_AXES
 
 LINESTYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2))]
 MODEL = {0.0: "NH", 0.1: "MR"}
 
 
+def data_lines(ax):
+    """The lines of ``ax`` that carry data (both coordinates in data units): not the reference
+    lines ``axhline`` / ``axvline`` draw."""
+    return [ln for ln in ax.lines if ln.get_transform() == ax.transData]
+
+
+def views(ax, spec, letter):
+    """``(x, y)`` :class:`membrane_contact.analysis.View` of a panel from the data drawn on it."""
+    lines = data_lines(ax)
+    xl, yl = analysis.printed_axes(spec["name"], letter)
+    return (analysis.view_range(xl, [ln.get_xdata() for ln in lines]),
+            analysis.view_range(yl, [ln.get_ydata() for ln in lines]))
+
+
 def _axes(ax, spec, letter, panel):
-    xl, yl = AXES.get((spec["name"], letter), AXES.get(spec["name"], (None, None)))
-    xl, yl = panel.get("xlim", xl), panel.get("ylim", yl)
-    if xl is not None:
-        ax.set_xlim(*xl)
-    if yl is not None:
-        ax.set_ylim(*yl)
+    """Axis ranges by the rule (:func:`views`); a panel's ``xlim`` / ``ylim`` overrides it."""
+    vx, vy = views(ax, spec, letter)
+    ax.set_xlim(*panel.get("xlim", (vx.lo, vx.hi)))
+    ax.set_ylim(*panel.get("ylim", (vy.lo, vy.hi)))
 
 
 def _params(panel) -> str:
@@ -145,19 +149,18 @@ def fig06(runs, spec):
 
 
 def _along_X(ax, ds, panel, names, ylabel, contact_only=False):
+    """Fields along X at the listed pressures; ``contact_only``: the contact stress over the
+    contact zone, to the contact edge (:func:`membrane_contact.analysis.contact_stress`)."""
     states = analysis.listed_states(ds, panel["pressures"])
     cols = _colors(ax, len(states))
     for st, c in zip(states, cols):
-        X = st["X"].values
         for name, ls in zip(names, ("-", "--")):
-            y = st[name].values
             if contact_only:
-                m = analysis.contact_zone(st)
-                if not m.any():
+                X_, y = analysis.contact_stress(st)
+                if not X_.size:
                     continue
-                X_, y = X[m], y[m]
             else:
-                X_ = X
+                X_, y = st["X"].values, st[name].values
             ax.plot(X_, y, color=c, ls=ls, label=_p(st["p"]) if ls == "-" else None)
     ax.set_xlabel(r"$X = \beta x$")
     ax.set_ylabel(ylabel)
@@ -246,7 +249,7 @@ def _peel_figure(runs, spec):
                                 fontsize=7)
             ax.set_xlabel(r"$\rho^*$")
             ax.set_ylabel("G")
-            ax.legend(loc="upper right")
+            ax.legend(loc="upper center")  # G(rho*) is U-shaped: the top middle is free
             _axes(ax, spec, letter, panel)
             extra = f", k = {panel['k']:g}" if panel.get("k", 50) != 50 else ""
             label(ax, letter, _params(panel) + extra)
