@@ -99,3 +99,22 @@ def test_settings_ignore_unknown_keys():
     s = C.settings_of({"method": "paper", "n": 50, "tol": 1e-10, "x0_frac": 0.01,
                        "max_iter": 30, "some_future_key": 3})
     assert (s.method, s.n, s.tol, s.max_iter) == ("paper", 50, 1e-10, 30)
+
+
+@pytest.mark.parametrize("key, value, expected", [
+    ("n", 10_000_000, "solver.n = 10000000: must be <= 10000"),
+    ("max_iter", 10**6, "solver.max_iter = 1000000: must be <= 1000"),
+    ("path_step", 1e-6, "solver.path_step = 1e-06: must be >= 0.002"),
+])
+def test_sizes_that_could_exhaust_memory_are_bounded(key, value, expected):
+    """A grid or a path too fine for memory stops before any work, naming the key and bound."""
+    def edit(cfg):
+        cfg.setdefault("solver", {})[key] = value
+    assert _err(edit) == "config error: " + expected
+
+
+def test_peel_extents_and_pressure_lists_are_bounded():
+    msg = _err(lambda cfg: _panel(cfg, "fig11", "a").update(n_extent=10**6))
+    assert msg == "config error: figures.fig11.panels.a.n_extent = 1000000: must be <= 1000"
+    msg = _err(lambda cfg: _panel(cfg).update(pressures=[1.0] * 1000))
+    assert msg.startswith("config error: figures.fig03.panels.a.pressures: maxItems 200")

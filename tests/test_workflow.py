@@ -18,6 +18,7 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 def copy_workflow(dst: Path) -> Path:
     """A self-contained copy of the workflow in ``dst`` (numba caches come along with src/)."""
+    dst.mkdir(parents=True, exist_ok=True)
     for name in ("Snakefile", "workflow", "config", "src"):
         src = ROOT / name
         if src.is_dir():
@@ -189,3 +190,123 @@ def test_readme_schema_is_generated():
     text = (ROOT / "README.md").read_text()
     section = text.split("<!-- schema:begin -->\n", 1)[1].split("<!-- schema:end -->", 1)[0]
     assert section == schema_tables(), "regenerate: python -m membrane_contact.archive schema"
+
+
+# ----------------------------------------------------------------------------------------------
+# what reruns: code inputs derived from the imports, relative paths
+
+
+def _fake_complete_run(wf, *targets):
+    """Every output of ``targets`` (default: all) present and recorded as up to date, without
+    solving: empty stand-ins, then ``--touch`` (which stores Snakemake's metadata: inputs, code,
+    params), so that rerun plans can be tested in seconds."""
+    res = smk(wf, "-n", *targets)
+    assert res.returncode == 0, res.stderr
+    outs = [o.strip() for line in re.findall(r"^    output: (.*)$", res.stdout, flags=re.M)
+            for o in line.split(",")]
+    assert outs
+    for o in outs:
+        p = wf / o
+        if re.fullmatch(r"results/runs/\w+/\w+", o):
+            p.mkdir(parents=True, exist_ok=True)
+        else:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_text("stand-in\n")
+    res = smk(wf, "--touch", "--forceall", *targets)  # forced: records every job's metadata
+    assert res.returncode == 0, res.stderr
+    res = smk(wf, "-n", *targets)
+    assert planned(res.stdout) == {} and "missing provenance" not in res.stdout, res.stdout
+
+
+def _edit(path: Path):
+    with open(path, "a") as fh:
+        fh.write("# edited\n")
+
+
+def test_code_inputs_follow_the_imports(wf):
+    """An edit to a module reruns exactly the jobs whose scripts import it (directly or not)."""
+    _fake_complete_run(wf)
+    n_fig = len(yaml.safe_load((wf / "config" / "config.yaml").read_text())["targets"])
+    pkg = wf / "src" / "membrane_contact"
+
+    _edit(pkg / "analysis.py")  # imported by plotting only
+    jobs = planned(smk(wf, "-n").stdout)
+    assert set(jobs) == {"figure"} and len(jobs["figure"]) == n_fig
+    smk(wf, "--touch")
+
+    _edit(pkg / "claims.py")  # the paper comparison only
+    assert planned(smk(wf, "-n").stdout) == {"paper_comparison": ["results/paper_comparison.md"]}
+    smk(wf, "--touch")
+
+    _edit(pkg / "physics.py")  # every solve, the kernels, and what reads the runs
+    jobs = planned(smk(wf, "-n").stdout)
+    assert {"numba_cache", "inflation", "deflation", "peel", "figure",
+            "paper_comparison"} <= set(jobs)
+    assert "grid" not in jobs  # the run table imports no solver code
+
+
+def test_moved_or_copied_checkout_plans_nothing(wf, tmp_path_factory):
+    """Code inputs are relative paths: a checkout moved (or copied with its metadata and times)
+    to another folder is up to date there."""
+    _fake_complete_run(wf)
+    moved = tmp_path_factory.mktemp("elsewhere") / "checkout"
+    shutil.move(wf, moved)
+    res = smk(moved, "-n")
+    assert res.returncode == 0, res.stderr
+    assert planned(res.stdout) == {} and "missing provenance" not in res.stdout, res.stdout
+    copied = tmp_path_factory.mktemp("copy") / "checkout"
+    shutil.copytree(moved, copied)  # copy2: times preserved
+    assert planned(smk(copied, "-n").stdout) == {}
+
+
+# ----------------------------------------------------------------------------------------------
+# an interrupted run
+
+
+def _datasets(wf):
+    import xarray as xr
+
+    out = {}
+    for f in sorted((wf / "results" / "runs").rglob("*.nc")):
+        with xr.open_dataset(f) as ds:
+            out[str(f.relative_to(wf))] = ds.load()
+    return out
+
+
+@pytest.mark.slow
+def test_killed_run_unlock_and_rerun_equals_an_uninterrupted_run(tmp_path):
+    """kill -9 mid-run: the next run stops on Snakemake's lock, ``--unlock`` clears it, and the
+    rerun finishes with datasets equal to those of a run that was never interrupted (README,
+    "After an interrupted run")."""
+    import os
+    import signal
+    import time
+
+    target = "results/figures/fig05.pdf"
+    ref = copy_workflow(tmp_path / "ref")
+    assert smk(ref, target).returncode == 0
+
+    wf = copy_workflow(tmp_path / "killed")
+    shutil.copytree(ROOT / "profiles", wf / "profiles")  # as a user runs it: rerun-incomplete
+    proc = subprocess.Popen([*SNAKEMAKE, "--cores", "2", target], cwd=wf,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    first = wf / "results" / "runs" / "fig05" / "inflation"
+    deadline = time.monotonic() + 300
+    while not first.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # kill while the solve jobs run
+    assert proc.poll() is None, "the run finished before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)  # the run and every job it started
+    proc.wait()
+
+    res = smk(wf, target)
+    assert res.returncode != 0 and "locked" in res.stderr + res.stdout
+    assert smk(wf, "--unlock").returncode == 0
+    res = smk(wf, target)
+    assert res.returncode == 0, res.stderr
+    got, want = _datasets(wf), _datasets(ref)
+    assert set(got) == set(want) and got
+    for name, ds in want.items():
+        for var in ds.variables:
+            a, b = got[name][var].values, ds[var].values
+            assert a.shape == b.shape and (a.tobytes() == b.tobytes()), (name, var)

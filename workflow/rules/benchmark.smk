@@ -6,8 +6,8 @@
 
 rule work_precision:
     input:
-        code=SOLVER_CODE,
-        bench=["benchmarks/work_precision.py", f"{PKG}/collocation.py"],
+        code=code_of("benchmarks/work_precision.py"),
+        bench="benchmarks/work_precision.py",
     output:
         nc="results/benchmarks/work_precision.nc",
         pdf="results/benchmarks/work_precision.pdf",

@@ -1,24 +1,33 @@
-# Helpers shared by the rules: the code each stage tracks (editing solver code reruns the solves,
-# editing plotting code reruns the figures only), which figures have runs at a stage, the archive
-# name. No rules here.
+# Helpers shared by the rules: the code each job tracks (derived from its script's imports:
+# editing solver code reruns the solves, editing plotting code the figures only), which figures
+# have runs at a stage, the archive name. No rules here.
 import json
+import os
 
 import membrane_contact
+from membrane_contact import sources
 from membrane_contact.archive import archive_name
 
 PKG = Path(membrane_contact.__file__).parent
-SOLVER_MODULES = ["physics", "integrator", "solvers", "paths", "runs", "datasets", "adhesive",
-                  "peel", "bisection", "warmup"]
-SOLVER_CODE = [str(PKG / f"{m}.py") for m in SOLVER_MODULES]
-PLOTTING_CODE = sorted(str(f) for f in (PKG / "plotting").glob("*")
-                       if f.suffix in (".py", ".mplstyle"))
 ARCHIVE = archive_name()  # membrane-contact-<version>
 
 # The solve and figure jobs are shell jobs running the command-line adapters in workflow/scripts:
 # Snakemake 9 starts a fresh Snakemake process (which re-parses this workflow) for every script:
 # or run: job, ~1.3 s each measured here, which doubled the full run; a shell job costs only the
 # interpreter it starts.
-SCRIPTS = str(Path(workflow.basedir) / "workflow" / "scripts")
+SCRIPTS = os.path.relpath(Path(workflow.basedir) / "workflow" / "scripts")
+
+
+def code_of(*entries):
+    """The package source files a job's script imports (transitively, read from its import
+    statements by :func:`membrane_contact.sources.closure`), relative to the working directory:
+    an edit to any of them reruns the job, an edit to any other module does not, and a moved or
+    copied checkout has the same code inputs (plans nothing). A missing script tracks nothing
+    (the rule's own input on it reports it missing when the rule is asked for)."""
+    scripts = [Path(workflow.basedir) / e for e in entries]
+    files = sources.closure(f for f in scripts if f.is_file())
+    return sources.relative(files, os.getcwd())
+
 
 
 def json_arg(obj):

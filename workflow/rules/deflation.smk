@@ -5,7 +5,7 @@
 rule deflation:
     input:
         adapter=f"{SCRIPTS}/run_stage.py",
-        code=SOLVER_CODE,
+        code=code_of("workflow/scripts/run_stage.py"),
         parents="results/runs/{fig}/inflation",
     output:
         directory("results/runs/{fig}/deflation"),

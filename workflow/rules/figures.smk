@@ -7,7 +7,7 @@
 rule figure:
     input:
         adapter=f"{SCRIPTS}/figure.py",
-        code=PLOTTING_CODE,
+        code=code_of("workflow/scripts/figure.py"),
         runs=lambda wc: expand("results/runs/{fig}/{stage}", fig=wc.fig,
                                stage=mcconfig.figure_stages(CFG, wc.fig)),
     output:

@@ -1,5 +1,7 @@
 # Stage 0: the set of runs the target figures need (a record), and the one-time numba compile.
 rule grid:
+    input:
+        code=code_of("workflow/scripts/grid.py"),
     output:
         "results/grid/runs.json",
     params:
@@ -15,7 +17,7 @@ rule grid:
 rule numba_cache:
     input:
         adapter=f"{SCRIPTS}/numba_cache.py",
-        code=SOLVER_CODE,
+        code=code_of("workflow/scripts/numba_cache.py"),
     output:
         "results/grid/numba-{part}.txt",
     wildcard_constraints:

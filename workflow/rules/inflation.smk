@@ -5,7 +5,7 @@
 rule inflation:
     input:
         adapter=f"{SCRIPTS}/run_stage.py",
-        code=SOLVER_CODE,
+        code=code_of("workflow/scripts/run_stage.py"),
         compiled=lambda wc: expand("results/grid/numba-{part}.txt",
                                    part=mcconfig.kernel_parts(CFG, wc.fig)),
     output:

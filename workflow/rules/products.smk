@@ -4,7 +4,7 @@
 
 rule paper_comparison:
     input:
-        code=str(PKG / "claims.py"),
+        code=code_of("workflow/scripts/paper_comparison.py"),
         runs=target_run_dirs(),
     output:
         report("results/paper_comparison.md", caption="../report/paper_comparison.rst",
@@ -19,7 +19,7 @@ rule paper_comparison:
 
 rule archive:
     input:
-        code=str(PKG / "archive.py"),
+        code=code_of("workflow/scripts/archive.py"),
         runs=target_run_dirs(),
         figures=target_figures(),
         comparison="results/paper_comparison.md",
@@ -38,7 +38,8 @@ rule archive:
 
 rule archive_verify:
     input:
-        f"results/archive/{ARCHIVE}.tar.gz",
+        code=code_of("workflow/scripts/archive_verify.py"),
+        archive=f"results/archive/{ARCHIVE}.tar.gz",
     output:
         f"results/archive/{ARCHIVE}.verified.txt",
     log:

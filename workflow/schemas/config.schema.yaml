@@ -39,10 +39,11 @@ properties:
         enum: [fast, paper]
         default: fast
       n:
-        description: intervals of the uniform material grid on [0, 1/beta] (RK4 steps, output grid)
+        description: "intervals of the uniform material grid on [0, 1/beta] (RK4 steps, output grid); at most 10000: a run stores (states x (n + 1)) arrays, ~0.8 GB per run at the bounds of n and path_step"
         units: "1"
         type: integer
         minimum: 4
+        maximum: 10000
         default: 100
       tol:
         description: "fast: max-norm of the edge residual; paper: relative bracket width"
@@ -62,6 +63,7 @@ properties:
         units: "1"
         type: integer
         minimum: 1
+        maximum: 1000
         default: 40
       lock_points:
         description: "adhesive contact: nodes of the backward stencil of the locked map's slope = order of the history scheme in the edge advance (1 = one strip locked per step, first order)"
@@ -74,7 +76,7 @@ properties:
         description: largest continuation step of free/frictionless paths in the scaled plane (t0/l, p/p_end); sets how densely a path is sampled (material-point paths, Fig 7b)
         units: "1"
         type: number
-        exclusiveMinimum: 0
+        minimum: 0.002
         maximum: 0.2
         default: 0.02
   targets:
@@ -154,6 +156,7 @@ $defs:
         description: pressures p = P Rf/(C1 h) whose states are listed (plotted); may be empty with p_end
         units: "1"
         type: array
+        maxItems: 200
         items: {type: number, minimum: 0}
       p_end:
         description: "inflation only: end of the path (default: the largest listed pressure)"
@@ -180,6 +183,7 @@ $defs:
         units: "1"
         type: integer
         minimum: 2
+        maximum: 1000
         default: 40
       xlim:
         description: plot range of the horizontal axis (plotting only; default as printed in the paper)

@@ -7,8 +7,8 @@ from membrane_contact.workflow_io import logger
 
 sm = snakemake  # noqa: F821
 with logger(sm.log[0]) as log, tempfile.TemporaryDirectory() as tmp:
-    problems = archive.verify(archive.extract(sm.input[0], tmp), log=log)
+    problems = archive.verify(archive.extract(sm.input.archive, tmp), log=log)
     if problems:
-        raise SystemExit(f"archive {sm.input[0]} does not verify: {len(problems)} problem(s), "
+        raise SystemExit(f"archive {sm.input.archive} does not verify: {len(problems)} problem(s), "
                          f"see {sm.log[0]}")
-    Path(sm.output[0]).write_text(f"{sm.input[0]}: verified\n")
+    Path(sm.output[0]).write_text(f"{sm.input.archive}: verified\n")
