@@ -108,7 +108,8 @@ def test_edited_callee_is_never_served_from_the_cache(filled, tmp_path):
     base, _, _, before = filled
     src, root = tmp_path / "src", tmp_path / "cache"
     shutil.copytree(base / "src", src)
-    shutil.copytree(base / "cache", root)
+    if (base / "cache").exists():
+        shutil.copytree(base / "cache", root)
     physics = src / "membrane_contact" / "physics.py"
     text = physics.read_text()
     # scale the alpha term of W1 = dw/dlam1 (called by the integrator's kernels) by 1.05 (the
@@ -119,13 +120,15 @@ def test_edited_callee_is_never_served_from_the_cache(filled, tmp_path):
     physics.write_text(head + sep + new_body)
 
     edited = solve(src, root)
-    assert edited["t0"] != before["t0"]
-    assert edited["cache_dir"] != before["cache_dir"]
-    assert edited["hits"] == 0
-
-    cold = solve(src, tmp_path / "cold")  # the edited copy compiled from nothing
+    fresh = tmp_path / "fresh" / "src"  # the edited copy compiled from nothing
+    shutil.copytree(src, fresh, ignore=shutil.ignore_patterns("__pycache__"))
+    cold = solve(fresh, tmp_path / "cold")
     assert edited["t0"] == cold["t0"]
-    assert cold["hits"] == 0
+    # far more than round-off (a Python-level caller of dw_dlam1 alone moves t0 by an ulp)
+    t_before, t_edited = float.fromhex(before["t0"]), float.fromhex(edited["t0"])
+    assert abs(t_edited - t_before) > 1e-6 * t_before
+    assert edited["cache_dir"] != before["cache_dir"]
+    assert edited["hits"] == 0 and cold["hits"] == 0
 
 
 def test_every_module_with_kernels_keys_the_cache():
