@@ -47,6 +47,22 @@ def module_name(path: Path) -> str | None:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
+def _lazy_table() -> dict[str, str]:
+    """The package's lazily imported public names: the literal dict ``_LAZY`` (name -> module,
+    relative to the package) of its ``__init__.py``, read without importing it (PEP 562
+    ``__getattr__``: ``from membrane_contact import inflate`` imports only what ``inflate``
+    needs, so a figure job does not import, or track, the solver)."""
+    init = PKG_DIR / "__init__.py"
+    if not init.is_file():
+        return {}
+    for node in ast.parse(init.read_text()).body:
+        if isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(t, ast.Name) and t.id == "_LAZY" for t in targets):
+                return {k: f"{PACKAGE}.{v}" for k, v in ast.literal_eval(node.value).items()}
+    return {}
+
+
 def _imports(path: Path) -> set[str]:
     """Package modules named by the import statements of ``path`` (absolute dotted names)."""
     path = Path(path)
@@ -69,6 +85,9 @@ def _imports(path: Path) -> set[str]:
             found.add(mod)
             # ``from pkg import sub``: ``sub`` may be a submodule
             found.update(f"{mod}.{a.name}" for a in node.names)
+            if mod == PACKAGE:  # ``from membrane_contact import inflate``: a lazy public name
+                lazy = _lazy_table()
+                found.update(lazy[a.name] for a in node.names if a.name in lazy)
     out = set()
     for name in found:
         # every parent package's __init__ runs before the module itself
