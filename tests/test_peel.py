@@ -1,10 +1,19 @@
-"""Peeling: G by two routes, admissibility, zero at the inflation radius, energy as an integral."""
+"""Peeling: G by two routes, admissibility, zero at the inflation radius, energy as an integral.
+
+Absolute checks that share no code with what they check: G from two computed energies and the
+deformed length of the peeled strip measured on the stored profile (not the code's ``lam1``), the
+global vertical force balance of peel states by quadrature of their profiles, and the
+independence of the locked zone's pole start.
+"""
+import math
+
 import numpy as np
 import pytest
+from scipy.integrate import simpson
 from scipy.interpolate import CubicSpline
 
 from membrane_contact import datasets, physics
-from membrane_contact.adhesive import run_adhesive_inflation
+from membrane_contact.adhesive import AdhesiveSolver, run_adhesive_inflation
 from membrane_contact.peel import PeelSolver, run_peel
 from membrane_contact.solvers import Case, Settings
 
@@ -126,3 +135,109 @@ def test_peel_dataset_schema(sweep, tmp_path):
     assert back.attrs["stage"] == "peel" and back.attrs["parent_run"] == "fig11b_inflation"
     for name in ("G", "rho_star", "Pi", "q_rho_star", "q_G", "has_pulloff"):
         assert "units" in back[name].attrs and "long_name" in back[name].attrs
+
+
+# --------------------------------------------------------------------------------------------
+# absolute checks
+
+
+@pytest.fixture(scope="module")
+def peel_states(inflation):
+    """Converged peel states ``(p, x*) -> (t0, s+)``: the full zone deflated to p = 1.2 and to
+    p = 0.3 (deep: the zone in tension), and a peeled zone at p = 1.2 with x* mid-cell."""
+    ps = PeelSolver(inflation, Settings())
+    lm = ps.lm
+    z = np.array([ps.t0_end, float(lm.slope(lm.x_end)[0])])
+    for p in np.linspace(3.477, 1.2, 24)[1:]:
+        z, _ = ps.state(p, lm.x_end, z)
+    out = {(1.2, lm.x_end): z}
+    zd = z
+    for p in np.linspace(1.2, 0.3, 10)[1:]:
+        zd, _ = ps.state(p, lm.x_end, zd)
+    out[(0.3, lm.x_end)] = zd
+    x_mid = 0.3 + 0.5 * ps.solver.h
+    for xe in np.linspace(lm.x_end, x_mid, 8)[1:]:
+        z, _ = ps.state(1.2, xe, z)
+    out[(1.2, x_mid)] = z
+    return ps, out
+
+
+def W1_ref(l1, l2, a):
+    """dw/dlam1 of the Mooney-Rivlin energy, written out here (PHYSICS.md sec. 1)."""
+    return 2 * l1 - 2 / (l1**3 * l2**2) + a * (-2 / l1**3 + 2 * l1 * l2**2)
+
+
+def contact_side_splines(solver, lm, p, x_edge, z):
+    """Cubic splines of the stored nodal rho, eta over the locked zone [0, x*] of a state (the edge
+    values appended), and the raw profile."""
+    out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, z[0], p, x_edge, 1, z[1])
+    x = np.arange(out.shape[0]) * solver.h
+    inside = x < x_edge * (1 - 1e-12)
+    xs = np.append(x[inside], x_edge)
+    R = CubicSpline(xs, np.append(out[inside, 0], float(lm(x_edge)[0])))
+    E = CubicSpline(xs, np.append(out[inside, 1], res[3]))
+    return R, E, x, out, res
+
+
+def test_G_from_energies_and_the_measured_peeled_length(peel_states):
+    """Eq. 25 from scratch: G = (Pi(x*) - Pi(x* - d)) / (rho* dS), with dS the deformed length of
+    the peeled strip [x* - d, x*] measured as the arc length of the stored contact-side profile
+    (splines of rho, eta; no lam1 of the code), Richardson-extrapolated to d -> 0. Agrees with the
+    code's G (edge formula) to 1e-5 (measured 7e-7); a G without the stretch in dS would be off by
+    lam1 ~ 1.27."""
+    ps, states = peel_states
+    p, x_edge = 1.2, 0.3 + 0.5 * ps.solver.h
+    z1, e1 = ps.state(p, x_edge, states[(p, x_edge)])
+    R, E, *_ = contact_side_splines(ps.solver, ps.lm, p, x_edge, z1)
+    G = []
+    for f in (1 / 4, 1 / 8, 1 / 16):  # the peeled strip stays inside the last cell
+        d = f * ps.solver.h
+        _, e2 = ps.state(p, x_edge - d, z1)
+        xq = np.linspace(x_edge - d, x_edge, 201)
+        dS = simpson(np.hypot(R(xq, 1), E(xq, 1)), x=xq)
+        assert dS > 1.1 * d  # the contact side is stretched: dS is not dx*
+        G.append((e1["Pi"] - e2["Pi"]) / (float(R(x_edge)) * dS))
+    G1 = [2 * G[i + 1] - G[i] for i in range(2)]  # first-order error in d removed
+    G2 = (4 * G1[1] - G1[0]) / 3
+    assert G2 > 0.1
+    assert abs(G2 - e1["G"]) < 1e-5 * G2, (G, G2, e1["G"])
+
+
+@pytest.mark.parametrize("x0_frac", [1e-2, 0.5])
+def test_peel_states_satisfy_global_vertical_balance(peel_states, x0_frac):
+    """Integrating V' = -q r r' (locked zone, spring in tension and compression) and
+    V' = -p rho rho' (free zone) with V(0) = 0: p/2 = int_0^{x*} k (eta - l) r r' dx - V(1/beta),
+    V = x W1 sin th. The substrate force is a Simpson quadrature of splines of the stored profile,
+    independent of the integrator; also at a pole start of half a cell (the force the spring
+    exerts on the disc [0, x0] must be in the start). Measured mismatch <= 5e-8."""
+    ps, states = peel_states
+    c = ps.case
+    solver = AdhesiveSolver(c, Settings(x0_frac=x0_frac))
+    for (p, x_edge), guess in states.items():
+        z, _, _ = solver.contact_state(ps.lm, p, guess, x_edge=x_edge)
+        R, E, x, out, _ = contact_side_splines(solver, ps.lm, p, x_edge, z)
+        rho, lam1, th = out[-1, 0], out[-1, 2], out[-1, 3]
+        V = x[-1] * W1_ref(lam1, rho / x[-1], c.alpha) * math.sin(th)
+        xq = np.linspace(0.0, x_edge, 4001)
+        S = simpson(c.k * (E(xq) - c.l) * R(xq) * R(xq, 1), x=xq)
+        scale = 0.5 * p + abs(S) + abs(V)
+        if p < 1.0:
+            assert S < -0.1 * scale  # deep deflation: the spring holds the zone down (tension)
+        assert abs(0.5 * p - S + V) < 2e-7 * scale, (p, x_edge, 0.5 * p, S, V)
+
+
+def test_locked_zone_pole_start_independence(peel_states):
+    """The locked zone's pole series is truncated at O(x0^4) in eta and V: t0 of a peel state at a
+    start x0 = f h differs from x0 = 1e-3 h by < 5e-8 relative at f = 1/2 (measured 2.4e-8), and
+    the difference falls at (about) fourth order in x0 (measured 3.7). An error in a second-order
+    series term (the x^2 coefficient of eta, or th1 without the spring) shows as order 2."""
+    ps, states = peel_states
+    for (p, x_edge), guess in states.items():
+        t0 = {}
+        for f in (1e-3, 0.125, 0.25, 0.5):
+            sv = AdhesiveSolver(ps.case, Settings(x0_frac=f))
+            t0[f] = sv.contact_state(ps.lm, p, guess, x_edge=x_edge)[0][0]
+        d = np.array([abs(t0[f] - t0[1e-3]) / t0[1e-3] for f in (0.125, 0.25, 0.5)])
+        orders = np.log2(d[1:] / d[:-1])
+        assert d[-1] < 5e-8, (p, x_edge, d)
+        assert np.all(orders > 3.3), (p, x_edge, d, orders)
