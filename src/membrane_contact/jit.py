@@ -28,7 +28,10 @@ lives in a directory keyed by one digest of all the package source a kernel can 
   the locator list) is neither read for placement by numba nor changed, so other code is not
   affected.
 
-``python -m membrane_contact.jit`` prints the cache directory of the current sources.
+Command line::
+
+    python -m membrane_contact.jit            # the cache directory of these sources
+    python -m membrane_contact.jit --prune    # delete the other digest directories of the root
 """
 from __future__ import annotations
 
@@ -63,7 +66,7 @@ def cache_root() -> Path:
 
 def _names_kernel_machinery(path: Path) -> bool:
     """True if the import statements of ``path`` name this module or numba."""
-    me = __name__
+    me = f"{sources.PACKAGE}.jit"
     tree = ast.parse(Path(path).read_text(), filename=str(path))
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -268,5 +271,35 @@ def njit(*args, cache: bool = True, **kws):
     return wrapper(func) if func is not None else wrapper
 
 
-if __name__ == "__main__":
+def prune() -> list[Path]:
+    """Delete every digest directory of the cache root except the current sources' one (safe
+    while other processes use them: a vanished file is a miss). Returns the deleted ones."""
+    import re
+    import shutil
+
+    keep = kernel_digest()[:16]
+    root = cache_root()
+    gone = [d for d in (root.iterdir() if root.is_dir() else ())
+            if d.is_dir() and re.fullmatch(r"[0-9a-f]{16}", d.name) and d.name != keep]
+    for d in gone:
+        shutil.rmtree(d, ignore_errors=True)
+    return gone
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m membrane_contact.jit",
+                                 description="The compiled-kernel cache of these sources.")
+    ap.add_argument("--prune", action="store_true",
+                    help="delete the cache directories of other source digests")
+    a = ap.parse_args(argv)
+    if a.prune:
+        for d in prune():
+            print(f"deleted {d}")
     print(cache_dir())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

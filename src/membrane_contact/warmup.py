@@ -3,6 +3,10 @@
 Without this, the first jobs of a fresh clone each compile the same kernels at the same time
 (tens of seconds of duplicated work on two cores). The workflow's ``numba_cache`` rule runs
 :func:`compile_kernels` once per part before any solve; the two parts compile side by side.
+
+The cache is :mod:`membrane_contact.jit`'s: one directory per digest of the kernel sources
+(``python -m membrane_contact.jit`` prints it), so after any edit of them this compiles into a new
+directory, and with unchanged sources it only loads.
 """
 from __future__ import annotations
 
@@ -47,6 +51,7 @@ def compile_kernels(part: str, log=print) -> float:
     """Tiny solves that compile one part: ``free`` (free and frictionless shooting) or
     ``adhesive`` (adhesive inflation, deflation and peeling). The paper method compiles on its
     first use (it is not the default)."""
+    from .jit import cache_dir
     from .runs import run_inflation
     from .solvers import Case, Settings
 
@@ -60,5 +65,5 @@ def compile_kernels(part: str, log=print) -> float:
     else:
         raise ValueError(f"unknown kernel part {part!r} (known: {', '.join(PARTS)})")
     wall = time.perf_counter() - tic
-    log(f"numba kernels ({part}) compiled or loaded in {wall:.2f} s")
+    log(f"numba kernels ({part}) compiled or loaded in {wall:.2f} s (cache {cache_dir()})")
     return wall
