@@ -33,6 +33,7 @@ include: "workflow/rules/peel.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/products.smk"
 include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/studies.smk"
 
 
 # cheap bookkeeping jobs run on the submitting host under a cluster executor (profiles/slurm)

@@ -194,3 +194,33 @@ def at_pressure(ds: xr.Dataset, p: float, rtol: float = 1e-4) -> xr.Dataset:
         raise KeyError(f"run {ds.attrs.get('run')!r} has no listed state at p={p}; "
                        f"listed: {sel['p'].values.tolist()}")
     return sel.isel(step=int(i[0]))
+
+
+def write_study(ds: xr.Dataset, path) -> Path:
+    """Write a parameter-study dataset (:mod:`membrane_contact.studies`) atomically, with the
+    provenance attributes of every dataset.
+
+    Unlike a run, a study may hold NaN, but only where a point did not produce the value: every
+    non-finite value must sit at a point whose ``status`` is not 0 (failed, or a quantity that
+    does not exist there), never at a point reported as computed.
+    """
+    if "status" not in ds:
+        raise ValueError("a study dataset needs a per-point 'status'")
+    ok = ds["status"].values == 0
+    for name, var in ds.data_vars.items():
+        if var.dtype.kind == "f" and var.dims == ds["status"].dims:
+            bad = ~np.isfinite(var.values) & ok
+            if bad.any():
+                raise ValueError(f"variable {name!r} is non-finite at {int(bad.sum())} point(s) "
+                                 f"reported as computed (status 0)")
+    ds = ds.copy()
+    ds.attrs.update({"Conventions": "CF-1.10", "package_version": package_version(),
+                     "git_commit": git_commit(),
+                     "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                     **ds.attrs})
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".part")
+    ds.to_netcdf(tmp, engine="netcdf4")
+    tmp.replace(path)
+    return path

@@ -90,8 +90,112 @@ properties:
     type: object
     propertyNames: {pattern: "^fig[0-9]{2}$"}
     additionalProperties: {$ref: "#/$defs/figure"}
+  studies:
+    description: "parameter studies beyond the paper (membrane_contact.studies), keyed by name; built by `snakemake studies`, not by `all`"
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_-]*$"}
+    additionalProperties: {$ref: "#/$defs/study"}
 
 $defs:
+  # ---- parameter studies
+  sweep_values:
+    description: "the values of one swept parameter: a list, or {start, stop, num, scale}"
+    anyOf:
+      - type: array
+        minItems: 1
+        maxItems: 200
+        items: {type: number}
+      - type: object
+        additionalProperties: false
+        required: [start, stop, num]
+        properties:
+          start: {description: first value, units: "1", type: number}
+          stop: {description: last value (included), units: "1", type: number}
+          num: {description: number of values, units: "1", type: integer, minimum: 1, maximum: 200}
+          scale: {description: spacing, units: "-", type: string, enum: [linear, log], default: linear}
+  study_pressure: &study_pressure
+    description: "a pressure: absolute, or a multiple of each point's contact-onset pressure with relative_to: onset"
+    units: "1"
+    type: number
+    exclusiveMinimum: 0
+  quantity:
+    type: object
+    required: [name]
+    additionalProperties: false
+    properties:
+      name:
+        description: "quantity of interest (membrane_contact.studies.QUANTITIES): onset | indentation | pulloff | detachment"
+        units: "-"
+        type: string
+        enum: [onset, indentation, pulloff, detachment]
+      relative_to:
+        description: "pressures of this quantity are absolute or multiples of the onset pressure"
+        units: "-"
+        type: string
+        enum: [absolute, onset]
+        default: absolute
+      p: {<<: *study_pressure, description: "indentation: the pressure; pulloff: the deflation pressure of the peel sweep"}
+      p_inflate: {<<: *study_pressure, description: "pulloff, detachment: pressure of the adhesive inflation the deflation starts from"}
+      contacts:
+        description: "indentation: contact models"
+        units: "-"
+        type: array
+        minItems: 1
+        items: {type: string, enum: [frictionless, adhesive]}
+      w:
+        description: "detachment: work of adhesion w / (C1 h)"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+      pressures:
+        description: "detachment: deflation pressures on which min G is tabulated before the crossing is refined"
+        $ref: "#/$defs/sweep_values"
+      n_extent:
+        description: "pulloff, detachment: contact extents per peel sweep"
+        units: "1"
+        type: integer
+        minimum: 4
+        maximum: 1000
+        default: 16
+  study:
+    type: object
+    additionalProperties: false
+    required: [sweep, quantities]
+    properties:
+      description: {description: what the study asks, units: "-", type: string}
+      sweep:
+        description: "swept parameters (any of alpha, beta, k, l; k may include .inf) and their values"
+        type: object
+        minProperties: 1
+        additionalProperties: false
+        properties:
+          alpha: {$ref: "#/$defs/sweep_values"}
+          beta: {$ref: "#/$defs/sweep_values"}
+          k: {$ref: "#/$defs/sweep_values"}
+          l: {$ref: "#/$defs/sweep_values"}
+      fixed:
+        description: "values of the parameters not swept (default: alpha 0.1, beta 1, and defaults.k, defaults.l)"
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          alpha: {description: Mooney-Rivlin ratio, units: "1", type: number, minimum: 0}
+          beta: {description: pre-stretch, units: "1", type: number, minimum: 1}
+          k: {description: substrate stiffness (.inf rigid), units: "1", type: number, minimum: 0}
+          l: {description: substrate height, units: "1", type: number, exclusiveMinimum: 0}
+      quantities:
+        description: quantities of interest at every point
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/quantity"}
+      chunk_size:
+        description: "about this many points per job (content-defined chunks: extending a sweep reruns only the chunks of the new points)"
+        units: "1"
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 25
   figure:
     type: object
     additionalProperties: false
