@@ -1,8 +1,8 @@
 """The verdict rules of the paper comparison (membrane_contact.claims), on small synthetic data.
 
 Each rule gets a case inside (agrees), one outside (differs) and one on its boundary (just inside
-and just outside the threshold); the axis and G rows are also run end to end through
-``paper_comparison`` on synthetic datasets, so a rule that is inverted or mis-wired in the row code
+and just outside the threshold); the axis, contact-stress and G rows are also built end to end by
+the row builders of ``paper_comparison`` from synthetic datasets, so a rule that is inverted or mis-wired in the row code
 shows up as a wrong verdict.
 """
 from __future__ import annotations
@@ -156,7 +156,15 @@ def test_edge_jumps_measure_constructed_jumps():
 
 
 # --------------------------------------------------------------------------------------------
-# rows end to end: synthetic run datasets through paper_comparison
+# rows end to end: synthetic run datasets through the row builders of paper_comparison
+
+
+def rows_of(builder, runs):
+    """The rows one builder of ``paper_comparison`` makes from ``runs`` (other builders need full
+    run datasets)."""
+    rows = []
+    builder(runs, rows)
+    return rows
 
 
 def stretch_run(lam1_range, lam2_range, n_x=6):
@@ -184,7 +192,7 @@ def row(rows, where, paper=""):
     ((0.7, 1.7), (1.0, 1.2), "differs"),
 ])
 def test_stretch_axis_row(lam1, lam2, verdict):
-    rows = cl.paper_comparison({"fig07a": stretch_run(lam1, lam2)})
+    rows = rows_of(cl._rows_axes, {"fig07a": stretch_run(lam1, lam2)})
     assert row(rows, "Fig. 7a").verdict == verdict
     assert row(rows, "Fig. 8a").verdict == "n/a"  # missing runs are n/a, not agrees
 
@@ -204,14 +212,14 @@ def sigma_run(values, x_star=0.6):
 @pytest.mark.parametrize("vals,verdict", [((-7.0, -1.0), "agrees"), ((-8.0, 0.0), "agrees"),
                                           ((-9.0, -1.0), "differs"), ((-7.0, 0.5), "differs")])
 def test_contact_stress_axis_row(vals, verdict):
-    rows = cl.paper_comparison({"fig10a": sigma_run(vals)})
+    rows = rows_of(cl._rows_axes, {"fig10a": sigma_run(vals)})
     assert row(rows, "Fig. 10a").verdict == verdict
 
 
 @pytest.mark.parametrize("vals,verdict", [((-5.0, -1.0), "agrees"), ((-5.0, 3.0), "agrees"),
                                           ((2.0, -3.0), "differs")])
 def test_tensile_contact_stress_row(vals, verdict):
-    rows = cl.paper_comparison({"fig10c": sigma_run(vals)})
+    rows = rows_of(cl._rows_adhesive, {"fig10c": sigma_run(vals)})
     assert row(rows, "Fig. 10c", "turns tensile").verdict == verdict
 
 
@@ -233,19 +241,19 @@ def peel_run(G, rho, G_inf=0.0):
     ([-1e-3, 0.1, 0.3], "differs"),     # negative
 ])
 def test_G_axis_row(G, verdict):
-    rows = cl.paper_comparison({"fig11a": peel_run(G, [0.1, 0.3, 0.5])})
+    rows = rows_of(cl._rows_axes, {"fig11a": peel_run(G, [0.1, 0.3, 0.5])})
     assert row(rows, "Fig. 11a").verdict == verdict
 
 
 def test_G_axis_row_only_looks_at_rho_star_up_to_0_6():
-    rows = cl.paper_comparison({"fig11a": peel_run([0.0, 0.3, 5.0], [0.1, 0.5, 0.7])})
+    rows = rows_of(cl._rows_axes, {"fig11a": peel_run([0.0, 0.3, 5.0], [0.1, 0.5, 0.7])})
     assert row(rows, "Fig. 11a").verdict == "agrees"
 
 
 @pytest.mark.parametrize("G_inf,verdict", [(0.0, "agrees"), (-0.99e-8, "agrees"),
                                            (1e-8, "differs"), (-1e-3, "differs")])
 def test_G_zero_at_inflation_row(G_inf, verdict):
-    rows = cl.paper_comparison({"fig11a": peel_run([0.0, 0.1, 0.3], [0.1, 0.3, 0.5], G_inf)})
+    rows = rows_of(cl._rows_peel, {"fig11a": peel_run([0.0, 0.1, 0.3], [0.1, 0.3, 0.5], G_inf)})
     assert row(rows, "Sec. 5.4 (fig11a)").verdict == verdict
 
 
