@@ -1,0 +1,855 @@
+r"""The rigid substrate as an exact model (``k = inf``): frictionless and adhesive contact.
+
+``Case(k=math.inf)`` (``k: .inf`` in the configuration) is a rigid flat substrate at height ``l``:
+``eta = l`` on the contact zone ``[0, x*]``, the substrate supplies whatever normal reaction (and,
+for no-slip contact, tangential traction) equilibrium asks, and nothing of it is stored as energy
+(the Winkler term ``(k/2)(eta - l)^2 rho rho'`` vanishes with the penetration ``p/k``). Notation as
+in PHYSICS.md and :mod:`membrane_contact.physics`: ``rho' = lam1 cos th``, ``eta' = lam1 sin th``,
+``lam2 = rho/x``, ``w = w(lam1, lam2)``, ``W1 = dw/dlam1``, ``t1 = W1/lam2`` (meridional stress
+resultant per unit deformed length), and for the free part
+
+    H = x W1 rho'/lam1 = x W1 cos th,   V = x W1 eta'/lam1 = x W1 sin th
+
+the radial and vertical membrane forces per radian (``H`` and ``V`` are the momenta
+``dL/drho'``, ``dL/deta' - (p/2) rho^2`` of ``L = w x + (p/2) rho^2 eta'``).
+
+Energy
+------
+With the contact zone flat (``eta' = 0`` there, so no pressure term)::
+
+    Pi = int_0^{x*} w(rho', rho/x) x dx + int_{x*}^{1/beta} [w x + (p/2) rho^2 eta'] dx.
+
+Flat zone, frictionless contact
+-------------------------------
+No shear traction: ``rho`` is free on the zone and only the radial equation holds, with
+``eta' = 0`` (so ``lam1 = rho'``, ``th = 0``)::
+
+    (x W1(rho', rho/x))' = W2(rho', rho/x)        [ d(rho t1)/d rho = t2 ]
+
+The vertical equation ``(x W1 eta'/lam1)' = -q rho rho'`` with ``eta' = 0`` gives ``q = 0``: the
+contact stress is ``sigma = -p`` (compressive, eq. 26 sign) everywhere on the zone. The regular
+solution at the pole is the one-parameter family ``rho = lam0 x`` (``W1 = W2`` at equal
+stretches makes ``(x W1)' = W1 = W2`` hold identically; the other solution is singular), so *the
+frictionless contact zone is stretched uniformly and equibiaxially*, ``lam1 = lam2 = lam0``, and
+only the free zone needs integrating.
+
+Flat zone, adhesive (no-slip) contact
+-------------------------------------
+``rho = r(x)`` (the locked map), ``eta = l``: both are prescribed, no equation is left on the zone
+(the radial equation's imbalance ``(x W1)' - W2`` is the tangential traction the substrate supplies,
+and ``q = 0`` again gives the distributed contact stress ``-p``). ``lam1 = r'``, ``lam2 = r/x``.
+The free zone sees the locked zone only through ``rho(x*) = r(x*)``.
+
+Edge conditions
+---------------
+``rho`` is continuous (a membrane), ``eta(x*) = l``. Across the edge ring the substrate can exert
+a line force (per radian) ``(F_H, F_V)``; ring equilibrium gives ``F_H = H^- - H^+`` and
+``F_V = V^- - V^+ = -V^+`` (``V^- = 0`` on the flat side). Reported as ``line_force = -t1^+ sin th^+``
+per unit deformed edge length, positive when the substrate pulls the membrane towards itself
+(tensile, adhesive).
+
+* Frictionless, edge position free: ``F_H = 0`` (no friction) and stationarity of ``Pi`` in ``x*``
+  (Weierstrass-Erdmann: the "Hamiltonian" ``rho' H + eta' P - L`` continuous, the pressure terms
+  cancel) give::
+
+      W1^- = W1^+ cos th^+,     lam1^- W1^- - w^- = lam1^+ W1^+ - w^+.
+
+  With ``a = lam1^-``, ``b = lam1^+``, ``c = cos th^+``: the first gives ``a <= b`` (``W11 > 0``);
+  eliminating ``W1^-``, ``w(b) - w(a) = W1(b) (b - a c)``, while convexity of ``w`` in ``lam1``
+  gives ``w(b) - w(a) <= W1(b) (b - a)``, so ``c >= 1``: ``th^+ = 0``, ``a = b``. Everything is
+  continuous: ``rho, rho', lam1, eta' = 0`` and ``V = 0`` (no line force). The membrane leaves the
+  plane tangentially. (Unilateral reading, same result: ``th^+ > 0`` penetrates the plane, ``th^+ < 0``
+  needs a tensile line force.)
+* Adhesive inflation (the edge advances, locking points as they touch): in the limit of small load
+  steps the advancing edge carries no tangential line load, ``rho'`` is continuous
+  (``lam1^- = lam1^+ cos th^+``, PHYSICS.md sec. 4), and with no work of adhesion the edge position
+  is stationary (``G = 0`` below, unilateral contact). With ``a = b c``: ``w(b) - w(bc) =
+  W1(b) b (1 - c^2) >= W1(b) b (1 - c)``, against convexity ``<= W1(b) b (1 - c)``: ``c = 1``. So
+  ``th^+ = 0``, ``lam1`` continuous, no line force, as in the frictionless case; what differs is that
+  the zone keeps the history ``r(x)``.
+* Deflation and peeling (fixed locked zone): the edge is not free to move, ``rho'`` may jump and the
+  outer slope ``th^+`` is free (an unknown); the line force ``-V^+`` is what the adhesion carries.
+
+Unknowns and conditions of each state (conditions always ``rho(1/beta) = 1``, ``eta(1/beta) = 0``)
+------------------------------------------------------------------------------------------------
+==============================  ==========================  ====================================
+state                           unknowns                    free-zone start at ``x*``
+==============================  ==========================  ====================================
+free (no contact), fixed ``p``  ``(lam0, t0)``              pole series at ``x0``
+free, fixed ``t0`` (onset t0=l) ``(lam0, p)``               pole series at ``x0``
+frictionless at ``p``           ``(lam0, x*)``              ``(lam0 x*, l, lam0, 0)``
+adhesive inflation at ``x*``    ``(s, p)``                  ``(r(x*), l, s, 0)``
+fixed zone at ``(p, x*)``       ``(lam1^+, th^+)``          ``(r(x*), l, lam1^+, th^+)``
+==============================  ==========================  ====================================
+
+(state = ``(rho, eta, lam1, th)``.) The pole height is ``t0 = l`` in every contact state.
+
+Adhesive inflation history
+--------------------------
+A point locks with the slope of the state whose edge passes it: ``r'(x*) = s(x*)``, where
+``(s, p) = S(x*, r(x*))`` solves the adhesive-inflation state above. Since the free zone depends on
+the locked zone only through ``r(x*)``, the history is a *scalar* ODE::
+
+    dr/dx* = S_1(x*, r),   r(0) = 0,   S(0, 0) = (lam0_onset, p_onset)
+
+(the onset: the free membrane with ``t0 = l``). It is marched by classical RK4 in ``x*`` (steps
+``1/(beta n)``, each stage one 2x2 Newton solve); the locked map is the cubic Hermite interpolant
+of the nodes ``(x_j, r_j, s_j)`` (fourth order, ``C^1``). A listed pressure is reached by root
+finding on ``x*`` along the Hermite interpolant inside its step.
+
+Energy release rate at the edge (rigid, no slip)
+------------------------------------------------
+Peel at fixed ``p``: ``Pi(x*)`` with ``rho(x*+) = r(x*)``, ``eta(x*+) = l``. Differentiating at
+equilibrium leaves the edge terms (the moving end point of the free zone contributes
+``-L^+ - H^+ (r' - rho'^+) + P^+ eta'^+`` with ``P^+ = V^+ + (p/2) rho^2``)::
+
+    dPi/dx* = x w^- - [x w^+ + (p/2) rho^2 eta'^+] - x W1^+ cos th (lam1^- - lam1^+ cos th)
+              + (x W1^+ sin th + (p/2) rho^2) lam1^+ sin th
+            = x [ w^- - w^+ + W1^+ (lam1^+ - lam1^- cos th^+) ]
+
+(the pressure terms cancel). Per unit deformed area of the contact zone (eq. 25,
+``G = dPi/dx* / (rho* lam1^-)``, ``rho* = x lam2``)::
+
+    G = (w^- - w^+) / (lam1^- lam2) + t1^+ (lam1^+ / lam1^- - cos th^+)
+
+with ``w^-  = w(lam1^-, lam2)`` (contact side, ``lam1^- = r'(x*)``), ``w^+ = w(lam1^+, lam2)``,
+``t1^+ = W1(lam1^+, lam2)/lam2`` the meridional stress resultant and ``th^+`` the slope angle on the
+free side (``lam2`` is continuous). This is the counterpart, for this model (strain energy per
+reference area, a Mooney-Rivlin sheet, locked positions from the inflation history), of the
+Long-Shull-Hui (2010) rigid no-slip edge formula: the jump of the strain energy density (per
+deformed contact area) plus the work of the meridional tension through the jump of the tangent
+(the "1 - cos" term) and of the stretch. It vanishes at an adhesive-inflation edge (``th = 0``,
+``lam1^+ = lam1^-``) and, by the convexity argument above, only there. It is the ``k -> inf``
+limit of the Winkler edge formula of :mod:`membrane_contact.peel` (``eta'^- -> 0``, the spring
+energy ``-> 0``), but is checked here directly against energy differences of two rigid
+equilibria (:func:`G_energy`).
+
+Admissibility: membrane theory needs ``t1, t2 > 0`` (else wrinkling: :class:`RigidError` names
+"compressive stress"); a meridian with ``rho' <= 0`` folds ("meridian folding"); a pressure above
+the largest the path reaches is "beyond the path maximum".
+
+Numerics
+--------
+The free zone ``[x_a, 1/beta]`` is integrated by classical RK4 in ``u = x^2`` on the state
+``(lam2, eta, lam1, T = th/x)`` (the right-hand side is :func:`physics.rhs_free` with ``k = 0``)
+plus the energy ``Pi``; ``n`` uniform cells in ``x`` whatever ``x_a`` (so the discrete solution is
+smooth in ``x*``, as energy differences need), graded entry (``H <= u``) near the pole. Newton with
+a forward-difference Jacobian and backtracking solves each 2x2 system.
+
+The approach ``k -> inf`` (measured, tests/test_rigid.py; MR alpha = 0.1, beta = 1, l = 0.5)
+----------------------------------------------------------------------------------------------
+See the table in :data:`K_INF_TABLE` (filled in from the measurement, not assumed).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from .jit import njit
+from .physics import dw_dlam1, pole_series, rhs_free, strain_energy
+
+__all__ = [
+    "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
+    "InflationState", "RigidLockedMap", "AdhesiveInflation", "free_state", "onset_state",
+    "frictionless_state", "adhesive_inflation", "fixed_zone_state", "adhesive_deflation",
+    "edge_G", "G_energy", "free_zone_profile", "is_rigid",
+]
+
+OK, BREAKDOWN, COMPRESSIVE, FOLDING = 0, 1, 2, 3
+_REASON = {BREAKDOWN: "integration broke down (non-finite state or non-positive stretch)",
+           COMPRESSIVE: "compressive stress (a principal stress resultant < 0: wrinkling)",
+           FOLDING: "meridian folding (rho' <= 0)"}
+
+
+class RigidError(RuntimeError):
+    """A rigid-substrate state failed; the message names the case and the physical reason."""
+
+
+def is_rigid(case) -> bool:
+    """True for the rigid substrate ``k = inf``."""
+    return math.isinf(float(case.k))
+
+
+def _describe(case) -> str:
+    d = getattr(case, "describe", None)
+    if callable(d):
+        return d()
+    return f"case (alpha={case.alpha}, beta={case.beta}, k={case.k}, l={case.l})"
+
+
+# ----------------------------------------------------------------------------------------------
+# compiled free-zone integration in u = x^2
+
+
+@njit(cache=True)
+def _dz(u, z0, z1, z2, z3, p, alpha):
+    """``d(lam2, eta, lam1, T, Pi)/du`` of the free zone (no substrate)."""
+    x = math.sqrt(u)
+    drho, deta, dlam1, dth = rhs_free(x, x * z0, z1, z2, x * z3, p, alpha, 0.0, 0.0, 0)
+    two_u = 2.0 * u
+    w = strain_energy(z2, z0, alpha)
+    # dPi/dx = w x + (p/2) rho^2 eta'  ->  dPi/du = w/2 + (p/4) x lam2^2 eta'
+    dpi = 0.5 * w + 0.25 * p * x * z0 * z0 * deta
+    return (drho - z0) / two_u, deta / (2.0 * x), dlam1 / (2.0 * x), (dth - z3) / two_u, dpi
+
+
+@njit(cache=True)
+def _rk4(u, H, z0, z1, z2, z3, p, alpha):
+    a0, a1, a2, a3, a4 = _dz(u, z0, z1, z2, z3, p, alpha)
+    h2 = 0.5 * H
+    b0, b1, b2, b3, b4 = _dz(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2, z3 + h2 * a3,
+                             p, alpha)
+    c0, c1, c2, c3, c4 = _dz(u + h2, z0 + h2 * b0, z1 + h2 * b1, z2 + h2 * b2, z3 + h2 * b3,
+                             p, alpha)
+    d0, d1, d2, d3, d4 = _dz(u + H, z0 + H * c0, z1 + H * c1, z2 + H * c2, z3 + H * c3,
+                             p, alpha)
+    f = H / 6.0
+    return (z0 + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0), z1 + f * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
+            z2 + f * (a2 + 2.0 * b2 + 2.0 * c2 + d2), z3 + f * (a3 + 2.0 * b3 + 2.0 * c3 + d3),
+            f * (a4 + 2.0 * b4 + 2.0 * c4 + d4))
+
+
+@njit(cache=True)
+def _check(x, z0, z2, z3, alpha):
+    """Admissibility of a node: status code."""
+    if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z0) and math.isfinite(z2)
+            and math.isfinite(z3)):
+        return BREAKDOWN
+    if math.cos(x * z3) <= 0.0:
+        return FOLDING
+    if dw_dlam1(z2, z0, alpha) < 0.0 or dw_dlam1(z0, z2, alpha) < 0.0:  # W2(l1,l2)=W1(l2,l1)
+        return COMPRESSIVE
+    return OK
+
+
+@njit(cache=True)
+def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
+    """Integrate the free zone from ``x = xa`` with state ``(lam2, eta, lam1, T)`` to ``1/beta``.
+
+    ``n`` uniform cells in ``x``; ``out`` is ``(n + 1, 5)`` (filled with ``x, rho, eta, lam1, th``
+    at the nodes) or ``(0, 5)``. Returns ``status, rho(1/beta), eta(1/beta), Pi_free, x_fail``.
+    """
+    xb = 1.0 / beta
+    hx = (xb - xa) / n
+    u = xa * xa
+    pi = 0.0
+    store = out.shape[0] > 0
+    st = _check(xa, z0, z2, z3, alpha)
+    if st != OK:
+        return st, 0.0, 0.0, 0.0, xa
+    if store:
+        out[0, 0] = xa
+        out[0, 1] = xa * z0
+        out[0, 2] = z1
+        out[0, 3] = z2
+        out[0, 4] = xa * z3
+    for i in range(1, n + 1):
+        xe = xb if i == n else xa + i * hx
+        ue = xe * xe
+        for _ in range(200):
+            if u >= ue:
+                break
+            H = ue - u
+            if H > u:
+                H = u
+            y0, y1, y2, y3, dpi = _rk4(u, H, z0, z1, z2, z3, p, alpha)
+            if not (y0 > 0.0 and y2 > 0.0 and math.isfinite(y1) and math.isfinite(y3)):
+                return BREAKDOWN, 0.0, 0.0, 0.0, math.sqrt(u)
+            z0, z1, z2, z3 = y0, y1, y2, y3
+            pi += dpi
+            u = u + H
+            if abs(u - ue) < 1e-14 * ue:
+                u = ue
+        st = _check(xe, z0, z2, z3, alpha)
+        if st != OK:
+            return st, 0.0, 0.0, 0.0, xe
+        if store:
+            out[i, 0] = xe
+            out[i, 1] = xe * z0
+            out[i, 2] = z1
+            out[i, 3] = z2
+            out[i, 4] = xe * z3
+    return OK, xb * z0, z1, pi, xb
+
+
+# ----------------------------------------------------------------------------------------------
+# small named results
+
+
+class FreeState(NamedTuple):
+    """A free (no contact) equilibrium."""
+    p: float
+    t0: float
+    lam0: float
+    Pi: float
+    iterations: int
+    residual: float
+    status: str = "ok"
+
+
+class FrictionlessState(NamedTuple):
+    """Rigid frictionless contact: flat zone ``[0, x*]`` uniformly stretched by ``lam0``."""
+    p: float
+    lam0: float
+    x_star: float
+    rho_star: float
+    t0: float           # = l
+    contact_stress: float  # -p on the whole zone (compressive); no edge line force
+    Pi: float
+    iterations: int
+    residual: float
+    status: str = "ok"
+
+
+class EdgeState(NamedTuple):
+    """Edge quantities at ``x*`` (contact side ``-``, free side ``+``)."""
+    x_star: float
+    rho_star: float
+    lam2: float
+    lam1_minus: float
+    lam1_plus: float
+    th_plus: float
+    w_minus: float
+    w_plus: float
+    t1_plus: float
+    V_plus: float        # vertical membrane force per radian on the free side, x W1 sin th
+    line_force: float    # substrate line force per unit edge length, tensile > 0: -t1 sin th
+
+
+class FixedZoneState(NamedTuple):
+    """A state with the locked zone ``[0, x*]`` fixed (deflation, peeling)."""
+    p: float
+    x_star: float
+    rho_star: float
+    lam1_plus: float
+    th_plus: float
+    t0: float
+    Pi: float
+    G: float
+    edge: EdgeState
+    iterations: int
+    residual: float
+    status: str = "ok"
+
+
+class InflationState(NamedTuple):
+    """An adhesive inflation state (no contact: ``x_star = 0``, ``t0 < l``)."""
+    p: float
+    x_star: float
+    rho_star: float
+    s: float            # rho'(x*) on both sides (= r'(x*)); lam0 for a free state
+    t0: float
+    kind: str           # "free", "onset", "contact"
+
+
+# ----------------------------------------------------------------------------------------------
+# numerical set-up and the 2x2 Newton
+
+
+def _num(settings):
+    n = int(getattr(settings, "n", 100))
+    return (n, float(getattr(settings, "x0_frac", 1e-2)), float(getattr(settings, "tol", 1e-12)),
+            int(getattr(settings, "max_iter", 40)))
+
+
+def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None):
+    """Damped Newton on ``fun(z) -> (status, r[2])`` with a forward-difference Jacobian."""
+    z = np.array(z, dtype=float)
+    st, r = fun(z)
+    if st != OK:
+        raise RigidError(f"{_describe(case)}: {what}: {_REASON[st]} at the initial guess {z}")
+    res = float(np.max(np.abs(r)))
+    for it in range(1, max_iter + 1):
+        if res < tol:
+            return z, it - 1, res
+        J = np.empty((2, 2))
+        for j in range(2):
+            dz = 1e-7 * max(1.0, abs(z[j]))
+            zp = z.copy()
+            zp[j] += dz
+            stp, rp = fun(zp)
+            if stp != OK:
+                zp[j] -= 2 * dz
+                dz = -dz
+                stp, rp = fun(zp)
+                if stp != OK:
+                    raise RigidError(f"{_describe(case)}: {what}: {_REASON[stp]} near {z}")
+            J[:, j] = (rp - r) / dz
+        try:
+            step = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            raise RigidError(f"{_describe(case)}: {what}: singular Jacobian at {z} "
+                             "(a fold of the path: the pressure may be beyond the path maximum)")
+        lam, last_st = 1.0, OK
+        for _ in range(30):
+            zt = z + lam * step
+            if lower is not None:
+                zt = np.maximum(zt, lower)
+            if upper is not None:
+                zt = np.minimum(zt, upper)
+            stt, rt = fun(zt)
+            last_st = stt
+            if stt == OK and np.max(np.abs(rt)) < (1.0 - 1e-4 * lam) * res + 1e-15:
+                break
+            lam *= 0.5
+        else:
+            reason = _REASON.get(last_st, "no decrease of the residual")
+            raise RigidError(f"{_describe(case)}: {what}: Newton stalled at {z} (residual "
+                             f"{res:.3g}; last trial: {reason})")
+        z, r, res = zt, rt, float(np.max(np.abs(rt)))
+    if res < tol:
+        return z, max_iter, res
+    raise RigidError(f"{_describe(case)}: {what}: no convergence in {max_iter} iterations "
+                     f"(residual {res:.3g})")
+
+
+_EMPTY = np.zeros((0, 5))
+
+
+def _shoot_from(case, n, xa, rho_a, lam1_a, th_a, p, out=_EMPTY):
+    """Free zone from ``x_a`` at height ``l`` with ``(rho, lam1, th)``; returns shoot_free's tuple."""
+    return shoot_free(xa, rho_a / xa, case.l, lam1_a, th_a / xa, p, case.alpha, case.beta, n, out)
+
+
+def _shoot_pole(case, n, x0, lam0, t0, p, out=_EMPTY):
+    rho, eta, lam1, th = pole_series(x0, lam0, t0, p, case.alpha)
+    return shoot_free(x0, rho / x0, eta, lam1, th / x0, p, case.alpha, case.beta, n, out)
+
+
+# ----------------------------------------------------------------------------------------------
+# free states and onset
+
+
+def _cap_guess(case, t0):
+    """Spherical-cap guess ``(lam0, p)`` for a free membrane of pole height ``t0``."""
+    R = (1.0 + t0 * t0) / (2.0 * t0)
+    lam = R * math.asin(min(1.0, 1.0 / R)) * case.beta
+    return lam, 2.0 * float(dw_dlam1(lam, lam, case.alpha)) / lam / R
+
+
+def free_state(case, settings, p=None, t0=None, guess=None) -> FreeState:
+    """Free equilibrium at fixed ``p`` (unknowns ``lam0, t0``) or fixed ``t0`` (``lam0, p``)."""
+    n, x0f, tol, mi = _num(settings)
+    x0 = x0f / (case.beta * n)
+    if (p is None) == (t0 is None):
+        raise ValueError("give exactly one of p, t0")
+    if p is not None and p == 0.0:
+        return FreeState(0.0, 0.0, case.beta, 0.0, 0, 0.0)
+    if p is not None:
+        if guess is None:
+            # pole height from the cap relation p(t0), by a few secant steps on the cap law
+            ts = np.linspace(1e-3, 2.0, 400)
+            ps = np.array([_cap_guess(case, tt)[1] for tt in ts])
+            i = int(np.argmin(np.abs(ps - p)))
+            guess = (_cap_guess(case, ts[i])[0], ts[i])
+
+        def fun(z):
+            r = _shoot_pole(case, n, x0, z[0], z[1], p)
+            return r[0], np.array([r[1] - 1.0, r[2]])
+
+        z, it, res = _newton(fun, guess, tol, mi, f"free state p={p:.6g}", case)
+        lam0, tt, pp = z[0], z[1], p
+    else:
+        if guess is None:
+            guess = _cap_guess(case, t0)
+
+        def fun(z):
+            r = _shoot_pole(case, n, x0, z[0], t0, z[1])
+            return r[0], np.array([r[1] - 1.0, r[2]])
+
+        z, it, res = _newton(fun, guess, tol, mi, f"free state t0={t0:.6g}", case)
+        lam0, tt, pp = z[0], t0, z[1]
+    r = _shoot_pole(case, n, x0, lam0, tt, pp)
+    return FreeState(float(pp), float(tt), float(lam0), float(r[3]), it, res)
+
+
+def onset_state(case, settings) -> FreeState:
+    """The contact onset: the free membrane whose pole touches the plane (``t0 = l``)."""
+    return free_state(case, settings, t0=case.l)
+
+
+# ----------------------------------------------------------------------------------------------
+# frictionless
+
+
+def _frictionless_fun(case, n, p):
+    def fun(z):
+        lam0, xs = z
+        r = _shoot_from(case, n, xs, lam0 * xs, lam0, 0.0, p)
+        return r[0], np.array([r[1] - 1.0, r[2]])
+    return fun
+
+
+def _frictionless_at_x(case, n, xs, guess, tol, mi):
+    """Frictionless state with the edge at ``xs``: unknowns ``(lam0, p)``."""
+    def fun(z):
+        r = _shoot_from(case, n, xs, z[0] * xs, z[0], 0.0, z[1])
+        return r[0], np.array([r[1] - 1.0, r[2]])
+    return _newton(fun, guess, tol, mi, f"frictionless state x*={xs:.6g}", case)[0]
+
+
+def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | FreeState:
+    """Rigid frictionless equilibrium at pressure ``p``; ``guess = (lam0, x*)``.
+
+    Below the onset pressure the membrane does not touch: a :class:`FreeState` is returned. With
+    no guess the path is followed in ``x*`` from the onset until ``p`` is bracketed (a
+    :class:`RigidError` if the pressure falls first: beyond the path maximum).
+    """
+    n, _, tol, mi = _num(settings)
+    xb = 1.0 / case.beta
+    if guess is None:
+        on = onset_state(case, settings)
+        if p <= on.p:
+            return free_state(case, settings, p=p)
+        z = np.array([on.lam0, on.p])
+        x_prev, z_prev = 0.0, z
+        xs = 0.0
+        dx = xb / 40
+        while True:
+            xs += dx
+            if xs >= xb:
+                raise RigidError(f"{_describe(case)}: frictionless p={p:.6g}: the contact zone "
+                                 "reached the clamp before the pressure")
+            z = _frictionless_at_x(case, n, xs, z, tol, mi)
+            if z[1] >= p:
+                f = (p - z_prev[1]) / (z[1] - z_prev[1])
+                guess = (z_prev[0] + f * (z[0] - z_prev[0]), x_prev + f * (xs - x_prev))
+                break
+            if z[1] < z_prev[1]:
+                raise RigidError(f"{_describe(case)}: frictionless p={p:.6g} is beyond the path "
+                                 f"maximum (p <= {z_prev[1]:.6g})")
+            x_prev, z_prev = xs, z
+    z, it, res = _newton(_frictionless_fun(case, n, p), guess, tol, mi,
+                         f"frictionless state p={p:.6g}", case,
+                         lower=np.array([1e-6, 1e-9 * xb]), upper=np.array([np.inf, xb * 0.999]))
+    lam0, xs = float(z[0]), float(z[1])
+    r = _shoot_from(case, n, xs, lam0 * xs, lam0, 0.0, p)
+    Pi = strain_energy(lam0, lam0, case.alpha) * 0.5 * xs * xs + r[3]
+    return FrictionlessState(float(p), lam0, xs, lam0 * xs, case.l, -float(p), float(Pi), it, res)
+
+
+# ----------------------------------------------------------------------------------------------
+# the locked map
+
+
+@dataclass
+class RigidLockedMap:
+    """Locked positions ``r(x)`` on ``[0, x_end]``: cubic Hermite through ``(x_j, r_j, s_j)``."""
+
+    case: object
+    settings: object
+    x: np.ndarray
+    r: np.ndarray
+    s: np.ndarray
+
+    def __post_init__(self):
+        self.x, self.r, self.s = (np.asarray(a, dtype=float) for a in (self.x, self.r, self.s))
+
+    @property
+    def x_end(self) -> float:
+        return float(self.x[-1])
+
+    def _eval(self, x):
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        i = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, len(self.x) - 2)
+        x0, x1 = self.x[i], self.x[i + 1]
+        h = x1 - x0
+        t = (x - x0) / h
+        r0, r1, s0, s1 = self.r[i], self.r[i + 1], self.s[i] * h, self.s[i + 1] * h
+        h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, \
+            t**3 - t**2
+        d00, d10, d01, d11 = 6 * t**2 - 6 * t, 3 * t**2 - 4 * t + 1, -6 * t**2 + 6 * t, \
+            3 * t**2 - 2 * t
+        return (h00 * r0 + h10 * s0 + h01 * r1 + h11 * s1,
+                (d00 * r0 + d10 * s0 + d01 * r1 + d11 * s1) / h)
+
+    def __call__(self, x):
+        return self._eval(x)[0]
+
+    def slope(self, x):
+        return self._eval(x)[1]
+
+    def energy(self, a: float, b: float) -> float:
+        """``int_a^b w(r', r/x) x dx`` (Gauss-Legendre, 6 points on each piece between nodes)."""
+        if b <= a:
+            return 0.0
+        cuts = np.concatenate([[a], self.x[(self.x > a) & (self.x < b)], [b]])
+        g, wg = np.polynomial.legendre.leggauss(6)
+        tot = 0.0
+        alpha = float(self.case.alpha)
+        for lo, hi in zip(cuts[:-1], cuts[1:]):
+            xx = 0.5 * (hi + lo) + 0.5 * (hi - lo) * g
+            rr, ss = self._eval(xx)
+            ww = np.array([strain_energy(s_, r_ / x_, alpha) for s_, r_, x_ in zip(ss, rr, xx)])
+            tot += 0.5 * (hi - lo) * float(np.sum(wg * ww * xx))
+        return tot
+
+    def check_admissible(self):
+        """Raise if the locked zone has a compressive principal stress or folds."""
+        alpha = float(self.case.alpha)
+        xx = np.linspace(0, self.x_end, 4 * len(self.x) + 1)[1:]
+        rr, ss = self._eval(xx)
+        if np.any(ss <= 0):
+            raise RigidError(f"{_describe(self.case)}: locked zone: meridian folding (r' <= 0)")
+        lam2 = rr / xx
+        if any(dw_dlam1(a, b, alpha) < 0 or dw_dlam1(b, a, alpha) < 0 for a, b in zip(ss, lam2)):
+            raise RigidError(f"{_describe(self.case)}: locked zone: compressive stress")
+
+
+# ----------------------------------------------------------------------------------------------
+# adhesive inflation: the history ODE dr/dx* = S(x*, r)
+
+
+@dataclass
+class AdhesiveInflation:
+    """Result of :func:`adhesive_inflation`."""
+
+    case: object
+    settings: object
+    p_onset: float
+    lam0_onset: float
+    p_end: float
+    locked_map: RigidLockedMap
+    nodes_p: np.ndarray          # pressure at the locked-map nodes
+    states: list = field(default_factory=list)   # InflationState at the listed pressures
+    status: str = "ok"
+
+    @property
+    def x_end(self) -> float:
+        return self.locked_map.x_end
+
+    @property
+    def end(self) -> InflationState:
+        lm = self.locked_map
+        return InflationState(self.p_end, lm.x_end, float(lm.r[-1]), float(lm.s[-1]),
+                              float(self.case.l), "contact")
+
+
+def inflation_slope(case, settings, x_star, r_star, guess):
+    """``(s, p) = S(x*, r)``: the adhesive inflation state with the edge at ``x*`` (``th^+ = 0``,
+    ``rho'`` continuous) and ``rho(x*) = r``; ``guess = (s, p)``."""
+    n, _, tol, mi = _num(settings)
+
+    def fun(z):
+        r = _shoot_from(case, n, x_star, r_star, z[0], 0.0, z[1])
+        return r[0], np.array([r[1] - 1.0, r[2]])
+
+    z, it, res = _newton(fun, guess, tol, mi, f"adhesive inflation state x*={x_star:.6g}", case)
+    return float(z[0]), float(z[1])
+
+
+def _hermite(x0, r0, s0, x1, r1, s1, x):
+    h = x1 - x0
+    t = (x - x0) / h
+    return ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
+            + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+
+
+def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) -> AdhesiveInflation:
+    """Rigid adhesive inflation through the listed ``pressures`` up to ``p_end``.
+
+    The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
+    ``settings.n``); the locked map ends exactly at the state of pressure ``p_end``.
+    """
+    n, _, tol, mi = _num(settings)
+    pressures = sorted(float(p) for p in pressures)
+    p_end = float(max(pressures) if p_end is None else p_end)
+    if pressures and pressures[-1] > p_end:
+        raise ValueError("listed pressures must be <= p_end")
+    on = onset_state(case, settings)
+    xb = 1.0 / case.beta
+    hx = xb / int(n_lock or n)
+    states = []
+    for p in pressures:
+        if p < on.p:
+            fs = free_state(case, settings, p=p)
+            states.append(InflationState(p, 0.0, 0.0, fs.lam0, fs.t0, "free"))
+    if p_end <= on.p:
+        raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
+                         f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
+    X, R, S, P = [0.0], [0.0], [on.lam0], [on.p]
+    g = np.array([on.lam0, on.p])
+
+    def slope(xs, rs):
+        nonlocal g
+        s, p = inflation_slope(case, settings, xs, rs, g)
+        g = np.array([s, p])
+        return s, p
+
+    while P[-1] < p_end:
+        x, r, s = X[-1], R[-1], S[-1]
+        if x + hx >= xb:
+            raise RigidError(f"{_describe(case)}: adhesive inflation: the contact zone reached "
+                             f"the clamp before p={p_end:.6g}")
+        k1 = s
+        k2, _ = slope(x + 0.5 * hx, r + 0.5 * hx * k1)
+        k3, _ = slope(x + 0.5 * hx, r + 0.5 * hx * k2)
+        k4, _ = slope(x + hx, r + hx * k3)
+        r1 = r + hx / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        s1, p1 = slope(x + hx, r1)
+        if p1 < P[-1]:
+            raise RigidError(f"{_describe(case)}: adhesive inflation: p={p_end:.6g} is beyond "
+                             f"the path maximum (the pressure falls after p={P[-1]:.6g})")
+        X.append(x + hx)
+        R.append(r1)
+        S.append(s1)
+        P.append(p1)
+    X, R, S, P = map(np.array, (X, R, S, P))
+
+    def state_at(p):
+        """Root of p(x*) = p inside the bracketing step, along the Hermite interpolant."""
+        j = int(np.searchsorted(P, p) - 1)
+        j = min(max(j, 0), len(P) - 2)
+        if P[j + 1] == p:
+            return X[j + 1], R[j + 1], S[j + 1]
+        if P[j] == p:
+            return X[j], R[j], S[j]
+        ga = np.array([S[j], P[j]])
+        lo, hi, plo, phi = X[j], X[j + 1], P[j], P[j + 1]
+        xs = lo + (p - plo) / (phi - plo) * (hi - lo)
+        for _ in range(60):  # secant safeguarded by the bracket
+            rs = _hermite(X[j], R[j], S[j], X[j + 1], R[j + 1], S[j + 1], xs)
+            s_, p_ = inflation_slope(case, settings, xs, rs, ga) if xs > 0 else (on.lam0, on.p)
+            ga = np.array([s_, p_])
+            if abs(p_ - p) <= 1e-13 * max(1.0, abs(p)):
+                break
+            if p_ < p:
+                lo, plo = xs, p_
+            else:
+                hi, phi = xs, p_
+            xs = lo + (p - plo) / (phi - plo) * (hi - lo)
+        return xs, rs, s_
+
+    for p in pressures:
+        if p >= on.p:
+            xs, rs, ss = state_at(p) if p > on.p else (0.0, 0.0, on.lam0)
+            states.append(InflationState(p, float(xs), float(rs), float(ss), float(case.l),
+                                         "onset" if p == on.p else "contact"))
+    xe, re, se = state_at(p_end)
+    keep = X < xe - 1e-9 * hx
+    lm = RigidLockedMap(case, settings, np.append(X[keep], xe), np.append(R[keep], re),
+                        np.append(S[keep], se))
+    lm.check_admissible()
+    return AdhesiveInflation(case, settings, on.p, on.lam0, p_end, lm,
+                             np.append(P[keep], p_end), states)
+
+
+# ----------------------------------------------------------------------------------------------
+# fixed locked zone: deflation and peeling; the energy release rate
+
+
+def edge_G(alpha, x_star, rho_star, lam1_minus, lam1_plus, th_plus):
+    """Closed-form energy release rate at a rigid no-slip edge (module docstring), and the edge
+    quantities: returns ``(G, EdgeState)``."""
+    lam2 = rho_star / x_star
+    wm = float(strain_energy(lam1_minus, lam2, alpha))
+    wp = float(strain_energy(lam1_plus, lam2, alpha))
+    W1p = float(dw_dlam1(lam1_plus, lam2, alpha))
+    t1p = W1p / lam2
+    G = (wm - wp) / (lam1_minus * lam2) + t1p * (lam1_plus / lam1_minus - math.cos(th_plus))
+    V = x_star * W1p * math.sin(th_plus)
+    return G, EdgeState(x_star, rho_star, lam2, lam1_minus, lam1_plus, th_plus, wm, wp, t1p, V,
+                        -t1p * math.sin(th_plus))
+
+
+def _fixed_fun(lm, n, xe, re, p):
+    case = lm.case
+
+    def fun(z):
+        r = _shoot_from(case, n, xe, re, z[0], z[1], p)
+        return r[0], np.array([r[1] - 1.0, r[2]])
+    return fun
+
+
+def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> FixedZoneState:
+    """Equilibrium at pressure ``p`` with the locked zone ``[0, x_edge]`` (default: all of it).
+
+    ``guess = (lam1^+, th^+)`` (the end of inflation: ``(s_end, 0)``).
+    """
+    lm = locked_map
+    case = lm.case
+    n, _, tol, mi = _num(lm.settings)
+    xe = lm.x_end if x_edge is None else float(x_edge)
+    if not 0.0 < xe <= lm.x_end * (1 + 1e-12):
+        raise ValueError(f"x_edge={xe} outside the locked zone (0, {lm.x_end}]")
+    re, sm = float(lm(xe)[0]), float(lm.slope(xe)[0])
+    z, it, res = _newton(_fixed_fun(lm, n, xe, re, p), guess, tol, mi,
+                         f"fixed-zone state p={p:.6g} x*={xe:.6g}", case,
+                         lower=np.array([1e-6, -0.5 * math.pi + 1e-9]),
+                         upper=np.array([np.inf, 0.5 * math.pi - 1e-9]))
+    lam1p, thp = float(z[0]), float(z[1])
+    r = _shoot_from(case, n, xe, re, lam1p, thp, p)
+    Pi = lm.energy(0.0, xe) + r[3]
+    G, edge = edge_G(case.alpha, xe, re, sm, lam1p, thp)
+    return FixedZoneState(float(p), xe, re, lam1p, thp, float(case.l), float(Pi), G, edge, it,
+                          res)
+
+
+def _pi_free(lm, xe, p, guess):
+    n, _, tol, mi = _num(lm.settings)
+    re = float(lm(xe)[0])
+    z, _, _ = _newton(_fixed_fun(lm, n, xe, re, p), guess, tol, mi,
+                      f"peel state p={p:.6g} x*={xe:.6g}", lm.case)
+    return _shoot_from(lm.case, n, xe, re, z[0], z[1], p)[3], z
+
+
+def G_energy(locked_map: RigidLockedMap, state: FixedZoneState, d=None, levels=3):
+    """Eq. 25 by energy differences: peel ``state`` by ``dx* = d, d/2, ...`` (``levels``
+    halvings), one-sided quotients ``(Pi(x*) - Pi(x* - dx)) / (rho* lam1^- dx)``, Richardson in
+    powers of ``dx``. Returns ``(G, raw quotients)``."""
+    lm = locked_map
+    xe, p = state.x_star, state.p
+    if d is None:
+        d = 0.25 / (lm.case.beta * _num(lm.settings)[0])
+    _, _, _, Pi_free_e = _shoot_from(lm.case, _num(lm.settings)[0], xe, state.rho_star,
+                                     state.lam1_plus, state.th_plus, p)[:4]
+    rho, lam1m = state.rho_star, state.edge.lam1_minus
+    raw = []
+    guess = np.array([state.lam1_plus, state.th_plus])
+    for j in range(levels):
+        dx = d / 2**j
+        Pf, _ = _pi_free(lm, xe - dx, p, guess)
+        dPi = lm.energy(xe - dx, xe) + Pi_free_e - Pf
+        raw.append(dPi / (rho * lam1m * dx))
+    table = list(raw)
+    for order in range(1, len(table)):
+        fac = 2.0 ** order
+        table = [(fac * table[i + 1] - table[i]) / (fac - 1.0) for i in range(len(table) - 1)]
+    return float(table[0]), raw
+
+
+def adhesive_deflation(inflation: AdhesiveInflation, pressures, dp_max=0.1, x_edge=None):
+    """Deflation without peeling (or with the zone peeled to ``x_edge``) from the end state of a
+    rigid adhesive inflation through ``pressures`` (decreasing): a list of FixedZoneState."""
+    lm = inflation.locked_map
+    guess = np.array([float(lm.s[-1]), 0.0])
+    p_cur = inflation.p_end
+    out = []
+    for p in sorted((float(q) for q in pressures), reverse=True):
+        if p > inflation.p_end:
+            raise ValueError("deflation pressures must be <= the inflation's end pressure")
+        nsub = max(1, int(math.ceil((p_cur - p) / dp_max - 1e-12)))
+        for pp in np.linspace(p_cur, p, nsub + 1)[1:]:
+            st = fixed_zone_state(lm, pp, guess)
+            guess = np.array([st.lam1_plus, st.th_plus])
+        p_cur = p
+        if x_edge is not None:
+            st = fixed_zone_state(lm, p, guess, x_edge=x_edge)
+        out.append(st)
+    return out
+
+
+def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
+    """Nodes ``(x, rho, eta, lam1, th)`` of the free zone of a contact state, ``(n + 1, 5)``."""
+    n = _num(settings)[0]
+    out = np.zeros((n + 1, 5))
+    r = _shoot_from(case, n, x_star, rho_star, lam1_plus, th_plus, p, out)
+    if r[0] != OK:
+        raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[r[0]]}")
+    return out
+
+
+K_INF_TABLE = """(filled in by the measurement; see the module docstring section above)"""
