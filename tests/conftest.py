@@ -1,8 +1,10 @@
 """Shared helpers and fixtures for the physics / solver / dataset tests.
 
 Everything here is independent of the code under test except where it is the object of a test:
-the reference integrator below uses scipy's DOP853 on the x-form equations ``physics.rhs_free``
-(not the compiled u-form RK4), with its own event handling at the contact edge.
+the reference integrator below uses scipy's DOP853 on x-form equations written out here from
+PHYSICS.md sec. 2 (its own material law, right-hand side and pole start; nothing from
+``membrane_contact.physics`` or the compiled u-form RK4), with its own event handling at the
+contact edge.
 """
 from __future__ import annotations
 
@@ -12,7 +14,6 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from membrane_contact import physics as ph
 from membrane_contact.paths import trace_inflation
 from membrane_contact.solvers import Case, MembraneSolver, Settings
 
@@ -53,21 +54,50 @@ def continue_to_t0(solver, state, t0, steps=8):
     return cur
 
 
-def reference_integration(lam0, t0, p, c: Case, x0=1e-5, rtol=1e-13, atol=1e-14,
-                          dense=False):
-    """Integrate the x-form state equations from the pole series with scipy DOP853.
+def _w_derivs(l1, l2, a):
+    """``W1, W2, W11, W12`` of the Mooney-Rivlin energy (PHYSICS.md sec. 1), written out here."""
+    W1 = 2 * l1 - 2 / (l1**3 * l2**2) + a * (2 * l1 * l2**2 - 2 / l1**3)
+    W2 = 2 * l2 - 2 / (l1**2 * l2**3) + a * (2 * l1**2 * l2 - 2 / l2**3)
+    W11 = 2 + 6 / (l1**4 * l2**2) + a * (6 / l1**4 + 2 * l2**2)
+    W12 = 4 / (l1**3 * l2**3) + 4 * a * l1 * l2
+    return W1, W2, W11, W12
 
+
+def ref_rhs(x, y, p, a, k, l, spring):
+    """x-form d/dx of y = (rho, eta, lam1, th) with rho' = lam1 cos th, eta' = lam1 sin th:
+    (x W1)' = W2 cos th (tangential balance, lam2' = (rho' - lam2)/x) and
+    x W1 th' = -(W2 sin th + q rho lam1) (normal balance), q = p - k (eta - l) where the spring
+    acts."""
+    rho, eta, lam1, th = y
+    lam2 = rho / x
+    W1, W2, W11, W12 = _w_derivs(lam1, lam2, a)
+    c, s = np.cos(th), np.sin(th)
+    q = p - k * (eta - l) if spring else p
+    dlam2 = (lam1 * c - lam2) / x
+    return np.array([lam1 * c, lam1 * s, (W2 * c - W1 - W12 * x * dlam2) / (x * W11),
+                     -(W2 * s + q * rho * lam1) / (x * W1)])
+
+
+def reference_integration(lam0, t0, p, c: Case, x0=1e-7, rtol=1e-13, atol=1e-14,
+                          dense=False):
+    """Integrate the x-form state equations (:func:`ref_rhs`) from the pole with scipy DOP853.
+
+    Pole start at ``x0`` from the leading terms only (the normal balance at O(1) gives
+    ``th = th1 x``, ``th1 = -q0 lam0^2 / (2 W0)``, hence ``eta = t0 + lam0 th1 x^2 / 2``,
+    ``rho = lam0 x``, ``lam1 = lam0``): truncation O(x0^2) in lam1, negligible at x0 = 1e-7.
     For frictionless contact the integration is split where ``eta = l`` (a terminal event) and
     restarted with the spring switched off, so no Heaviside switch lies inside a step.
     Returns ``(y_edge, x_star, solutions)``.
     """
     spring = c.contact == "frictionless" and t0 > c.l
     q0 = p - c.k * (t0 - c.l) if spring else p
-    y0 = np.array(ph.pole_series(x0, lam0, t0, q0, c.alpha), dtype=float)
+    W0 = _w_derivs(lam0, lam0, c.alpha)[0]
+    th1 = -q0 * lam0**2 / (2 * W0)
+    y0 = np.array([lam0 * x0, t0 + 0.5 * lam0 * th1 * x0**2, lam0, th1 * x0])
     x_edge = 1.0 / c.beta
 
     def f(x, y, sp):
-        return ph.rhs_free(x, y[0], y[1], y[2], y[3], p, c.alpha, c.k, c.l, sp)
+        return ref_rhs(x, y, p, c.alpha, c.k, c.l, sp)
 
     def contact_edge(x, y, sp):
         return y[1] - c.l
