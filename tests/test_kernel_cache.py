@@ -27,17 +27,19 @@ PKG = Path(__file__).resolve().parents[1] / "src" / "membrane_contact"
 
 # frictionless state at p = 4.83 (Fig. 3, beta 1), small grid: only the free kernels compile
 SOLVE = r"""
-import json
+import json, sys
+import numpy as np
 import membrane_contact
-from membrane_contact import integrator, jit, physics, solvers
-from membrane_contact.paths import KIND_LISTED, trace_inflation
-from membrane_contact.solvers import Case, MembraneSolver, Settings
+from membrane_contact import jit
+from membrane_contact.runs import run_inflation
+from membrane_contact.solvers import Case, Settings
 
-solver = MembraneSolver(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "cache"), Settings(n=16))
-pts = trace_inflation(solver, [4.83], p_end=4.83)
-t0 = [pp.state.t0 for pp in pts if pp.kind == KIND_LISTED][0]
-disps = [d for m in (physics, integrator, solvers) for d in vars(m).values()
-         if hasattr(d, "stats") and hasattr(d, "py_func")]
+ds = run_inflation(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "cache"), Settings(n=16), [4.83],
+                   log=lambda *a: None)
+t0 = float(ds["t0"].values[np.asarray(ds["kind"]) == 1][0])
+disps = {id(d): d for name, m in list(sys.modules.items())
+         if name.startswith("membrane_contact.") for d in vars(m).values()
+         if hasattr(d, "stats") and hasattr(d, "py_func")}.values()
 print(json.dumps({
     "file": membrane_contact.__file__,
     "cache_dir": str(jit.cache_dir()),
@@ -131,10 +133,18 @@ def test_edited_callee_is_never_served_from_the_cache(filled, tmp_path):
     assert edited["hits"] == 0 and cold["hits"] == 0
 
 
+def _decorator_names(fn) -> set[str]:
+    out = set()
+    for d in fn.decorator_list:
+        d = d.func if isinstance(d, ast.Call) else d
+        out.add(d.attr if isinstance(d, ast.Attribute) else getattr(d, "id", ""))
+    return out
+
+
 def test_every_module_with_kernels_keys_the_cache():
-    """Every package module that uses numba does so through jit (so it is in the key), and the
-    key covers what those modules import."""
-    uses_numba = set()
+    """Every package module that uses numba does so through jit, every module with a jitted
+    function is a kernel module (so it is in the key), and the key covers what they import."""
+    uses_numba, has_kernels = set(), set()
     for f in PKG.rglob("*.py"):
         tree = ast.parse(f.read_text())
         for node in ast.walk(tree):
@@ -143,11 +153,14 @@ def test_every_module_with_kernels_keys_the_cache():
                      else [])
             if any(n == "numba" or n.startswith("numba.") for n in names):
                 uses_numba.add(f.resolve())
+            if (isinstance(node, ast.FunctionDef)
+                    and _decorator_names(node) & {"njit", "jit", "vectorize", "generated_jit"}):
+                has_kernels.add(f.resolve())
     assert uses_numba == {(PKG / "jit.py").resolve()}, "use `from .jit import njit`"
     kernels = set(jit.kernel_modules())
-    assert {(PKG / f"{m}.py").resolve() for m in ("physics", "integrator", "solvers",
-                                                  "adhesive", "bisection")} <= kernels
+    assert has_kernels and has_kernels - {(PKG / "jit.py").resolve()} <= kernels
     assert set(sources.closure(str(f) for f in kernels)) <= set(jit._kernel_files())
+    assert (PKG / "physics.py").resolve() in kernels  # the callee the stale-code test edits
 
 
 def test_cache_root_from_the_environment(monkeypatch, tmp_path):

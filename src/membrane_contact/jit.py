@@ -65,23 +65,28 @@ def cache_root() -> Path:
 
 
 def _names_kernel_machinery(path: Path) -> bool:
-    """True if the import statements of ``path`` name this module or numba."""
+    """True if the import statements of ``path`` bring in this module's decorator (``from .jit
+    import njit``, or the module itself) or anything of numba. A module that takes only helpers
+    from here (``from .jit import cache_dir``, as warmup does) holds no kernel."""
     me = f"{sources.PACKAGE}.jit"
     tree = ast.parse(Path(path).read_text(), filename=str(path))
+
+    def numba_name(name):
+        return name == "numba" or name.startswith("numba.")
+
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            if any(a.name == "numba" or a.name.startswith("numba.") or a.name == me
-                   for a in node.names):
+            if any(numba_name(a.name) or a.name == me for a in node.names):
                 return True
         elif isinstance(node, ast.ImportFrom):
-            mod = node.module or ""
-            if node.level == 0 and (mod == "numba" or mod.startswith("numba.") or mod == me):
+            mod, names = node.module or "", {a.name for a in node.names}
+            if node.level == 0 and numba_name(mod):
                 return True
-            if node.level == 1 and (mod == "jit" or (not mod and any(a.name == "jit"
-                                                                     for a in node.names))):
-                return True
-            if node.level == 0 and mod == sources.PACKAGE and any(a.name == "jit"
-                                                                  for a in node.names):
+            if (node.level == 0 and mod == me) or (node.level == 1 and mod == "jit"):
+                if names & {"njit", "*"}:
+                    return True
+            if "jit" in names and ((node.level == 0 and mod == sources.PACKAGE)
+                                   or (node.level == 1 and not mod)):
                 return True
     return False
 
