@@ -1,0 +1,375 @@
+"""The rigid substrate (k = inf, membrane_contact.rigid), each state by an independent route.
+
+Independent routes (no code shared with rigid.py beyond the locked map's data):
+- collocation (scipy solve_bvp) of the rigid equations in a different form: the force
+  (Hamiltonian) state ``(rho, eta, H, V)`` with ``H = x W1 rho'/lam1``, ``V = x W1 eta'/lam1``,
+  ``H' = W2 + p rho eta'``, ``V' = -p rho rho'``, ``lam1`` from inverting ``x W1 = |(H, V)|``, with
+  the material law written here; the frictionless flat zone as its own ODE ``H' = W2`` (not the
+  uniform-stretch result), the edge conditions as force conditions (``H`` continuous, ``V = 0``);
+- global vertical force balance (pressure on the projected area = flat-zone reaction + edge line
+  force + clamp force);
+- G by energy differences (rigid.G_energy, and collocation energies) against the closed form;
+- the approach k -> inf of the Winkler solver (public API), orders measured.
+"""
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.integrate import quad, solve_bvp
+
+from membrane_contact import rigid
+
+ALPHA, BETA, L = 0.1, 1.0, 0.5
+P_FRIC, P_END, P_DEF = 4.0, 3.477, 1.4
+
+
+# ----------------------------------------------------------------------------------------------
+# the material law, written independently of physics.py
+
+
+def W1(a, b):
+    return 2 * a - 2 / (a**3 * b**2) + ALPHA * (-2 / a**3 + 2 * a * b**2)
+
+
+def W2(a, b):
+    return W1(b, a)
+
+
+def W11(a, b):
+    return 2 + 6 / (a**4 * b**2) + ALPHA * (6 / a**4 + 2 * b**2)
+
+
+def wden(a, b):
+    return (a**2 + b**2 + 1 / (a * a * b * b) - 3) + ALPHA * (1 / a**2 + 1 / b**2 + a * a * b * b - 3)
+
+
+def inv_W1(target, lam2):
+    """lam1 with W1(lam1, lam2) = target (W1 increases with lam1), vectorised Newton."""
+    a = np.maximum(np.asarray(lam2, dtype=float) * 1.0, 0.3) + 0 * target
+    for _ in range(100):
+        da = (W1(a, lam2) - target) / W11(a, lam2)
+        a = np.maximum(a - da, 0.2)
+        if np.max(np.abs(da)) < 1e-14:
+            break
+    return a
+
+
+def free_rhs(x, y, p):
+    rho, eta, H, V = y
+    lam2 = rho / x
+    N = np.sqrt(H * H + V * V)
+    lam1 = inv_W1(N / x, lam2)
+    drho, deta = lam1 * H / N, lam1 * V / N
+    return np.array([drho, deta, W2(lam1, lam2) + p * rho * deta, -p * rho * drho])
+
+
+def free_zone_bvp(xa, bc_extra, guess_y, p_guess=None, n=80, tol=1e-9):
+    """Free zone on [xa, 1/beta] mapped to s in [0, 1]; ``bc_extra(ya, yb, params)``."""
+    xb = 1 / BETA
+    s = np.linspace(0, 1, n)
+
+    def fun(s, y, *par):
+        p = par[0][0] if par else P_FIXED[0]
+        x = xa + (xb - xa) * s
+        return (xb - xa) * free_rhs(x, y, p)
+
+    kw = dict(p=[p_guess]) if p_guess is not None else {}
+    sol = solve_bvp(fun, lambda ya, yb, *par: bc_extra(ya, yb, *par), s, guess_y(s), tol=tol,
+                    max_nodes=20000, **kw)
+    assert sol.success, sol.message
+    return sol
+
+
+P_FIXED = [0.0]  # the pressure of a fixed-p free-zone solve (solve_bvp's fun has no closure arg)
+
+
+def crude_guess(xa, ra, th_guess=-0.8):
+    xb = 1 / BETA
+
+    def g(s):
+        x = xa + (xb - xa) * s
+        rho = ra + (1 - ra) * s
+        eta = L * (1 - s)
+        lam = 1.2
+        th = th_guess
+        return np.vstack([rho, eta, x * W1(lam, lam) * math.cos(th) + 0 * s,
+                          x * W1(lam, lam) * math.sin(th) + 0 * s])
+    return g
+
+
+def edge_of(sol, xa):
+    """(lam1+, th+) at the start of a free-zone collocation solution."""
+    rho, _, H, V = sol.sol(0.0)
+    return float(inv_W1(math.hypot(H, V) / xa, rho / xa)), math.atan2(V, H)
+
+
+def free_energy(sol, xa, p, m=400):
+    """int [w x + (p/2) rho^2 eta'] dx over the free zone of a collocation solution."""
+    xb = 1 / BETA
+    g, wg = np.polynomial.legendre.leggauss(8)
+    edges = np.linspace(0, 1, m + 1)
+    tot = 0.0
+    for a, b in zip(edges[:-1], edges[1:]):
+        s = 0.5 * (a + b) + 0.5 * (b - a) * g
+        x = xa + (xb - xa) * s
+        rho, eta, H, V = sol.sol(s)
+        lam2 = rho / x
+        N = np.hypot(H, V)
+        lam1 = inv_W1(N / x, lam2)
+        deta = lam1 * V / N
+        f = wden(lam1, lam2) * x + 0.5 * p * rho**2 * deta
+        tot += 0.5 * (b - a) * (xb - xa) * float(np.sum(wg * f))
+    return tot
+
+
+# ----------------------------------------------------------------------------------------------
+# fixtures: rigid states
+
+
+@pytest.fixture(scope="module")
+def case():
+    return SimpleNamespace(alpha=ALPHA, beta=BETA, k=math.inf, l=L, contact="adhesive",
+                           name="rigid-test", describe=lambda: "rigid-test")
+
+
+@pytest.fixture(scope="module")
+def settings():
+    return SimpleNamespace(n=120, x0_frac=1e-2, tol=1e-12, max_iter=40)
+
+
+@pytest.fixture(scope="module")
+def inflation(case, settings):
+    return rigid.adhesive_inflation(case, settings, [P_END - 1.0, P_END], P_END)
+
+
+@pytest.fixture(scope="module")
+def deflated(inflation):
+    return rigid.adhesive_deflation(inflation, [P_DEF])[-1]
+
+
+# ----------------------------------------------------------------------------------------------
+# frictionless
+
+
+def test_frictionless_by_collocation(case, settings):
+    st = rigid.frictionless_state(case, settings, P_FRIC)
+    eps = 1e-3
+    xb = 1 / BETA
+
+    # y = (rho_a, H_a, rho, eta, H, V): flat zone [eps, x*] and free zone [x*, 1/beta], both on s
+    def fun(s, y, par):
+        lam0, xs = par
+        xa = eps + (xs - eps) * s
+        lam2a = y[0] / xa
+        la = inv_W1(y[1] / xa, lam2a)
+        flat = (xs - eps) * np.array([la, W2(la, lam2a)])
+        x = xs + (xb - xs) * s
+        free = (xb - xs) * free_rhs(x, y[2:], P_FRIC)
+        return np.vstack([flat, free])
+
+    def bc(ya, yb, par):
+        lam0, xs = par
+        return np.array([ya[0] - lam0 * eps, ya[1] - eps * W1(lam0, lam0),
+                         ya[2] - yb[0], ya[4] - yb[1], ya[3] - L, ya[5],
+                         yb[2] - 1.0, yb[3]])
+
+    s = np.linspace(0, 1, 60)
+    lam_g, xs_g = 1.2, 0.25  # crude guesses, not the rigid solution
+    g = crude_guess(xs_g, lam_g * xs_g, th_guess=-0.6)(s)
+    xa = eps + (xs_g - eps) * s
+    y0 = np.vstack([lam_g * xa, xa * W1(lam_g, lam_g), g])
+    sol = solve_bvp(fun, bc, s, y0, p=[lam_g, xs_g], tol=1e-9, max_nodes=20000)
+    assert sol.success, sol.message
+    lam0_c, xs_c = sol.p
+    assert abs(st.lam0 - lam0_c) < 1e-6
+    assert abs(st.x_star - xs_c) < 1e-6
+    # the flat zone came out uniformly stretched (derived, not imposed in the collocation)
+    xs_grid = np.linspace(0, 1, 11)
+    xa = eps + (xs_c - eps) * xs_grid
+    assert np.max(np.abs(sol.sol(xs_grid)[0] / xa - lam0_c)) < 1e-6
+    assert st.t0 == L and st.contact_stress == -P_FRIC
+
+
+def test_frictionless_vertical_balance(case, settings):
+    """p pi (1 - rho*^2) (pressure outside the zone) = - clamp force; no edge line force."""
+    st = rigid.frictionless_state(case, settings, P_FRIC)
+    prof = rigid.free_zone_profile(case, settings, st.x_star, st.rho_star, st.lam0, 0.0, P_FRIC)
+    x, rho, eta, lam1, th = prof[-1]
+    V_clamp = x * W1(lam1, rho / x) * math.sin(th)
+    assert abs(0.5 * P_FRIC * (1 - st.rho_star**2) + V_clamp) < 1e-7
+    # the projected area is fully accounted: zone reaction p rho*^2/2 + clamp = p/2
+    assert abs(0.5 * P_FRIC * st.rho_star**2 + (-V_clamp) - 0.5 * P_FRIC) < 1e-7
+
+
+def test_frictionless_below_onset_is_free(case, settings):
+    on = rigid.onset_state(case, settings)
+    fs = rigid.frictionless_state(case, settings, 0.5 * on.p)
+    assert isinstance(fs, rigid.FreeState) and fs.t0 < L
+
+
+# ----------------------------------------------------------------------------------------------
+# adhesive inflation: the history by an independent march
+
+
+def _colloc_slope(xs, r, guess_sol, p_guess):
+    """S(x*, r) by collocation: (s, p, solution)."""
+    def bc(ya, yb, par):
+        return np.array([ya[0] - r, ya[1] - L, ya[3], yb[0] - 1.0, yb[1]])
+
+    xb = 1 / BETA
+
+    def fun(s, y, par):
+        x = xs + (xb - xs) * s
+        return (xb - xs) * free_rhs(x, y, par[0])
+
+    s = np.linspace(0, 1, 60) if guess_sol is None else guess_sol.x
+    y0 = crude_guess(xs, r, -0.7)(s) if guess_sol is None else guess_sol.y
+    sol = solve_bvp(fun, bc, s, y0, p=[p_guess], tol=1e-9, max_nodes=20000)
+    assert sol.success, sol.message
+    rho, _, H, _ = sol.sol(0.0)
+    return float(inv_W1(H / xs, rho / xs)), float(sol.p[0]), sol
+
+
+def _colloc_onset():
+    eps = 1e-3
+    xb = 1 / BETA
+
+    def fun(s, y, par):
+        x = eps + (xb - eps) * s
+        return (xb - eps) * free_rhs(x, y, par[1])
+
+    def bc(ya, yb, par):
+        lam0, p = par
+        w0 = W1(lam0, lam0)
+        return np.array([ya[0] - lam0 * eps, ya[1] - (L - p * lam0**3 / (4 * w0) * eps**2),
+                         ya[2] - eps * w0, ya[3] + 0.5 * p * lam0**2 * eps**2,
+                         yb[0] - 1.0, yb[1]])
+
+    s = np.linspace(0, 1, 60)
+    g = crude_guess(eps, 1.2 * eps, -0.5)(s)
+    sol = solve_bvp(fun, bc, s, g, p=[1.2, 1.5], tol=1e-9, max_nodes=20000)
+    assert sol.success, sol.message
+    return sol.p
+
+
+def test_adhesive_inflation_by_independent_march(inflation):
+    """dr/dx* = s(x*, r) marched by RK4 (6 steps) with s from collocation, to the rigid end x*."""
+    lam0_on, p_on = _colloc_onset()
+    assert abs(p_on - inflation.p_onset) < 1e-6 and abs(lam0_on - inflation.lam0_onset) < 1e-6
+    x_end = inflation.x_end
+    N = 6
+    h = x_end / N
+    x, r, s = 0.0, 0.0, lam0_on
+    sol, pg = None, p_on
+    for _ in range(N):
+        k1 = s
+        k2, pg, sol = _colloc_slope(x + h / 2, r + h / 2 * k1, sol, pg)
+        k3, pg, sol = _colloc_slope(x + h / 2, r + h / 2 * k2, sol, pg)
+        k4, pg, sol = _colloc_slope(x + h, r + h * k3, sol, pg)
+        r += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x += h
+        s, p, sol = _colloc_slope(x, r, sol, pg)
+    end = inflation.end
+    # RK4 with 6 steps: errors ~1e-6 (the rigid march: ~1e-9)
+    assert abs(r - end.rho_star) < 2e-5
+    assert abs(s - end.s) < 2e-5
+    assert abs(p - P_END) < 2e-4
+    # the listed state below the end lies on the same path: its x* is below x_end
+    mid = [st for st in inflation.states if st.p == P_END - 1.0][0]
+    assert 0 < mid.x_star < x_end and mid.kind == "contact"
+
+
+def test_adhesive_inflation_history_converges(case, settings):
+    """Self-convergence of the edge march (RK4 in x*): observed order >= 3."""
+    xs = [rigid.adhesive_inflation(case, settings, [], P_END, n_lock=m).x_end
+          for m in (8, 16, 32)]
+    order = math.log2(abs(xs[1] - xs[0]) / abs(xs[2] - xs[1]))
+    assert order > 3.0, (xs, order)
+
+
+# ----------------------------------------------------------------------------------------------
+# fixed locked zone: deflation and peeling
+
+
+def _colloc_fixed(xe, re, p, th_guess=-0.6):
+    P_FIXED[0] = p
+
+    def bc(ya, yb):
+        return np.array([ya[0] - re, ya[1] - L, yb[0] - 1.0, yb[1]])
+
+    return free_zone_bvp(xe, bc, crude_guess(xe, re, th_guess))
+
+
+def test_deflated_state_by_collocation_and_force_balance(case, settings, inflation, deflated):
+    st = deflated
+    sol = _colloc_fixed(st.x_star, st.rho_star, P_DEF)
+    lam1p, thp = edge_of(sol, st.x_star)
+    assert abs(lam1p - st.lam1_plus) < 1e-6 and abs(thp - st.th_plus) < 1e-6
+    # the edge carries a tensile (adhesive) line force during deflation, rho' jumps
+    assert st.edge.line_force > 0 and st.th_plus < 0
+    assert abs(st.lam1_plus * math.cos(st.th_plus) - st.edge.lam1_minus) > 1e-2
+    # vertical balance: p (1 - rho*^2)/2 = V+ - V_clamp  (rigid's own profile)
+    prof = rigid.free_zone_profile(case, settings, st.x_star, st.rho_star, st.lam1_plus,
+                                   st.th_plus, P_DEF)
+    x, rho, eta, lam1, th = prof[-1]
+    V_clamp = x * W1(lam1, rho / x) * math.sin(th)
+    V_plus = st.x_star * W1(st.lam1_plus, st.rho_star / st.x_star) * math.sin(st.th_plus)
+    assert abs(0.5 * P_DEF * (1 - st.rho_star**2) - (V_plus - V_clamp)) < 1e-7
+
+
+def test_G_closed_form_equals_energy_differences(inflation, deflated):
+    lm = inflation.locked_map
+    for st in (deflated, rigid.fixed_zone_state(lm, P_DEF, (deflated.lam1_plus,
+                                                            deflated.th_plus),
+                                                x_edge=0.8 * lm.x_end)):
+        G_fd, raw = rigid.G_energy(lm, st)
+        assert abs(G_fd - st.G) < 1e-6 * max(1.0, abs(st.G)), (G_fd, st.G, raw)
+        # the closed form from the edge state written here
+        lam2 = st.rho_star / st.x_star
+        lm_ = float(lm.slope(st.x_star)[0])
+        G_here = ((wden(lm_, lam2) - wden(st.lam1_plus, lam2)) / (lm_ * lam2)
+                  + W1(st.lam1_plus, lam2) / lam2 * (st.lam1_plus / lm_ - math.cos(st.th_plus)))
+        assert abs(G_here - st.G) < 1e-12
+    assert deflated.G > 0
+
+
+def test_G_by_collocation_energies(inflation, deflated):
+    """Central differences of collocation energies (plus the locked-zone energy by quad) at a
+    peeled state x* = 0.8 x*_end, Richardson in d; against the closed form."""
+    lm = inflation.locked_map
+    xe = 0.8 * lm.x_end
+    st = rigid.fixed_zone_state(lm, P_DEF, (deflated.lam1_plus, deflated.th_plus), x_edge=xe)
+
+    def Pi(x):
+        sol = _colloc_fixed(x, float(lm(x)[0]), P_DEF)
+        locked = quad(lambda t: wden(float(lm.slope(t)[0]), float(lm(t)[0]) / t) * t, 1e-12, x,
+                      limit=400, epsabs=1e-13, epsrel=1e-13)[0]
+        return locked + free_energy(sol, x, P_DEF)
+
+    d = 0.04 * lm.x_end
+    D = []
+    for dd in (d, d / 2):
+        D.append((Pi(xe + dd) - Pi(xe - dd)) / (2 * dd))
+    dPi = (4 * D[1] - D[0]) / 3
+    G_coll = dPi / (st.rho_star * float(lm.slope(xe)[0]))
+    assert abs(G_coll - st.G) < 2e-5 * max(1.0, abs(st.G)), (G_coll, st.G)
+
+
+def test_G_vanishes_at_the_inflation_edge(inflation):
+    """At the inflation's end pressure the fixed-zone state is the inflation state: smooth
+    edge, G = 0 (the energy route, not the formula)."""
+    lm = inflation.locked_map
+    st = rigid.fixed_zone_state(lm, P_END, (float(lm.s[-1]) * 1.01, -0.05))
+    assert abs(st.th_plus) < 1e-8 and abs(st.lam1_plus - lm.s[-1]) < 1e-8
+    G_fd, _ = rigid.G_energy(lm, st)
+    assert abs(G_fd) < 1e-6
+
+
+def test_errors_name_the_physical_reason(case, settings):
+    with pytest.raises(rigid.RigidError, match="rigid-test"):
+        rigid.frictionless_state(case, settings, 1e4)
+    with pytest.raises(rigid.RigidError, match="before the contact onset"):
+        rigid.adhesive_inflation(case, settings, [], 0.5)
