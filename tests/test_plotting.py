@@ -117,3 +117,110 @@ def test_fig03_from_computed_frictionless_run():
     f = plotting.fig03({"fig03a": ds}, spec)
     assert isinstance(f, matplotlib.figure.Figure)
     matplotlib.pyplot.close(f)
+
+
+# ----------------------------------------------------------------------------------------------
+# the axis rule, the contact-stress edge, and the comparison rows drawn from them
+
+
+def test_view_range_rule():
+    printed = (-6.0, 0.0)
+    # data filling most of the printed range: the printed range
+    v = analysis.view_range(printed, [np.linspace(-5.0, 0.0, 50)])
+    assert not v.fitted and (v.lo, v.hi) == printed
+    # less than half of it (Fig 10b: -2.9 on -6 .. 0): our data whole, with a margin
+    v = analysis.view_range(printed, [np.linspace(-2.9, 0.0, 50)])
+    assert v.fitted and -3.5 < v.lo < -2.9 and "48 %" in v.reason
+    assert v.hi == 0.0  # the margin stops at the printed end the data do not pass
+    # data leaving it (Fig 12b: G 0.57 .. 3.9 on 0 .. 0.4): our data whole
+    v = analysis.view_range((0.0, 0.4), [np.linspace(0.57, 3.9, 40)])
+    assert v.fitted and 0.0 < v.lo < 0.57 and v.hi > 3.9 and "leave" in v.reason
+    # a few points of one curve beyond the range (Fig 7b near p = 0) keep the printed range
+    c = np.concatenate([np.linspace(0.05, 0.3, 98), [0.9, 1.0]])
+    assert not analysis.view_range((0.0, 0.35), [c]).fitted
+    # ... but not when they are more than a few per cent of it
+    c = np.concatenate([np.linspace(0.05, 0.3, 80), np.linspace(0.5, 1.0, 20)])
+    assert analysis.view_range((0.0, 0.35), [c]).fitted
+    # points just past an end (within 2 % of the span) count as inside
+    assert not analysis.view_range((0.0, 0.6), [np.linspace(0.0, 0.61, 40)]).fitted
+    # no printed range: the data
+    v = analysis.view_range(None, [np.array([1.0, 2.0])])
+    assert v.fitted and v.lo < 1.0 < 2.0 < v.hi
+
+
+def test_contact_stress_ends_at_the_edge_value():
+    ds = _profile_ds([6.0, 8.0], stage="deflation", contact="adhesive")
+    st = datasets_listed_last(ds)
+    xs = float(st["x_star"])
+    assert xs > 0
+    # a locked edge below l: the edge value is -k (eta(x*) - l) > 0 (tensile)
+    st = st.assign(eta_star=0.48)
+    X, sg = analysis.contact_stress(st)
+    assert X[-1] == pytest.approx(xs) and sg[-1] == pytest.approx(-50 * (0.48 - 0.5))
+    assert np.all(X[:-1] < xs) and X.size == np.count_nonzero(st["x"].values < xs) + 1
+    np.testing.assert_array_equal(sg[:-1], st["sigma"].values[st["x"].values < xs])
+    # before contact: nothing
+    free = st.assign(x_star=0.0)
+    assert analysis.contact_stress(free)[0].size == 0
+
+
+def datasets_listed_last(ds):
+    from membrane_contact import datasets
+
+    sel = datasets.listed(ds)
+    return sel.isel(step=sel.sizes["step"] - 1)
+
+
+def _peel_runs(g12_scale):
+    runs = {}
+    for run, alpha, beta, scale in (("fig11a", 0.0, 1.0, 1.0), ("fig11b", 0.1, 1.0, 1.5),
+                                    ("fig12b", 0.1, 2.0, g12_scale)):
+        ds = _peel_ds([1.2, 1.4, 1.6, 2.2, 2.4])
+        ds["G"] = ds["G"] * scale
+        ds["q_G"] = ds["q_G"] * scale
+        zero = ("pressure", np.zeros(ds.sizes["pressure"]))
+        runs[run] = ds.assign(above_onset=zero, G_at_inflation=zero).assign_attrs(alpha=alpha,
+                                                                                   beta=beta)
+    return runs
+
+
+def test_fig12b_reading_row():
+    from membrane_contact import claims
+
+    # beta = 2 far above the printed G axis, beta = 1 inside it: only beta = 1 fits
+    runs = _peel_runs(20.0)
+    (row,) = [r for r in claims.paper_comparison(runs) if r.where == "Fig. 12b (reading)"]
+    g = runs["fig12b"]["G"].values
+    assert row.verdict == "differs" and "fits only beta = 1" in row.ours
+    assert f"G {g.min():.3g} .. {g.max():.3g}" in row.ours and "outside 0 .. 0.4" in row.ours
+    g11 = runs["fig11a"]["G"].values
+    assert f"G {g11.min():.3g} .. {g11.max():.3g}, inside 0 .. 0.4" in row.ours
+    assert "same pressures" in row.ours
+    # the fitted G axis of Fig 12b gets its row with both ranges
+    (ax_row,) = [r for r in claims.paper_comparison(runs) if r.where == "Fig. 12b (G axis)"]
+    assert "printed 0 .. 0.4" in ax_row.paper and "the figure shows" in ax_row.ours
+    # a beta = 2 run inside the printed axis: agrees, no such statement
+    runs = _peel_runs(2.5)  # G 0.10 .. 0.37: fills the printed 0 .. 0.4
+    (row,) = [r for r in claims.paper_comparison(runs) if r.where == "Fig. 12b (reading)"]
+    assert row.verdict == "agrees" and "only" not in row.ours
+    assert not [r for r in claims.paper_comparison(runs) if r.where == "Fig. 12b (G axis)"]
+    # no run: n/a
+    (row,) = [r for r in claims.paper_comparison({}) if r.where == "Fig. 12b (reading)"]
+    assert row.verdict == "n/a"
+
+
+def test_axis_rows_follow_the_rule():
+    from membrane_contact import claims
+
+    ds = _profile_ds([5.5, 6.5], contact="adhesive")
+    ds["eta_star"] = ("step", np.where(ds["x_star"].values > 0, 0.5, 0.0))
+    ds = ds.assign_attrs(k=50.0)
+    sig = [analysis.contact_stress(st) for st in analysis.listed_states(ds)]
+    vals = np.concatenate([s for _, s in sig if s.size])
+    rows = [r for r in claims.paper_comparison({"fig10b": ds}) if r.where.startswith("Fig. 10b (")]
+    v = analysis.view_range((-6, 0), [vals])
+    assert v.fitted  # the synthetic stresses fill less than half of -6 .. 0
+    (row,) = [r for r in rows if r.where == "Fig. 10b (sigma axis)"]
+    assert "printed -6 .. 0" in row.paper and row.verdict == "differs"
+    assert f"{vals.min():.3g} .. {vals.max():.3g}" in row.ours
+    assert f"shows {v.lo:.3g} .. {v.hi:.3g}" in row.ours

@@ -183,7 +183,8 @@ def view_range(printed, curves) -> View:
     plotted curve (1-D arrays). The printed range ``(lo, hi)`` is shown unless our data fill less
     than :data:`FILL_MIN` of it or leave it (more than :data:`OUTSIDE_MAX` of a curve's points
     beyond it by more than :data:`OUTSIDE_TOL` of its span); then the data's range, with a
-    :data:`MARGIN`, is shown. With no printed range the data's range is shown."""
+    :data:`MARGIN` that stops at a printed end the data do not pass, is shown. With no printed
+    range the data's range (with the margin) is shown."""
     curves = [np.asarray(c, dtype=float).ravel() for c in curves]
     curves = [c[np.isfinite(c)] for c in curves]
     curves = [c for c in curves if c.size]
@@ -197,6 +198,8 @@ def view_range(printed, curves) -> View:
     if printed is None:
         return View(*fit, None, (dlo, dhi), 1.0, 0.0, True, "no printed range")
     lo, hi = float(printed[0]), float(printed[1])
+    # the margin stops at a printed end the data do not pass (X >= 0, G >= 0, sigma <= 0, ...)
+    fit = (max(fit[0], lo) if dlo >= lo else fit[0], min(fit[1], hi) if dhi <= hi else fit[1])
     width = hi - lo
     fill = max(0.0, min(hi, dhi) - max(lo, dlo)) / width
     tol = OUTSIDE_TOL * width
