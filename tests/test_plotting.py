@@ -130,7 +130,7 @@ def test_view_range_rule():
     assert not v.fitted and (v.lo, v.hi) == printed
     # less than half of it (Fig 10b: -2.9 on -6 .. 0): our data whole, with a margin
     v = analysis.view_range(printed, [np.linspace(-2.9, 0.0, 50)])
-    assert v.fitted and -3.5 < v.lo < -2.9 and "48 %" in v.reason
+    assert v.fitted and -3.5 < v.lo < -2.9 and "48.3 %" in v.reason
     assert v.hi == 0.0  # the margin stops at the printed end the data do not pass
     # data leaving it (Fig 12b: G 0.57 .. 3.9 on 0 .. 0.4): our data whole
     v = analysis.view_range((0.0, 0.4), [np.linspace(0.57, 3.9, 40)])

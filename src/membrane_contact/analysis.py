@@ -1,6 +1,7 @@
 """Post-processing of run datasets (no solving, no drawing): quantities the figures plot."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -199,8 +200,10 @@ def view_range(printed, curves) -> View:
         return View(*fit, None, (dlo, dhi), 1.0, 0.0, True, "no printed range")
     lo, hi = float(printed[0]), float(printed[1])
     # the margin stops at a printed end the data do not pass (X >= 0, G >= 0, sigma <= 0, ...)
-    fit = (max(fit[0], lo) if dlo >= lo else fit[0], min(fit[1], hi) if dhi <= hi else fit[1])
     width = hi - lo
+    eps = 1e-6 * width  # round-off (sigma = 1e-11 at an edge where it vanishes) does not pass
+    fit = (max(fit[0], min(lo, dlo)) if dlo >= lo - eps else fit[0],
+           min(fit[1], max(hi, dhi)) if dhi <= hi + eps else fit[1])
     fill = max(0.0, min(hi, dhi) - max(lo, dlo)) / width
     tol = OUTSIDE_TOL * width
     outside = max(float(np.mean((c < lo - tol) | (c > hi + tol))) for c in curves)
@@ -208,7 +211,8 @@ def view_range(printed, curves) -> View:
         reason = (f"our data leave the printed range {lo:g} .. {hi:g} "
                   f"({100 * outside:.0f} % of a curve's points outside)")
     elif fill < FILL_MIN:
-        reason = f"our data fill {100 * fill:.0f} % of the printed range {lo:g} .. {hi:g}"
+        pct = math.floor(1000 * fill) / 10  # floored: 49.99 % reads 49.9 %, not 50 %
+        reason = f"our data fill {pct:g} % of the printed range {lo:g} .. {hi:g}"
     else:
         return View(lo, hi, (lo, hi), (dlo, dhi), fill, outside, False, "")
     return View(*fit, (lo, hi), (dlo, dhi), fill, outside, True, reason)
