@@ -19,7 +19,7 @@ report: "workflow/report/workflow.rst"
 # Schema + physics validation, before any rule runs: one line, non-zero exit, nothing written.
 try:
     CFG = mcconfig.validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
-    RUNS = mcconfig.runs_for(CFG, list(CFG["figures"]))  # every figure can be targeted
+    mcconfig.runs_for(CFG, list(CFG["figures"]))  # every figure's runs resolve (any can be targeted)
 except mcconfig.ConfigError as err:
     print(err, file=sys.stderr)
     sys.exit(1)

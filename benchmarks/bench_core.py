@@ -10,7 +10,7 @@ Prints
      with the error of p against a tight reference (fast, n = 2048) and the integrations per solve;
   3. per path: the Fig 7b frictionless inflation (alpha 0.1, beta 1, k 50, l 0.5) to p = 7 with the
      tracer's default step and with a step giving ~100 states, and where the time goes (solver
-     calls vs Python in paths.py).
+     calls vs Python in continuation.py).
 
 Targets (brief): fast <= 0.2 ms per state, <= 50 ms per ~100-state path.
 """
@@ -31,10 +31,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from membrane_contact import integrator as itg  # noqa: E402
-from membrane_contact import solvers as sv  # noqa: E402
-from membrane_contact.paths import trace_inflation  # noqa: E402
-from membrane_contact.solvers import Case, MembraneSolver, Settings  # noqa: E402
+from membrane_contact import Case, Settings  # noqa: E402
+from membrane_contact.continuation import trace_inflation  # noqa: E402
+from membrane_contact.newton import free_residual  # noqa: E402
+from membrane_contact.solvers import MembraneSolver  # noqa: E402
 
 CASE = Case(alpha=0.1, beta=1.0, k=50.0, l=0.5, contact="frictionless", name="fig07b")
 T0S = {"free (t0=0.30)": 0.30, "contact (t0=0.60)": 0.60}
@@ -58,8 +58,9 @@ _FIRST_SOLVE = textwrap.dedent("""
     import time, sys
     t = time.perf_counter()
     sys.path.insert(0, {src!r})
-    from membrane_contact.solvers import Case, MembraneSolver, Settings
-    from membrane_contact.paths import cap_guess
+    from membrane_contact import Case, Settings
+    from membrane_contact.solvers import MembraneSolver
+    from membrane_contact.continuation import cap_guess
     t_imp = time.perf_counter() - t
     c = Case(0.1, 1.0, 50.0, 0.5, "frictionless")
     t = time.perf_counter()
@@ -101,30 +102,6 @@ def path_states():
     return {k: min((pp.state for pp in pts), key=lambda s: abs(s.t0 - t0)) for k, t0 in T0S.items()}
 
 
-def count_integrations(solver, t0, guess):
-    """Number of shoot() calls of one fast solve (python re-implementation of the counting)."""
-    calls = [0]
-    orig = sv._residual.py_func
-
-    def counting(*a):
-        calls[0] += 1
-        return orig(*a)
-
-    z = np.array([guess[0], t0, guess[2]])
-    # run the uncompiled Newton with a counting residual
-    g = sv.newton_solve.py_func.__globals__
-    saved = g["_residual"]
-    g["_residual"] = counting
-    try:
-        st, z, it, res, _ = sv.newton_solve.py_func(1, z, *solver._args(), solver.nodes,
-                                                    solver.settings.n, solver.x0,
-                                                    solver.settings.tol, solver.settings.max_iter,
-                                                    np.eye(2), False)
-    finally:
-        g["_residual"] = saved
-    return calls[0], it
-
-
 def per_state(quick):
     states = path_states()
     ns = (50, 100, 200) if quick else (50, 100, 200, 400)
@@ -144,11 +121,13 @@ def per_state(quick):
                                 repeat=7 if method == "fast" else 5, warmup=1)
                 nodes = solver.nodes if method == "fast" else solver.nodes_ext
                 z = np.array([st.lam0, st.t0, st.p])
-                t_shoot = median_time(lambda: sv._residual(z, *solver._args(), nodes, n,
-                                                           solver.x0), repeat=21)
+                t_shoot = median_time(lambda: free_residual(z, *solver._args(), nodes, n,
+                                                            solver.x0), repeat=21)
                 if method == "fast":
-                    nshoot, its = count_integrations(solver, s.t0, guess)
-                    extra = f"{nshoot:6d} {its:10d}"
+                    # integrations of a fresh solve (no neighbouring Jacobian): State.shots
+                    fresh = MembraneSolver(CASE, Settings(method=method, n=n))
+                    st1 = fresh.solve_at_t0(s.t0, guess)
+                    extra = f"{st1.shots:6d} {st1.iterations:10d}"
                 else:
                     extra = f"{round(t / t_shoot):6d} {st.iterations:>10d}"  # approx. shoots
                 err = abs(st.p - ref.p) / ref.p
@@ -192,7 +171,7 @@ class TimedSolver:
 def per_path(quick):
     print("3. Fig 7b frictionless inflation path to p = 7 (alpha 0.1, beta 1, k 50, l 0.5)")
     print(f"   {'method':6s} {'step':22s} {'states':>6s} {'time/path':>10s} {'time/state':>10s} "
-          f"{'solves':>6s} {'in solves':>9s} {'paths.py':>9s}")
+          f"{'solves':>6s} {'in solves':>9s} {'contin.py':>9s}")
     prof_note = []
     configs = [("default ds", {}), ("ds = ds_max = 0.018", dict(ds=0.018, ds_max=0.018))]
     for method in ("fast", "paper"):
@@ -216,7 +195,7 @@ def per_path(quick):
             print(f"   {method:6s} {label:22s} {len(pts):6d} {t*1e3:8.1f}ms "
                   f"{t/len(pts)*1e3:8.3f}ms {timed.calls:6d} {timed.t/tt*100:8.0f}% "
                   f"{(tt-timed.t)*1e3:7.2f}ms")
-    print("   (time/path: trace_inflation only; run_inflation adds solver.profile per state: "
+    print("   (time/path: trace_inflation only; inflate adds solver.profile per state: "
           + "; ".join(prof_note) + ")")
     print()
 

@@ -16,18 +16,18 @@ warm-up (numba compiled and cached before any timing). The compile cost is measu
 fresh subprocess with ``NUMBA_CACHE_DIR`` pointed at an empty directory.
 
 Methods
-    fast       Newton-Broyden shooting (Settings(method="fast")), settings n (tol 1e-12) and the
-               Newton tolerance tol (at fixed n)
-    paper      the paper's nested bisection (Settings(method="paper")), settings n (tol 1e-12)
-               and tol (at fixed n): solvers.paper_solve on the free path (sec. 3.1),
-               bisection.paper_pair for the locked-zone states (secs. 3.2, 3.3) - the same
+    fast       Newton-Broyden shooting (Settings(method="fast")), settings n (residual_tol
+               1e-12) and the residual tolerance residual_tol (at fixed n)
+    paper      the paper's nested bisection (Settings(method="paper")), settings n
+               (bracket_rtol = pressure_rtol = 1e-12) and both of them (at fixed n): bisection.paper_free on the free path (sec. 3.1),
+               bisection.paper_locked for the locked-zone states (secs. 3.2, 3.3) - the same
                discrete equations as "fast", another root finder.
     bvp        scipy solve_bvp collocation (membrane_contact.collocation), setting tol. For the
                adhesive cases it solves the state given the reference locked map (the history is
                an ODE in x* that only the march computes), so its time excludes the history.
     energy-fd  peel only: G by energy differences (Richardson in dS) instead of the edge formula.
 
-Reference: fast at the finest n (free/frictionless 3200, adhesive 1600, Newton tol 1e-13),
+Reference: fast at the finest n (free/frictionless 3200, adhesive 1600, residual_tol 1e-13),
 confirmed by the next-coarser n and by a second method (bvp at tol 1e-10; energy-fd for G).
 
 Scaling: cost against path length (load steps), grid n, peel sweep size; peak memory (maxrss) of
@@ -57,10 +57,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from membrane_contact import collocation as col  # noqa: E402
 
 from membrane_contact import datasets  # noqa: E402
-from membrane_contact.adhesive import locked_map_of, run_adhesive_inflation, run_deflation  # noqa: E402
-from membrane_contact.paths import KIND_LISTED, trace_inflation  # noqa: E402
-from membrane_contact.peel import PeelSolver, run_peel  # noqa: E402
-from membrane_contact.solvers import Case, MembraneSolver, Settings, SolveError  # noqa: E402
+from membrane_contact import Case, Settings, SolveError, deflate, inflate, peel_sweep  # noqa: E402
+from membrane_contact.continuation import trace_inflation  # noqa: E402
+from membrane_contact.locked import LockedMap  # noqa: E402
+from membrane_contact.peel import PeelSolver  # noqa: E402
+from membrane_contact.solvers import MembraneSolver  # noqa: E402
+from membrane_contact.types import Kind  # noqa: E402
 
 ALPHA, BETA, K, L = 0.1, 1.0, 50.0, 0.5
 P_FREE, P_FRIC, P_ADH, P_DEF, P_PEEL, X_PEEL = 0.409, 4.83, 3.477, 1.4, 1.2, 0.3
@@ -87,7 +89,7 @@ def free_like(kind, settings):
     p = P_FREE if kind == "free" else P_FRIC
     solver = MembraneSolver(c, settings)
     pts = trace_inflation(solver, [p])
-    st = next(pp.state for pp in pts if pp.kind == KIND_LISTED)
+    st = next(pp.state for pp in pts if pp.kind == Kind.LISTED)
     out = {"t0": st.t0}
     if kind == "frictionless":
         out["rho_star"] = solver.profile(st).rho_star
@@ -95,7 +97,7 @@ def free_like(kind, settings):
 
 
 def adhesive_inflation(settings):
-    return run_adhesive_inflation(case("adhesive", "adhesive"), settings, [P_ADH], log=quiet)
+    return inflate(case("adhesive", "adhesive"), settings, [P_ADH], log=quiet)
 
 
 def adhesive_end(settings, ds=None):
@@ -105,13 +107,13 @@ def adhesive_end(settings, ds=None):
 
 def deflation(settings, ds=None):
     ds = adhesive_inflation(settings) if ds is None else ds
-    dd = run_deflation(ds, settings, [P_DEF], P_ADH, log=quiet)
+    dd = deflate(ds, settings, [P_DEF], P_ADH, log=quiet)
     st = datasets.at_pressure(dd, P_DEF)
     return {"t0": float(st["t0"]), "s_plus": math.nan}
 
 
 def peel_state(settings, ds=None, fd=False):
-    """G at (p = 1.2, x* = 0.3): deflate the full zone (dp <= 0.1, as run_peel), walk x* down."""
+    """G at (p = 1.2, x* = 0.3): deflate the full zone (dp <= 0.1, as peel_sweep), walk x* down."""
     ds = adhesive_inflation(settings) if ds is None else ds
     ps = PeelSolver(ds, settings)
     x_end = ps.lm.x_end
@@ -153,14 +155,14 @@ class BVP:
         for kind, p in (("free", P_FREE), ("frictionless", P_FRIC)):
             c = case("none" if kind == "free" else "frictionless", kind)
             s = MembraneSolver(c, Settings(n=20))
-            st = next(pp.state for pp in trace_inflation(s, [p]) if pp.kind == KIND_LISTED)
+            st = next(pp.state for pp in trace_inflation(s, [p]) if pp.kind == Kind.LISTED)
             self.guess[kind] = (c, p, s.profile(st))
         self.ds = ref_inflation
-        self.lm = locked_map_of(ref_inflation)
+        self.lm = LockedMap.from_dataset(ref_inflation)
         self.c_adh = case("adhesive", "adhesive")
         end = ref_inflation.isel(step=-1)
         self.t0_end, self.p_end = float(end.t0), float(end.p)
-        dd = run_deflation(ref_inflation, Settings(n=ref_inflation.attrs["n_grid"]), [P_DEF],
+        dd = deflate(ref_inflation, Settings(n=ref_inflation.attrs["n_grid"]), [P_DEF],
                            P_ADH, log=quiet)
         st = datasets.at_pressure(dd, P_DEF)
         self.t0_def = float(st.t0)
@@ -228,7 +230,7 @@ _COMPILE = textwrap.dedent("""
     sys.path.insert(0, {src!r}); sys.path.insert(0, {bench!r})
     t = time.perf_counter()
     import work_precision as wp
-    from membrane_contact.solvers import Settings
+    from membrane_contact import Settings
     out = {{"import": time.perf_counter() - t}}
     def twice(label, fn):
         t = time.perf_counter(); fn(); a = time.perf_counter() - t
@@ -262,15 +264,14 @@ _MEMORY = textwrap.dedent("""
     import json, resource, sys, time
     sys.path.insert(0, {src!r}); sys.path.insert(0, {bench!r})
     import work_precision as wp
-    from membrane_contact.solvers import Settings
-    from membrane_contact.peel import run_peel
+    from membrane_contact import Settings, peel_sweep
     wp.free_like("free", Settings(n=20))
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
     s = Settings(n={n})
     ds = wp.adhesive_inflation(s)
     wp.deflation(s, ds)
-    run_peel(ds, s, [1.2, 2.4], n_extent={ne}, log=wp.quiet)
+    peel_sweep(ds, s, [1.2, 2.4], n_extent={ne}, log=wp.quiet)
     wall = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(json.dumps({{"base_kib": base, "peak_kib": peak, "wall_s": wall}}))
@@ -310,7 +311,7 @@ def plan(quick):
 def references(P, log):
     """Reference values, the next-coarser n and an independent method, with their agreement."""
     refs, checks = {}, []
-    tight = dict(tol=1e-13)
+    tight = dict(residual_tol=1e-13)
     for name in ("free", "frictionless"):
         refs[name] = free_like(name, Settings(n=P["ref_n"], **tight))
         half = free_like(name, Settings(n=P["ref_n"] // 2, **tight))
@@ -400,9 +401,9 @@ def main(argv=None):
             s = Settings(n=n)
             got = attempt("fast", name, "n", n, lambda: run_case(name, s))
             if got:
-                record("fast", name, "n", n, n, s.tol, *got)
+                record("fast", name, "n", n, n, s.residual_tol, *got)
         for tol in P["fast_tol"]:
-            s = Settings(n=P["fast_tol_n"], tol=tol)
+            s = Settings(n=P["fast_tol_n"], residual_tol=tol)
             got = attempt("fast", name, "tol", tol, lambda: run_case(name, s))
             if got:
                 record("fast", name, "tol", tol, s.n, tol, *got)
@@ -410,9 +411,10 @@ def main(argv=None):
             s = Settings("paper", n=n)
             got = attempt("paper", name, "n", n, lambda: run_case(name, s))
             if got:
-                record("paper", name, "n", n, n, s.tol, *got)
+                record("paper", name, "n", n, n, s.bracket_rtol, *got)
         for tol in P["adh_paper_tol" if adh else "paper_tol"]:
-            s = Settings("paper", n=P["adh_paper_tol_n" if adh else "paper_tol_n"], tol=tol)
+            s = Settings("paper", n=P["adh_paper_tol_n" if adh else "paper_tol_n"],
+                         bracket_rtol=tol, pressure_rtol=tol)
             got = attempt("paper", name, "tol", tol, lambda: run_case(name, s))
             if got:
                 record("paper", name, "tol", tol, s.n, tol, *got)
@@ -421,7 +423,7 @@ def main(argv=None):
                 s = Settings(n=n)
                 got = attempt("energy-fd", name, "n", n, lambda: peel_fd(s))
                 if got:
-                    record("energy-fd", name, "n", n, n, s.tol, *got)
+                    record("energy-fd", name, "n", n, n, s.residual_tol, *got)
         else:
             for tol in P["bvp_tol"]:
                 holder = {}
@@ -451,8 +453,8 @@ def main(argv=None):
             log(f"  {nm} n={n}: {tm * 1e3:.2f} ms")
     ds100 = adhesive_inflation(Settings())
     for ne in P["peel_sizes"]:
-        res, tm, _, _ = timed(lambda: run_peel(ds100, Settings(), [P_PEEL], n_extent=ne, log=quiet),
-                              R)
+        res, tm, _, _ = timed(lambda: peel_sweep(ds100, Settings(), [P_PEEL], n_extent=ne,
+                                                 log=quiet), R)
         scal.append(("peel_sweep", ne, res.sizes["point"], tm))
         log(f"  peel sweep n_extent={ne}: {tm * 1e3:.2f} ms")
     mem = peak_memory(*P["mem"])

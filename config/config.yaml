@@ -7,13 +7,16 @@ defaults:
   k: 50      # substrate stiffness K Rf^2/(C1 h)
   l: 0.5     # substrate height L/Rf
 
-# Numerical settings (membrane_contact.solvers.Settings; unknown keys are passed through).
+# Numerical settings (membrane_contact.Settings; unknown keys are passed through).
 solver:
   method: fast      # fast (Newton shooting) | paper (nested bisection, secs. 3.1-3.3)
   n: 100            # intervals of the material grid on [0, 1/beta]
-  tol: 1.0e-12
+  residual_tol: 1.0e-12   # fast: max-norm of the edge residual
+  newton_max_iter: 40     # fast: Newton-Broyden iterations per state
+  bracket_rtol: 1.0e-12   # paper: relative bracket width at which a bisection stops
+  pressure_rtol: 1.0e-12  # paper: landing on a listed pressure
+  max_halvings: 160       # paper: halvings per bisection
   x0_frac: 0.01
-  max_iter: 40
   lock_points: 4    # adhesive history scheme: 4-node stencil, fourth order in the edge advance
   path_step: 0.02   # continuation step (scaled t0/l, p/p_end): ~100 states per path
 

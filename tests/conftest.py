@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from membrane_contact.paths import trace_inflation
-from membrane_contact.solvers import Case, MembraneSolver, Settings
+from membrane_contact.continuation import trace_inflation
+from membrane_contact.solvers import MembraneSolver
+from membrane_contact.types import Case, Settings
 
 K, L = 50.0, 0.5
 

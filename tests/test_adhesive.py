@@ -8,14 +8,9 @@ from scipy.interpolate import CubicSpline
 
 from membrane_contact import datasets, physics
 from membrane_contact.collocation import locked_state
-from membrane_contact.adhesive import (
-    AdhesiveSolver,
-    case_of,
-    locked_map_of,
-    run_adhesive_inflation,
-    run_deflation,
-)
-from membrane_contact.solvers import Case, Settings
+from membrane_contact import Case, Settings, deflate, inflate
+from membrane_contact.adhesive import AdhesiveSolver
+from membrane_contact.locked import LockedMap, shoot
 
 CASE = Case(0.1, 1.0, 50.0, 0.5, "adhesive", "fig04a")
 P_END = 3.477
@@ -27,12 +22,12 @@ def quiet(*_):
 
 @pytest.fixture(scope="module")
 def inflation():
-    return run_adhesive_inflation(CASE, Settings(), [0.408, 2.094, 2.833, P_END], log=quiet)
+    return inflate(CASE, Settings(), [0.408, 2.094, 2.833, P_END], log=quiet)
 
 
 @pytest.fixture(scope="module")
 def deflation(inflation):
-    return run_deflation(inflation, Settings(), [3.2, 2.4, 1.4, 0.6], P_END, log=quiet)
+    return deflate(inflation, Settings(), [3.2, 2.4, 1.4, 0.6], P_END, log=quiet)
 
 
 def test_locked_zone_keeps_its_rho_exactly(inflation):
@@ -40,7 +35,7 @@ def test_locked_zone_keeps_its_rho_exactly(inflation):
     rho = inflation["rho"].values
     x = inflation["x"].values
     xs = inflation["x_star"].values
-    lm = locked_map_of(inflation)
+    lm = LockedMap.from_dataset(inflation)
     checked = 0
     for step in range(rho.shape[0]):
         inside = (x <= xs[step]) & (xs[step] > 0)
@@ -66,7 +61,7 @@ def test_deflation_keeps_contact_extent_and_lowers_pressure(inflation, deflation
 
 def _vertical_force_balance(solver, lm, t0, p, x_edge, mode, s_plus):
     """V(1/beta) = -p/2 + int_0^{x*} k (eta - l) r r' dx  (integrated vertical equation)."""
-    out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, t0, p, x_edge, mode, s_plus)
+    out, res = solver.integrate(lm, t0, p, x_edge, mode, s_plus)
     c = solver.case
     x = np.arange(solver.n + 1) * solver.h
     rho, eta, lam1, th = out.T
@@ -74,7 +69,7 @@ def _vertical_force_balance(solver, lm, t0, p, x_edge, mode, s_plus):
     V_edge = x[-1] * physics.dw_dlam1(lam1[-1], lam2_edge, c.alpha) * math.sin(th[-1])
     # substrate force: dense quadrature of the locked-zone integrand through the locked map
     inside = x < x_edge * (1 - 1e-12)
-    spline = CubicSpline(np.append(x[inside], x_edge), np.append(eta[inside], res[3]))
+    spline = CubicSpline(np.append(x[inside], x_edge), np.append(eta[inside], res.eta_edge))
     xq = np.linspace(0.0, x_edge, 4001)
     eta_q = spline(xq)
     r, rp = lm(xq), lm.slope(xq)
@@ -87,8 +82,8 @@ def _vertical_force_balance(solver, lm, t0, p, x_edge, mode, s_plus):
 def test_global_vertical_force_balance(inflation, deflation, stage):
     ds = inflation if stage == "inflation" else deflation
     st = ds.isel(step=-1)
-    lm = locked_map_of(inflation)
-    solver = AdhesiveSolver(case_of(inflation), Settings())
+    lm = LockedMap.from_dataset(inflation)
+    solver = AdhesiveSolver(Case.from_attrs(inflation.attrs), Settings())
     if stage == "inflation":
         V, rhs = _vertical_force_balance(solver, lm, float(st.t0), float(st.p), lm.x_end, 0, 0.0)
     else:
@@ -99,10 +94,10 @@ def test_global_vertical_force_balance(inflation, deflation, stage):
 
 def test_vertical_equilibrium_residual_in_locked_zone(inflation):
     """(x W1 eta'/lam1)' + q r r' = 0 on the locked zone, by finite differences of the profile."""
-    c = case_of(inflation)
+    c = Case.from_attrs(inflation.attrs)
     resid = {}
     for n in (200, 400):
-        ds = run_adhesive_inflation(c, Settings(n=n), [2.833], log=quiet)
+        ds = inflate(c, Settings(n=n), [2.833], log=quiet)
         st = ds.isel(step=-1)
         x = ds["x"].values
         rho, eta = st["rho"].values, st["eta"].values
@@ -123,12 +118,12 @@ def test_vertical_equilibrium_residual_in_locked_zone(inflation):
 
 def test_edge_force_continuity_in_deflation(inflation, deflation):
     """V is continuous at x*, rho' jumps, eta continuous."""
-    lm = locked_map_of(inflation)
-    solver = AdhesiveSolver(case_of(inflation), Settings())
+    lm = LockedMap.from_dataset(inflation)
+    solver = AdhesiveSolver(Case.from_attrs(inflation.attrs), Settings())
     st = deflation.isel(step=-1)
     zz, _, _ = solver.contact_state(lm, float(st.p), (float(st.t0), 1.0))
-    out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, zz[0], float(st.p), lm.x_end, 1, zz[1])
-    _, _, _, eta_e, _, lam1_m, s_lock, th_m, th_p, V, _ = res
+    out, res = solver.integrate(lm, zz[0], float(st.p), lm.x_end, 1, zz[1])
+    lam1_m, s_lock, th_p, V = res.lam1_minus, res.s_edge, res.th_plus, res.V
     x = lm.x_end
     lam2 = float(lm(x)[0]) / x
     lam1_p = zz[1] / math.cos(th_p)
@@ -142,9 +137,9 @@ def test_edge_force_continuity_in_deflation(inflation, deflation):
 def test_state_against_collocation(inflation, stage):
     """Shooting (n = 200) and scipy collocation agree to <= 1e-6 on an adhesive inflation state
     (the end state, with its locked map) and a deflation state (p = 1.4)."""
-    c = case_of(inflation)
-    ds = run_adhesive_inflation(c, Settings(n=200), [P_END], log=quiet)
-    lm = locked_map_of(ds)
+    c = Case.from_attrs(inflation.attrs)
+    ds = inflate(c, Settings(n=200), [P_END], log=quiet)
+    lm = LockedMap.from_dataset(ds)
     solver = AdhesiveSolver(c, Settings(n=200))
     end = ds.isel(step=-1)
     if stage == "inflation":
@@ -153,7 +148,7 @@ def test_state_against_collocation(inflation, stage):
         assert abs(t0_c - t0) <= 1e-6 * t0
         assert abs(p_c - p) <= 1e-6 * p
     else:
-        dd = run_deflation(ds, Settings(n=200), [1.4], P_END, log=quiet)
+        dd = deflate(ds, Settings(n=200), [1.4], P_END, log=quiet)
         st = datasets.at_pressure(dd, 1.4)
         zz, _, _ = solver.contact_state(lm, 1.4, (float(st.t0), 1.0))
         t0_c, s_c, _ = locked_state(c, lm, lm.x_end, 1, 1.4, zz[0] + 0.005, zz[1] + 0.02)
@@ -165,7 +160,7 @@ def test_history_convergence_order():
     """The locked-map history with 4-point stencils converges at (about) fourth order in h."""
     vals = {}
     for n in (50, 100, 200, 400):
-        ds = run_adhesive_inflation(CASE, Settings(n=n), [P_END], log=quiet)
+        ds = inflate(CASE, Settings(n=n), [P_END], log=quiet)
         vals[n] = float(ds["rho_star"].values[-1]), float(ds["t0"].values[-1])
     for j in (0, 1):
         e1 = abs(vals[50][j] - vals[100][j])
@@ -179,7 +174,7 @@ def test_history_convergence_order():
 
 def test_first_order_history_is_first_order():
     """lock_points = 1 (a strip locked per step, the plain load stepping) is first order."""
-    vals = [float(run_adhesive_inflation(CASE, Settings(n=n, lock_points=1), [P_END],
+    vals = [float(inflate(CASE, Settings(n=n, lock_points=1), [P_END],
                                          log=quiet)["rho_star"].values[-1]) for n in (50, 100, 200)]
     ratio = abs(vals[0] - vals[1]) / abs(vals[1] - vals[2])
     assert 1.6 < ratio < 2.6
@@ -195,8 +190,8 @@ def test_paper_bisection_solves_the_same_locked_zone_equations():
 
     def run(method):
         s = Settings(method, n=16)
-        inf = run_adhesive_inflation(CASE, s, [P_END], log=quiet)
-        dfl = run_deflation(inf, s, [1.4], P_END, log=quiet)
+        inf = inflate(CASE, s, [P_END], log=quiet)
+        dfl = deflate(inf, s, [1.4], P_END, log=quiet)
         ps = PeelSolver(inf, s)
         zz, e = ps.state(1.4, 0.9 * ps.lm.x_end, (float(dfl["t0"].values[-1]),
                                                   float(ps.lm.slope(ps.lm.x_end)[0])))
@@ -217,20 +212,20 @@ def test_locked_zone_sees_t0_and_p_only_through_the_contact_pressure(inflation):
     """The identity the paper method's inflation trials rest on (bisection.py): the state
     (t0 - c, p - k c) has the locked zone of (t0, p) lowered by c, so shifting it back onto
     eta(x*) = l (shoot_locked(shift=True)) reproduces the outer zone and the edge residuals."""
-    from membrane_contact.adhesive import shoot_locked
-
-    lm = locked_map_of(inflation)
+    lm = LockedMap.from_dataset(inflation)
     end = inflation.isel(step=-1)
     t0, p = float(end["t0"]), float(end["p"])
     sv = AdhesiveSolver(CASE, Settings())
-    common = (lm.x_end, 0, 0.0, CASE.alpha, CASE.beta, CASE.k, CASE.l, sv.h, lm.coef, lm.R, lm.xa,
-              lm.m, sv.n, sv.x0, np.zeros((0, 4)))
-    ref = shoot_locked(t0, p, *common)
-    assert ref[0] == 0 and abs(ref[3] - CASE.l) < 1e-10  # the end state's edge is on eta = l
+    common = (lm.x_end, 0, 0.0, CASE.alpha, CASE.beta, CASE.k, CASE.l, sv.n, sv.x0)
+    ref = shoot(lm, t0, p, *common)
+    assert ref.status == 0 and abs(ref.eta_edge - CASE.l) < 1e-10  # the end state's edge: eta = l
+    edge = ("lam1_minus", "s_edge", "th_minus", "th_plus", "V")
     for c in (0.02, -0.01):
-        sh = shoot_locked(t0 - c, p - CASE.k * c, *common, True)
-        assert sh[0] == 0
-        assert sh[3] == pytest.approx(ref[3] - c, abs=1e-13)  # edge height before the shift
-        assert sh[10] == pytest.approx(p, rel=1e-13)  # the outer zone's pressure after it
-        np.testing.assert_allclose(sh[1:3], ref[1:3], rtol=0, atol=1e-12)  # rho_f, eta_f
-        np.testing.assert_allclose(sh[5:10], ref[5:10], rtol=1e-12, atol=1e-13)
+        sh = shoot(lm, t0 - c, p - CASE.k * c, *common, shift=True)
+        assert sh.status == 0
+        assert sh.eta_edge == pytest.approx(ref.eta_edge - c, abs=1e-13)  # before the shift
+        assert sh.p_outer == pytest.approx(p, rel=1e-13)  # the outer zone's pressure after it
+        np.testing.assert_allclose((sh.rho_f, sh.eta_f), (ref.rho_f, ref.eta_f), rtol=0,
+                                   atol=1e-12)
+        np.testing.assert_allclose([getattr(sh, f) for f in edge], [getattr(ref, f) for f in edge],
+                                   rtol=1e-12, atol=1e-13)

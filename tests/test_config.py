@@ -96,14 +96,36 @@ def test_runs_for_fig07_and_parents():
 
 
 def test_settings_ignore_unknown_keys():
-    s = C.settings_of({"method": "paper", "n": 50, "tol": 1e-10, "x0_frac": 0.01,
-                       "max_iter": 30, "some_future_key": 3})
-    assert (s.method, s.n, s.tol, s.max_iter) == ("paper", 50, 1e-10, 30)
+    s = C.settings_of({"method": "paper", "n": 50, "residual_tol": 1e-10, "x0_frac": 0.01,
+                       "newton_max_iter": 30, "some_future_key": 3})
+    assert (s.method, s.n, s.residual_tol, s.newton_max_iter) == ("paper", 50, 1e-10, 30)
+
+
+def test_default_settings_reproduce_the_former_tol_and_max_iter():
+    """Former tol = 1e-12 (residual, bracket width, pressure landing) and max_iter = 40 (Newton
+    iterations; bisections ran 4 * max_iter halvings)."""
+    s = C.settings_of({})
+    assert (s.residual_tol, s.bracket_rtol, s.pressure_rtol) == (1e-12, 1e-12, 1e-12)
+    assert (s.newton_max_iter, s.max_halvings) == (40, 160)
+
+
+@pytest.mark.parametrize("old, new", [("tol", "solver.residual_tol"),
+                                      ("max_iter", "solver.newton_max_iter")])
+def test_renamed_settings_name_their_successors(old, new):
+    """An old config stops with one line naming the new keys; Settings(old=...) a TypeError."""
+    def edit(cfg):
+        cfg.setdefault("solver", {})[old] = 1
+    msg = _err(edit)
+    assert msg.startswith(f"config error: solver.{old}: renamed to {new} (") and "\n" not in msg
+    from membrane_contact import Settings
+    with pytest.raises(TypeError, match=f"Settings\\({old}=...\\): renamed to "):
+        Settings(**{old: 1})
 
 
 @pytest.mark.parametrize("key, value, expected", [
     ("n", 10_000_000, "solver.n = 10000000: must be <= 10000"),
-    ("max_iter", 10**6, "solver.max_iter = 1000000: must be <= 1000"),
+    ("newton_max_iter", 10**6, "solver.newton_max_iter = 1000000: must be <= 1000"),
+    ("max_halvings", 10**6, "solver.max_halvings = 1000000: must be <= 4000"),
     ("path_step", 1e-6, "solver.path_step = 1e-06: must be >= 0.002"),
 ])
 def test_sizes_that_could_exhaust_memory_are_bounded(key, value, expected):

@@ -6,10 +6,9 @@ import pytest
 from conftest import FIG3_PRESSURES, case
 
 from membrane_contact import datasets
-from membrane_contact.runs import run_inflation
-from membrane_contact.solvers import Settings
+from membrane_contact import Settings, inflate
 
-REQUIRED = ("alpha", "beta", "k", "l", "contact", "stage", "method", "tol", "package_version",
+REQUIRED = ("alpha", "beta", "k", "l", "contact", "stage", "method", "residual_tol", "package_version",
             "git_commit", "Conventions", "p_onset")
 
 
@@ -20,7 +19,7 @@ def fig3_runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("runs")
     for beta, ps in FIG3_PRESSURES.items():
         c = case(0.1, beta, "frictionless", name=f"fig3_beta{beta:g}")
-        ds = run_inflation(c, Settings(n=100), list(ps), log=lambda *a: None)
+        ds = inflate(c, Settings(n=100), list(ps), log=lambda *a: None)
         path = datasets.write(ds, d / f"fig3_beta{beta:g}.nc")
         out[beta] = (ds, datasets.read(path))
     return out
@@ -133,7 +132,7 @@ def test_write_refuses_missing_units_and_attrs(fig3_runs, tmp_path):
 def test_small_free_run(tmp_path):
     """A small free (no contact) run: onset still recorded (t0 crosses l) and sigma all zero."""
     c = case(0.0, 1.0, "none", name="small")
-    ds = run_inflation(c, Settings(n=32), [1.0, 2.0], log=lambda *a: None)
+    ds = inflate(c, Settings(n=32), [1.0, 2.0], log=lambda *a: None)
     back = datasets.read(datasets.write(ds, tmp_path / "small.nc"))
     assert np.all(back["sigma"].values == 0.0)
     np.testing.assert_allclose(datasets.listed(back)["p"].values, [1.0, 2.0], rtol=1e-10)

@@ -15,16 +15,13 @@ import pytest
 from conftest import continue_to_t0, reference_integration
 
 from membrane_contact import datasets
-from membrane_contact.adhesive import (
-    AdhesiveSolver,
-    LockedMap,
-    locked_map_of,
-    run_adhesive_inflation,
-    run_deflation,
-)
-from membrane_contact.paths import KIND_LISTED, KIND_ONSET, cap_guess, trace_inflation
+from membrane_contact import Case, Settings, SolveError, deflate, inflate
+from membrane_contact.adhesive import AdhesiveSolver
+from membrane_contact.continuation import cap_guess, trace_inflation
+from membrane_contact.locked import LockedMap
 from membrane_contact.peel import PeelSolver
-from membrane_contact.solvers import Case, MembraneSolver, Settings, SolveError
+from membrane_contact.solvers import MembraneSolver
+from membrane_contact.types import Kind
 
 
 def quiet(*_):
@@ -37,7 +34,7 @@ def finite(*arrays):
 
 def listed(solver, pressures, **kw):
     pts = trace_inflation(solver, pressures, **kw)
-    return [pp.state for pp in pts if pp.kind == KIND_LISTED]
+    return [pp.state for pp in pts if pp.kind == Kind.LISTED]
 
 
 def refined(case, pressures, n=100, **kw):
@@ -56,7 +53,7 @@ ADH = Case(0.1, 1.0, 50.0, 0.5, "adhesive", "hard-adhesive")
 
 @pytest.fixture(scope="module")
 def adh_inflation():
-    return {n: run_adhesive_inflation(ADH, Settings(n=n), [3.477], log=quiet) for n in (100, 400)}
+    return {n: inflate(ADH, Settings(n=n), [3.477], log=quiet) for n in (100, 400)}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -140,14 +137,14 @@ def test_near_rigid_substrate_adhesive():
     c = replace(ADH, k=1e4, name="hard-adh-k1e4")
     vals = {}
     for n in (100, 400):
-        ds = run_adhesive_inflation(c, Settings(n=n), [2.1], log=quiet)
+        ds = inflate(c, Settings(n=n), [2.1], log=quiet)
         assert finite(ds["t0"], ds["rho"], ds["eta"], ds["sigma"])
         vals[n] = float(ds["t0"][-1]), float(ds["rho_star"][-1])
     assert 0.5 < vals[400][0] < 0.5 + 1e-3 and vals[400][1] > 0.05
     assert abs(vals[100][0] - vals[400][0]) < 1e-8
     assert abs(vals[100][1] - vals[400][1]) < 1e-5
     with pytest.raises(SolveError, match="hard-adh-k1e4.*contact=adhesive.*k=10000"):
-        run_adhesive_inflation(c, Settings(), [3.0], log=quiet)
+        inflate(c, Settings(), [3.0], log=quiet)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -180,7 +177,7 @@ def test_frictionless_within_1e_6_of_onset():
 def _onset(c, n):
     free = MembraneSolver(replace(c, contact="none"), Settings(n=n))
     pts = trace_inflation(free, [4.0], stop_at_onset=True)
-    assert pts[-1].kind == KIND_ONSET
+    assert pts[-1].kind == Kind.ONSET
     return pts[-1].state
 
 
@@ -219,8 +216,8 @@ def test_deflation_of_a_one_cell_contact_zone():
     for p in np.linspace(zz[1], 0.5 * zz[1], 11)[1:]:
         z, it, res = solver.contact_state(lm, p, z)
         assert res < 1e-11 and finite(z)
-    out, r = solver.profile(lm.coef, lm.R, lm.xa, lm.m, z[0], p, lm.x_end, 1, z[1])
-    assert finite(out) and r[0] == 0
+    out, r = solver.integrate(lm, z[0], p, lm.x_end, 1, z[1])
+    assert finite(out) and r.status == 0
     # a contact zone of one cell held down at half the pressure: the pole is pulled below eta = l
     assert z[0] < ADH.l
 
@@ -232,7 +229,7 @@ def test_deflation_of_a_one_cell_contact_zone():
 def test_deep_deflation_tensile_contact_stress(adh_inflation):
     vals = {}
     for n, ds in adh_inflation.items():
-        dd = run_deflation(ds, Settings(n=n), [1.4, 0.05], 3.477, log=quiet)
+        dd = deflate(ds, Settings(n=n), [1.4, 0.05], 3.477, log=quiet)
         st = datasets.at_pressure(dd, 0.05)
         sig = st["sigma"].values
         assert finite(sig, st["rho"], st["eta"], st["lam1"])
@@ -280,7 +277,7 @@ def test_pole_start_point_over_decades(contact):
     for x0f in (1e-6, 1e-4, 1e-2, 0.1, 0.5):
         s = Settings(n=100, x0_frac=x0f)
         if contact == "adhesive":
-            ds = run_adhesive_inflation(c, s, [3.0], log=quiet)
+            ds = inflate(c, s, [3.0], log=quiet)
             vals[x0f] = float(ds["t0"][-1]), float(ds["rho_star"][-1])
         else:
             st = listed(MembraneSolver(c, s), [0.409 if contact == "none" else 4.83])[0]

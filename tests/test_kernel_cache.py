@@ -31,11 +31,10 @@ import json, sys
 import numpy as np
 import membrane_contact
 from membrane_contact import jit
-from membrane_contact.runs import run_inflation
-from membrane_contact.solvers import Case, Settings
+from membrane_contact import Case, Settings, inflate
 
-ds = run_inflation(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "cache"), Settings(n=16), [4.83],
-                   log=lambda *a: None)
+ds = inflate(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "cache"), Settings(n=16), [4.83],
+             log=lambda *a: None)
 t0 = float(ds["t0"].values[np.asarray(ds["kind"]) == 1][0])
 disps = {id(d): d for name, m in list(sys.modules.items())
          if name.startswith("membrane_contact.") for d in vars(m).values()

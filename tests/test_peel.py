@@ -13,9 +13,9 @@ from scipy.integrate import simpson
 from scipy.interpolate import CubicSpline
 
 from membrane_contact import datasets, physics
-from membrane_contact.adhesive import AdhesiveSolver, run_adhesive_inflation
-from membrane_contact.peel import PeelSolver, run_peel
-from membrane_contact.solvers import Case, Settings
+from membrane_contact import Case, Settings, inflate, peel_sweep
+from membrane_contact.adhesive import AdhesiveSolver
+from membrane_contact.peel import PeelSolver
 
 CASE = Case(0.1, 1.0, 50.0, 0.5, "adhesive", "fig11b_inflation")
 
@@ -26,12 +26,12 @@ def quiet(*_):
 
 @pytest.fixture(scope="module")
 def inflation():
-    return run_adhesive_inflation(CASE, Settings(), [3.477], log=quiet)
+    return inflate(CASE, Settings(), [3.477], log=quiet)
 
 
 @pytest.fixture(scope="module")
 def sweep(inflation):
-    return run_peel(inflation, Settings(), [1.2, 2.4], n_extent=12, log=quiet)
+    return peel_sweep(inflation, Settings(), [1.2, 2.4], n_extent=12, log=quiet)
 
 
 def test_two_routes_agree(sweep):
@@ -104,15 +104,15 @@ def test_energy_is_the_integral_of_eq10(inflation):
     for pp in np.linspace(3.477, p, 16)[1:]:
         z, e = ps.state(pp, ps.lm.x_end, z)
     x_edge = ps.lm.x_end
-    out, res = ps.solver.profile(ps.lm.coef, ps.lm.R, ps.lm.xa, ps.lm.m, z[0], p, x_edge, 1, z[1])
+    out, res = ps.solver.integrate(ps.lm, z[0], p, x_edge, 1, z[1])
     x = np.arange(out.shape[0]) * ps.solver.h
     rho, eta = out[:, 0], out[:, 1]
     inside = x < x_edge
     total = 0.0
     # each zone separately: a cubic spline of the nodal rho, eta (the kink at x* is not smoothed)
     for sel, xe0, xe1, rho_e, eta_e in (
-            (inside, 0.0, x_edge, float(ps.lm(x_edge)[0]), res[3]),
-            (~inside, x_edge, x[-1], float(ps.lm(x_edge)[0]), res[3])):
+            (inside, 0.0, x_edge, float(ps.lm(x_edge)[0]), res.eta_edge),
+            (~inside, x_edge, x[-1], float(ps.lm(x_edge)[0]), res.eta_edge)):
         if sel[0]:
             xs, rs, es = np.append(x[sel], x_edge), np.append(rho[sel], rho_e), np.append(eta[sel], eta_e)
         else:
@@ -126,7 +126,7 @@ def test_energy_is_the_integral_of_eq10(inflation):
         if sel[0]:
             dens = dens + 0.5 * c.k * (et - c.l) ** 2 * r * rp
         total += np.sum(0.5 * (dens[1:] + dens[:-1]) * np.diff(xq))
-    assert abs(total - res[4]) < 1e-5 * abs(res[4])
+    assert abs(total - res.Pi) < 1e-5 * abs(res.Pi)
 
 
 def test_peel_dataset_schema(sweep, tmp_path):
@@ -170,12 +170,12 @@ def W1_ref(l1, l2, a):
 def contact_side_splines(solver, lm, p, x_edge, z):
     """Cubic splines of the stored nodal rho, eta over the locked zone [0, x*] of a state (the edge
     values appended), and the raw profile."""
-    out, res = solver.profile(lm.coef, lm.R, lm.xa, lm.m, z[0], p, x_edge, 1, z[1])
+    out, res = solver.integrate(lm, z[0], p, x_edge, 1, z[1])
     x = np.arange(out.shape[0]) * solver.h
     inside = x < x_edge * (1 - 1e-12)
     xs = np.append(x[inside], x_edge)
     R = CubicSpline(xs, np.append(out[inside, 0], float(lm(x_edge)[0])))
-    E = CubicSpline(xs, np.append(out[inside, 1], res[3]))
+    E = CubicSpline(xs, np.append(out[inside, 1], res.eta_edge))
     return R, E, x, out, res
 
 

@@ -18,7 +18,8 @@ from conftest import case, reference_integration, state_near_t0
 
 from membrane_contact import integrator as itg
 from membrane_contact import physics as ph
-from membrane_contact.solvers import MembraneSolver, Settings
+from membrane_contact import Settings
+from membrane_contact.solvers import MembraneSolver
 
 ALPHAS = (0.0, 0.1, 0.37)
 rng = np.random.default_rng(20150601)

@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 from conftest import FIG3_PRESSURES, case, state_near_t0, traced
 
-from membrane_contact.paths import KIND_LISTED, trace_inflation
-from membrane_contact.solvers import MembraneSolver, Settings, SolveError
+from membrane_contact import Settings, SolveError
+from membrane_contact.continuation import trace_inflation
+from membrane_contact.solvers import MembraneSolver
+from membrane_contact.types import Kind
 
 METHOD_CASES = [(contact, beta, alpha) for contact in ("none", "frictionless")
                 for beta in (1.0, 2.0) for alpha in (0.0, 0.1)]
@@ -38,8 +40,8 @@ def test_fast_and_paper_agree_at_listed_pressures(beta):
     ps = FIG3_PRESSURES[beta]
     _, pf = traced(0.1, beta, "frictionless", max(ps), 50, "fast", ps)
     _, pp = traced(0.1, beta, "frictionless", max(ps), 50, "paper", ps)
-    lf = [q.state for q in pf if q.kind == KIND_LISTED]
-    lp = [q.state for q in pp if q.kind == KIND_LISTED]
+    lf = [q.state for q in pf if q.kind == Kind.LISTED]
+    lp = [q.state for q in pp if q.kind == Kind.LISTED]
     assert len(lf) == len(lp) == len(ps)
     for p, a, b in zip(ps, lf, lp):
         assert a.p == pytest.approx(p, rel=1e-12)
@@ -51,7 +53,7 @@ def test_fast_and_paper_agree_at_listed_pressures(beta):
 def test_paper_method_does_not_report_a_non_solution_as_converged():
     """Frictionless NH, beta 2, t0 ~ 0.599 (in contact), started from the exact solution.
 
-    Known failure (see the report): paper_solve returns status 0 with p ~ 6e-48, lam0 ~ 2.93,
+    Known failure (see the report): bisection.paper_free returns status 0 with p ~ 6e-48, lam0 ~ 2.93,
     although gamma = 2.31 and delta = -0.47 there (edge residual (-0.82, 0.72))."""
     c = case(0.0, 2.0, "frictionless")
     s = state_near_t0(0.0, 2.0, "frictionless", 0.6)
@@ -74,7 +76,7 @@ def test_converged_state_satisfies_edge_conditions():
     st = solver.solve_at_p(5.0, (s.lam0, s.t0, s.p))
     assert st.p == 5.0
     r = solver.residual(st.lam0, st.t0, st.p)
-    assert max(map(abs, r)) <= solver.settings.tol
+    assert max(map(abs, r)) <= solver.settings.residual_tol
     pr = solver.profile(st)
     assert pr.rho[-1] == pytest.approx(1.0, abs=1e-11)
     assert pr.eta[-1] == pytest.approx(0.0, abs=1e-11)
@@ -127,7 +129,7 @@ def test_free_neo_hookean_path_passes_its_pressure_maximum():
 def test_listed_pressure_below_maximum_is_landed_on_rising_branch():
     solver = MembraneSolver(case(0.0, 1.0, "none"))
     pts = trace_inflation(solver, [3.5])
-    listed = [pp.state for pp in pts if pp.kind == KIND_LISTED]
+    listed = [pp.state for pp in pts if pp.kind == Kind.LISTED]
     assert len(listed) == 1 and listed[0].p == pytest.approx(3.5, rel=1e-12)
     assert listed[0].t0 < 1.17  # first crossing: before the maximum
 

@@ -21,6 +21,8 @@ from typing import Any, Iterable, Mapping
 import jsonschema
 import yaml
 
+from .types import RENAMED_SETTINGS, Settings, renamed
+
 #: the repository's schema (the Snakefile passes its own path explicitly)
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -59,6 +61,11 @@ def validate(config: Mapping, schema: str | Path | dict | None = None) -> dict:
     if not isinstance(schema, dict):
         schema = load_schema(schema)
     cfg = copy.deepcopy(dict(config))
+    solver = cfg.get("solver")
+    for old in RENAMED_SETTINGS:
+        if isinstance(solver, Mapping) and old in solver:
+            raise ConfigError(f"config error: solver.{old}: renamed to "
+                              f"{renamed(old, 'solver.')}")
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(cfg), key=lambda e: (list(map(str, e.absolute_path)),
                                                                  str(e.validator)))
@@ -289,9 +296,6 @@ def runs_for(config: Mapping, targets: Iterable[str] | None = None) -> dict[str,
     return runs
 
 
-STAGES = ("inflation", "deflation", "peel")
-
-
 def stage_runs(config: Mapping, fig: str, stage: str) -> dict[str, dict]:
     """The runs of figure ``fig`` at one ``stage`` (one workflow job computes them together)."""
     return {n: r for n, r in figure_runs(config, fig).items() if r["stage"] == stage}
@@ -331,30 +335,12 @@ def figure_spec(config: Mapping, fig: str) -> dict:
     return entry
 
 
-def figure_inputs(config: Mapping, fig: str) -> list[str]:
-    """Names of the runs whose datasets figure ``fig`` reads: one per panel or curve (the parent
-    inflation runs of deflation and peel runs are inputs of those runs, not of the figure)."""
-    names = []
-    for panel in figure_spec(config, fig)["panels"].values():
-        names.extend([c["run"] for c in panel["curves"]] if panel.get("curves") else [panel["run"]])
-    return names
-
-
 # ----------------------------------------------------------------------------------------------
 # objects of the numerics code
 
 
-def case_of(run: Mapping):
-    """:class:`membrane_contact.solvers.Case` of a run spec."""
-    from .solvers import Case
-
-    return Case(**run["case"])
-
-
 def settings_of(solver: Mapping):
-    """:class:`membrane_contact.solvers.Settings` from ``config['solver']``; keys it does not
+    """:class:`membrane_contact.types.Settings` from ``config['solver']``; keys it does not
     accept are ignored here (they stay in the rule's params)."""
-    from .solvers import Settings
-
     names = {f.name for f in dataclasses.fields(Settings)}
     return Settings(**{k: v for k, v in solver.items() if k in names})

@@ -1,4 +1,4 @@
-"""Load paths: continuation in pole height that passes pressure maxima and lands on listed pressures.
+"""Continuation of free/frictionless load paths: passes pressure maxima, lands on listed pressures.
 
 The path starts from the flat state ``(lam0, t0, p) = (beta, 0, 0)`` and advances by a secant
 predictor with a step ``ds`` measured in the scaled plane ``(t0 / l, p / p_end)``. Each corrector
@@ -18,15 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .physics import dw_dlam1
-from .solvers import MembraneSolver, SolveError, State
-
-KIND_PATH, KIND_LISTED, KIND_ONSET, KIND_FLAT = 0, 1, 2, 3
+from .solvers import MembraneSolver
+from .types import OK, Kind, SolveError, State
 
 
 @dataclass
 class PathPoint:
+    """One state of a traced path and its kind."""
+
     state: State
-    kind: int  # KIND_*
+    kind: Kind
     target: float | None = None  # the listed pressure this state was solved for
 
 
@@ -59,10 +60,10 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     fixed_t0_only = solver.settings.method == "paper"
     tscale, pscale = case.l, p_end
 
-    pts = [PathPoint(State(case.beta, 0.0, 0.0, 0, 0, 0.0), KIND_FLAT)]
+    pts = [PathPoint(State(case.beta, 0.0, 0.0, OK, 0, 0.0), Kind.FLAT)]
     remaining = [p for p in pressures if p > 0.0]
     if any(p == 0.0 for p in pressures):
-        pts[0] = PathPoint(pts[0].state, KIND_LISTED)
+        pts[0] = PathPoint(pts[0].state, Kind.LISTED)
     onset_done = False
 
     t0 = min(0.02, 0.1 * case.l)
@@ -80,13 +81,13 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                 f = (p - a.p) / (b.p - a.p)
                 g = tuple(z(a) + f * (z(b) - z(a)))
                 st = solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
-                found.append((f, PathPoint(st, KIND_LISTED, p)))
+                found.append((f, PathPoint(st, Kind.LISTED, p)))
                 remaining.remove(p)
         nonlocal onset_done
         if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
             f = (case.l - a.t0) / (b.t0 - a.t0)
             g = tuple(z(a) + f * (z(b) - z(a)))
-            found.append((f, PathPoint(solver.solve_at_t0(case.l, g), KIND_ONSET)))
+            found.append((f, PathPoint(solver.solve_at_t0(case.l, g), Kind.ONSET)))
             onset_done = True
         return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
 
@@ -94,7 +95,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         return math.hypot((b.t0 - a.t0) / tscale, (b.p - a.p) / pscale)
 
     pts.extend(crossings(prev, cur))
-    pts.append(PathPoint(cur, KIND_PATH))
+    pts.append(PathPoint(cur, Kind.PATH))
     p_max = cur.p
     while len(pts) < max_points:
         if cur.p >= p_end and not remaining:
@@ -119,8 +120,8 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
             break
         pts.extend(crossings(cur, new))
         if stop_at_onset and onset_done:
-            return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == KIND_ONSET)]
-        pts.append(PathPoint(new, KIND_PATH))
+            return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
+        pts.append(PathPoint(new, Kind.PATH))
         prev, cur = cur, new
         p_max = max(p_max, cur.p)
         # step control from the predictor error (method independent)
@@ -136,12 +137,12 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     out = []
     for pp in pts:
         out.append(pp)
-        if pp.kind == KIND_LISTED and pp.target == p_end:
+        if pp.kind == Kind.LISTED and pp.target == p_end:
             break
         if pp.state.p > p_end:
             out.pop()
             out.append(PathPoint(solver.solve_at_p(p_end, tuple(z(out[-1].state)),
                                                    t0_bracket=(out[-1].state.t0, pp.state.t0)),
-                                 KIND_PATH))
+                                 Kind.PATH))
             break
     return out

@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .types import KIND_NAMES, Kind
+
 # name -> (dims, units, long_name). Units "1" means non-dimensional (eq. 14 of the paper).
 VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     # coordinates
@@ -31,8 +33,8 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "rho_star": (("step",), "1", "contact radius (0 before contact)"),
     "x_star": (("step",), "1", "material radius of the contact edge (0 before contact)"),
     "eta_star": (("step",), "1", "height eta(x*) of the contact edge (0 before contact)"),
-    "kind": (("step",), "1", "state kind: 0 path, 1 listed pressure, 2 contact onset, 3 flat, "
-                             "4 peeled by peel_dx at a listed pressure"),
+    "kind": (("step",), "1", "state kind (types.Kind): 0 path, 1 listed pressure, 2 contact "
+                             "onset, 3 flat, 4 peeled by peel_dx at a listed pressure"),
     "iterations": (("step",), "1", "solver iterations (Newton) or outer halvings (paper)"),
     "residual": (("step",), "1", "max-norm of the edge residual at convergence"),
     # per (step, x)
@@ -71,10 +73,11 @@ PEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "G_at_inflation": (("pressure",), "1", "G at rho_star_inflation (0 below onset; should vanish)"),
 }
 
-REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "tol", "n_grid",
-                  "package_version", "git_commit", "Conventions", "p_onset", "run")
+REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "residual_tol",
+                  "n_grid", "package_version", "git_commit", "Conventions", "p_onset", "run")
 
-KIND_NAMES = {0: "path", 1: "listed", 2: "onset", 3: "flat", 4: "peeled"}
+__all__ = ["VARIABLES", "PEEL_VARIABLES", "REQUIRED_ATTRS", "KIND_NAMES", "Kind", "build",
+           "check", "write", "read", "listed", "at_pressure", "stamp"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -114,16 +117,13 @@ def stamp(ds: xr.Dataset, registry=None) -> xr.Dataset:
 
 
 def build(data: dict[str, np.ndarray], coords: dict[str, np.ndarray], attrs: dict,
-          extra: dict[str, tuple[tuple[str, ...], np.ndarray, str, str]] | None = None,
           registry=None) -> xr.Dataset:
-    """Assemble a dataset from declared variables; ``extra`` adds (dims, values, units, long_name).
+    """Assemble a dataset from declared variables, stamped with units and long names.
 
     ``registry`` is :data:`VARIABLES` (runs) or :data:`PEEL_VARIABLES` (peel sweeps).
     """
     reg = VARIABLES if registry is None else registry
     data_vars = {name: (reg[name][0], np.asarray(v)) for name, v in data.items()}
-    for name, (dims, values, units, long_name) in (extra or {}).items():
-        data_vars[name] = (dims, np.asarray(values), {"units": units, "long_name": long_name})
     crd = {name: (reg[name][0], np.asarray(v)) for name, v in coords.items()}
     ds = xr.Dataset(data_vars, coords=crd)
     base = {
@@ -179,8 +179,8 @@ def read(path) -> xr.Dataset:
 
 
 def listed(ds: xr.Dataset) -> xr.Dataset:
-    """The states at the listed pressures (``kind == 1``), in path order."""
-    return ds.isel(step=np.flatnonzero(ds["kind"].values == 1))
+    """The states at the listed pressures (``kind == Kind.LISTED``), in path order."""
+    return ds.isel(step=np.flatnonzero(ds["kind"].values == Kind.LISTED))
 
 
 def at_pressure(ds: xr.Dataset, p: float, rtol: float = 1e-4) -> xr.Dataset:

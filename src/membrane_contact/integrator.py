@@ -42,18 +42,14 @@ from .physics import (
     dw_dlam2,
     pole_series,
 )
-
-# status codes returned by the integrator
-OK = 0
-BREAKDOWN = 1  # lam1 <= 0, lam2 <= 0, non-finite state, or the meridian turns back
-NO_STOP = 2  # paper method: lam2 = beta not reached before the end of the extended grid
+from .types import BREAKDOWN, NO_STOP, OK  # the status codes shoot returns
 
 CONTACT_NONE = 0
 CONTACT_FRICTIONLESS = 1
 
 
 @njit(cache=True)
-def _rhs_u(u, lam2, eta, lam1, T, p, alpha, k, l, spring):
+def rhs_u(u, lam2, eta, lam1, T, p, alpha, k, l, spring):
     """``dz/du`` of the regular state in ``u = x^2`` (module docstring)."""
     x = math.sqrt(u)
     xt = x * T
@@ -78,13 +74,13 @@ def _rhs_u(u, lam2, eta, lam1, T, p, alpha, k, l, spring):
 @njit(cache=True)
 def _rk4(u, H, z0, z1, z2, z3, p, alpha, k, l, spring):
     """One classical RK4 step of size ``H`` in ``u``."""
-    a0, a1, a2, a3 = _rhs_u(u, z0, z1, z2, z3, p, alpha, k, l, spring)
+    a0, a1, a2, a3 = rhs_u(u, z0, z1, z2, z3, p, alpha, k, l, spring)
     h2 = 0.5 * H
-    b0, b1, b2, b3 = _rhs_u(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2, z3 + h2 * a3,
+    b0, b1, b2, b3 = rhs_u(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2, z3 + h2 * a3,
                             p, alpha, k, l, spring)
-    c0, c1, c2, c3 = _rhs_u(u + h2, z0 + h2 * b0, z1 + h2 * b1, z2 + h2 * b2, z3 + h2 * b3,
+    c0, c1, c2, c3 = rhs_u(u + h2, z0 + h2 * b0, z1 + h2 * b1, z2 + h2 * b2, z3 + h2 * b3,
                             p, alpha, k, l, spring)
-    d0, d1, d2, d3 = _rhs_u(u + H, z0 + H * c0, z1 + H * c1, z2 + H * c2, z3 + H * c3,
+    d0, d1, d2, d3 = rhs_u(u + H, z0 + H * c0, z1 + H * c1, z2 + H * c2, z3 + H * c3,
                             p, alpha, k, l, spring)
     f = H / 6.0
     return (z0 + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0),

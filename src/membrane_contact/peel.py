@@ -2,7 +2,7 @@ r"""Peeling on deflation: the energy release rate ``G`` (sec. 4, eq. 25) and pul
 
 At a deflated pressure ``p`` a contact zone of material extent ``x*`` is locked at the positions
 ``r(x)`` of the adhesive inflation (its stored locked map). Each ``(p, x*)`` is one equilibrium
-with unknowns ``(t0, s+)`` (:func:`membrane_contact.adhesive.newton_contact`) and total potential
+with unknowns ``(t0, s+)`` (:func:`membrane_contact.newton.newton_contact`) and total potential
 energy ``Pi(x*)`` (eq. 10, with the eq. 9 substrate term over the whole contact zone).
 
 Two routes to ``G``
@@ -32,30 +32,23 @@ A contact extent ``x*`` exists at ``p`` only if the inflation reached it at a pr
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import minimize_scalar
 
-from . import datasets
-from .adhesive import AdhesiveSolver, case_of, locked_map_of, shoot_locked
+from .adhesive import AdhesiveSolver, parent_of
+from .locked import shoot
 from .physics import dw_dlam1, strain_energy
-from .solvers import Settings, SolveError
+from .types import OK, Settings, SolveError
 
 
 class PeelSolver:
     """Equilibria with the locked zone ``[0, x*]`` at fixed pressure, and their ``G``."""
 
     def __init__(self, inflation, settings: Settings, name=None):
-        if inflation.attrs.get("contact") != "adhesive" or \
-                inflation.attrs.get("stage") != "inflation":
-            raise ValueError("peeling needs an adhesive inflation dataset")
-        if settings.n != int(inflation.attrs["n_grid"]):
-            raise ValueError("peeling must use the inflation's grid (solver.n)")
-        self.case = case_of(inflation, name)
+        self.case, self.lm = parent_of(inflation, settings, "peeling", name)
         self.settings = settings
-        self.lm = locked_map_of(inflation)
         self.solver = AdhesiveSolver(self.case, settings)
         self.p_onset = float(inflation.attrs["p_onset"])
         self.p_inflate = float(inflation.attrs["p_end"])
@@ -82,11 +75,11 @@ class PeelSolver:
 
     def edge(self, p, x_edge, zz):
         c, sv = self.case, self.solver
-        r = shoot_locked(zz[0], p, x_edge, 1, zz[1], c.alpha, c.beta, c.k, c.l, sv.h, self.lm.coef,
-                         self.lm.R, self.lm.xa, self.lm.m, sv.n, sv.x0, np.zeros((0, 4)))
-        if r[0] != 0:
+        r = shoot(self.lm, zz[0], p, x_edge, 1, zz[1], c.alpha, c.beta, c.k, c.l, sv.n, sv.x0)
+        if r.status != OK:
             raise SolveError(f"{c.describe()}: peel state p={p:.6g} x*={x_edge:.6g} failed")
-        _, _, _, eta_e, Pi, lam1_m, s_lock, th_m, th_p, V, _ = r
+        eta_e, Pi, lam1_m, s_lock, th_m, th_p, V = (r.eta_edge, r.Pi, r.lam1_minus, r.s_edge,
+                                                    r.th_minus, r.th_plus, r.V)
         rho = float(self.lm(x_edge)[0])
         lam2 = rho / x_edge
         s_plus = zz[1]
@@ -128,83 +121,20 @@ class PeelSolver:
             table = [(fac * table[i + 1] - table[i]) / (fac - 1.0) for i in range(len(table) - 1)]
         return table[0], raw
 
-
-def run_peel(inflation, settings: Settings, pressures, n_extent: int = 40, log=print,
-             x_min_frac: float = 0.02, name=None, dp_max: float = 0.1):
-    """Energy-release-rate sweeps over contact extents at each pressure (long-format dataset)."""
-    tic = time.perf_counter()
-    ps = PeelSolver(inflation, settings, name)
-    case, lm = ps.case, ps.lm
-    pressures = sorted(float(p) for p in pressures)
-    if pressures and pressures[-1] > ps.p_inflate:
-        raise ValueError(f"peel pressures must be <= the inflation's end pressure {ps.p_inflate}")
-    x_end = lm.x_end
-    # deflate the full contact zone from the inflation end state, down through the pressures
-    zz = np.array([ps.t0_end, float(lm.slope(x_end)[0])])
-    p_cur = ps.p_inflate
-    rows, prow = [], []
-    for p in sorted(pressures, reverse=True):
-        nsub = max(1, int(math.ceil((p_cur - p) / dp_max - 1e-12)))
-        for pp in np.linspace(p_cur, p, nsub + 1)[1:]:
-            zz, _e = ps.state(pp, x_end, zz)
-        p_cur = p
-        x_inf = ps.x_inflation(p)
-        x_lo = max(x_inf, x_min_frac * x_end)
-        xs = np.linspace(x_end, x_lo, n_extent)
-        z = zz.copy()
-        curve = []
-        for xe in xs:
-            z, e = ps.state(p, xe, z)
-            G_fd, _ = ps.G_difference(p, xe, z, e)
-            curve.append((xe, z.copy(), e, G_fd))
-        # pull-off point: interior minimum of G(x*) (rho* increases with x*)
-        G = np.array([c[2]["G"] for c in curve])
+    def pull_off(self, p, xs, zs, G):
+        """The pull-off point at ``p``: the interior minimum of ``G`` over the extents ``xs``
+        (states ``zs``, values ``G``), refined by a bounded scalar minimisation between the
+        neighbours of the discrete minimum. Returns ``(x*, G)``, or None at an end point."""
         i = int(np.argmin(G))
-        has_q = 0 < i < len(curve) - 1
-        qx = qrho = qG = 0.0
-        if has_q:
-            zc = {}
+        if not 0 < i < len(xs) - 1:
+            return None
+        zc = {}
 
-            def g_of(xe, _z=curve[i][1]):
-                zq, eq = ps.state(p, xe, zc.get("z", _z))
-                zc["z"] = zq
-                return eq["G"]
+        def g_of(xe, _z=zs[i]):
+            zq, eq = self.state(p, xe, zc.get("z", _z))
+            zc["z"] = zq
+            return eq["G"]
 
-            lo, hi = sorted((curve[i - 1][0], curve[i + 1][0]))
-            opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded",
-                                  options={"xatol": 1e-7})
-            qx, qG = float(opt.x), float(opt.fun)
-            qrho = float(lm(qx)[0])
-        G_inf = 0.0
-        rho_inf = 0.0
-        if x_inf > 0.0:
-            _zi, ei = ps.state(p, x_inf, curve[-1][1])
-            G_inf, rho_inf = ei["G"], ei["rho_star"]
-        prow.append((p, qx, qrho, qG, int(has_q), int(p > ps.p_onset), rho_inf, G_inf))
-        for xe, z, e, G_fd in reversed(curve):
-            rows.append((p, xe, e["rho_star"], e["t0"], e["s_plus"], e["lam1_contact"], e["Pi"],
-                         e["G"], G_fd))
-        log(f"[{case.name}] peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, {x_end:.4f}], "
-            f"min G={G.min():.4g}" + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
-    prow.sort()
-    rows.sort(key=lambda r: (r[0], r[1]))
-    names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd")
-    data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(names)}
-    pnames = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
-              "rho_star_inflation", "G_at_inflation")
-    for j, nm in enumerate(pnames, start=1):
-        data[nm] = np.array([r[j] for r in prow])
-    for nm in ("has_pulloff", "above_onset"):
-        data[nm] = data[nm].astype(np.int8)
-    coords = {"pressure": np.array([r[0] for r in prow]), "point": np.arange(len(rows))}
-    a = inflation.attrs
-    attrs = dict(alpha=case.alpha, beta=case.beta, k=case.k, l=case.l, contact="adhesive",
-                 stage="peel", run=name or f"{a['run']}_peel", p_onset=ps.p_onset,
-                 p_inflate=ps.p_inflate, parent_run=str(a["run"]),
-                 parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
-                 G_fd_dx=f"h/8, h/16, h/32 with Richardson (h = {ps.solver.h:.6g})",
-                 **settings.as_attrs())
-    ds = datasets.build(data, coords, attrs, registry=datasets.PEEL_VARIABLES)
-    log(f"[{case.name}] peel done: {len(pressures)} pressures, {len(rows)} states, "
-        f"{time.perf_counter() - tic:.3f} s")
-    return ds
+        lo, hi = sorted((xs[i - 1], xs[i + 1]))
+        opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
+        return float(opt.x), float(opt.fun)

@@ -1,32 +1,128 @@
-"""Run functions: one load path in, one dataset out. The workflow scripts call these."""
+"""The runs of every stage: one load path in, one dataset out (the public Python API).
+
+``from membrane_contact import Case, Settings, contact_onset, inflate, deflate, peel_sweep``
+(README, "Use the solver from Python"); the workflow's run jobs call the same functions.
+
+- :func:`contact_onset`: the pressure at which the pole reaches the substrate (``eta(0) = l``).
+- :func:`inflate`: the inflation path through listed pressures; ``contact`` ``none`` or
+  ``frictionless`` (continuation in pole height, :mod:`membrane_contact.continuation`) or
+  ``adhesive`` (free path to the onset, then the locked-zone march in the edge ``x*``).
+- :func:`deflate`: deflation without peeling from the end state of an adhesive inflation.
+- :func:`peel_sweep`: energy release rate ``G(x*)`` sweeps at deflated pressures, and the
+  pull-off points (:mod:`membrane_contact.peel`).
+
+Every dataset is assembled by :func:`_dataset` (schema: :mod:`membrane_contact.datasets`).
+"""
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 
 from . import datasets
-from .paths import KIND_ONSET, trace_inflation
-from .solvers import Case, MembraneSolver, Settings
+from .adhesive import AdhesiveSolver, parent_of
+from .continuation import cap_guess, trace_inflation
+from .locked import LockedMap
+from .peel import PeelSolver
+from .solvers import MembraneSolver
+from .types import Case, Kind, Profile, Settings, SolveError
+
+__all__ = ["contact_onset", "inflate", "deflate", "peel_sweep"]
+
+FIELDS = ("rho", "eta", "lam1", "lam2", "t1", "t2", "sigma")
 
 
-def _stack_profiles(profiles) -> dict[str, np.ndarray]:
-    return {name: np.stack([getattr(pr, name) for pr in profiles])
-            for name in ("rho", "eta", "lam1", "lam2", "t1", "t2", "sigma")}
+def _quiet(*_):
+    pass
 
 
-def run_inflation(case: Case, settings: Settings, pressures, p_end: float | None = None,
-                  log=print):
-    """Inflation path of a free or frictionless ``case`` through ``pressures`` up to ``p_end``.
+class Step(NamedTuple):
+    """One state of an inflation or deflation run (a row of its dataset)."""
 
-    Returns the run dataset (schema in :mod:`membrane_contact.datasets`). The contact onset
-    (pole at ``eta = l``) is one of the steps, and ``p_onset`` an attribute (NaN-free: if the path
-    ends before onset it is recorded as ``-1``).
+    kind: Kind
+    p: float
+    t0: float
+    lam0: float
+    iterations: int
+    residual: float
+    profile: Profile
+
+
+def _dataset(case: Case, settings: Settings, stage: str, data: dict, coords: dict, attrs: dict,
+             registry=None):
+    """The run dataset: ``data`` and ``coords`` with the case, stage and settings attributes."""
+    a = dict(alpha=case.alpha, beta=case.beta, k=case.k, l=case.l, contact=case.contact,
+             stage=stage, run=case.name, **settings.as_attrs(), **attrs)
+    return datasets.build(data, coords, a, registry=registry)
+
+
+def _steps_dataset(case, settings, stage, steps: list[Step], attrs, lm: LockedMap | None = None):
+    """Dataset of an inflation or deflation run (dims ``step``, ``x``; the locked map if any)."""
+    x = steps[0].profile.x
+    data = {
+        "p": [s.p for s in steps],
+        "t0": [s.t0 for s in steps],
+        "lam0": [s.lam0 for s in steps],
+        "rho_star": [s.profile.rho_star for s in steps],
+        "x_star": [s.profile.x_star for s in steps],
+        "eta_star": [s.profile.eta_star for s in steps],
+        "kind": np.array([s.kind for s in steps], dtype=np.int8),
+        "iterations": np.array([s.iterations for s in steps], dtype=np.int32),
+        "residual": [s.residual for s in steps],
+    }
+    for name in FIELDS:
+        data[name] = np.stack([getattr(s.profile, name) for s in steps])
+    if lm is not None:
+        data["lock_x"] = np.array(lm.nodes_x)
+        data["lock_s"] = np.array(lm.nodes_s)
+        data["rho_lock"] = lm(np.array(lm.nodes_x))
+        attrs = dict(attrs, lock_h=lm.h)
+    coords = {"step": np.arange(len(steps)), "x": x, "X": case.beta * x}
+    return _dataset(case, settings, stage, data, coords, attrs)
+
+
+def _substeps(p_from: float, p_to: float, dp_max: float) -> np.ndarray:
+    """Pressures from ``p_from`` (excluded) to ``p_to`` (included) in steps of at most ``dp_max``."""
+    nsub = max(1, int(math.ceil((p_from - p_to) / dp_max - 1e-12)))
+    return np.linspace(p_from, p_to, nsub + 1)[1:]
+
+
+def _done(log, case, what, n, tic, residual=None):
+    log(f"[{case.name}] {what} done: {n}, {time.perf_counter() - tic:.3f} s"
+        + ("" if residual is None else f", max residual {residual:.2e}"))
+
+
+# ----------------------------------------------------------------------------------------------
+# inflation
+
+
+def contact_onset(case: Case, settings: Settings | None = None) -> float:
+    """Pressure at which the pole of the free membrane reaches the substrate (``t0 = l``)."""
+    settings = settings or Settings()
+    free = MembraneSolver(replace(case, contact="none"), settings)
+    p_cap = cap_guess(case.beta, case.alpha, case.l)[2]  # a spherical cap at height l
+    for factor in (2.0, 8.0, 32.0):
+        pts = trace_inflation(free, [], factor * p_cap, stop_at_onset=True,
+                              ds=min(0.03, settings.path_step), ds_max=settings.path_step)
+        if pts[-1].kind == Kind.ONSET:
+            return float(pts[-1].state.p)
+    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}")
+
+
+def inflate(case: Case, settings: Settings, pressures, p_end: float | None = None, log=_quiet):
+    """Inflation path of ``case`` through ``pressures`` up to ``p_end`` (default: their maximum).
+
+    Returns the run dataset (schema in :mod:`membrane_contact.datasets`); ``kind == Kind.LISTED``
+    marks the states at the listed pressures. ``case.contact``: ``none``, ``frictionless`` or
+    ``adhesive``. The contact onset (pole at ``eta = l``) is one of the steps and ``p_onset`` an
+    attribute (``-1`` if a free or frictionless path ends before onset). An adhesive run also
+    stores the locked map of its end state, where :func:`deflate` and :func:`peel_sweep` start.
     """
     if case.contact == "adhesive":
-        from .adhesive import run_adhesive_inflation
-
-        return run_adhesive_inflation(case, settings, pressures, p_end, log=log)
+        return _inflate_adhesive(case, settings, pressures, p_end, log)
     tic = time.perf_counter()
     solver = MembraneSolver(case, settings)
 
@@ -36,71 +132,223 @@ def run_inflation(case: Case, settings: Settings, pressures, p_end: float | None
 
     pts = trace_inflation(solver, pressures, p_end, progress=progress,
                           ds=min(0.03, settings.path_step), ds_max=settings.path_step)
-    profiles = [solver.profile(pp.state) for pp in pts]
-    onset = [pp.state.p for pp in pts if pp.kind == KIND_ONSET]
-    x = profiles[0].x
-    data = {
-        "p": [pp.state.p for pp in pts],
-        "t0": [pp.state.t0 for pp in pts],
-        "lam0": [pp.state.lam0 for pp in pts],
-        "rho_star": [pr.rho_star for pr in profiles],
-        "x_star": [pr.x_star for pr in profiles],
-        "eta_star": [case.l if pr.x_star > 0 else 0.0 for pr in profiles],  # edge at eta = l
-        "kind": np.array([pp.kind for pp in pts], dtype=np.int8),
-        "iterations": np.array([pp.state.iterations for pp in pts], dtype=np.int32),
-        "residual": [pp.state.residual for pp in pts],
-    }
-    data.update(_stack_profiles(profiles))
-    attrs = dict(alpha=case.alpha, beta=case.beta, k=case.k, l=case.l, contact=case.contact,
-                 stage="inflation", run=case.name, p_onset=onset[0] if onset else -1.0,
+    steps = [Step(pp.kind, pp.state.p, pp.state.t0, pp.state.lam0, pp.state.iterations,
+                  pp.state.residual, solver.profile(pp.state)) for pp in pts]
+    onset = [pp.state.p for pp in pts if pp.kind == Kind.ONSET]
+    attrs = dict(p_onset=onset[0] if onset else -1.0,
                  listed_pressures=list(map(float, pressures)),
-                 p_end=float(max(pressures) if p_end is None else p_end),
-                 **settings.as_attrs())
-    ds = datasets.build(data, {"step": np.arange(len(pts)), "x": x, "X": case.beta * x}, attrs)
-    wall = time.perf_counter() - tic
-    log(f"[{case.name}] inflation done: {len(pts)} steps, {wall:.3f} s, "
-        f"max residual {max(pp.state.residual for pp in pts):.2e}")
+                 p_end=float(max(pressures) if p_end is None else p_end))
+    ds = _steps_dataset(case, settings, "inflation", steps, attrs)
+    _done(log, case, "inflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
     return ds
 
 
-def run_stage(stage: str, specs: dict, settings: Settings, out_dir, parent_dir=None, log=print):
-    """All runs of one figure and one stage: ``specs`` maps run name -> run spec (config.runs_for).
+def _extrapolate(hist, k=4):
+    """Polynomial extrapolation of the next entry of equally spaced history rows."""
+    hist = np.asarray(hist[-k:])
+    m = len(hist)
+    if m == 1:
+        return hist[-1]
+    # Lagrange extrapolation to the next equally spaced point
+    wts = {2: [-1, 2], 3: [1, -3, 3], 4: [-1, 4, -6, 4]}[m]
+    return np.tensordot(wts, hist, axes=1)
 
-    Writes ``out_dir/<run>.nc`` for each run. Deflation and peel runs read their parent adhesive
-    inflation from ``parent_dir/<parent>.nc``.
+
+def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
+    """Adhesive inflation: free path to onset, then the locked-zone march in ``x*``.
+
+    The dataset holds every state (free steps, onset, node states, listed-pressure side states)
+    and the locked map of the end state (``lock_x``, ``lock_s``, ``rho_lock``) for deflation.
     """
-    from pathlib import Path
+    tic = time.perf_counter()
+    pressures = sorted(float(p) for p in pressures)
+    p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures)))
+    free = MembraneSolver(replace(case, contact="none"), settings)
+    pts = trace_inflation(free, pressures, p_end, stop_at_onset=True,
+                          ds=min(0.03, settings.path_step), ds_max=settings.path_step)
+    if pts[-1].kind != Kind.ONSET:
+        raise SolveError(f"{case.describe()}: adhesive run ends at p={p_end} before contact onset")
+    onset = pts[-1].state
+    solver = AdhesiveSolver(case, settings)
+    steps = [Step(pp.kind, pp.state.p, pp.state.t0, pp.state.lam0, pp.state.iterations,
+                  pp.state.residual, free.profile(pp.state)) for pp in pts]
+    remaining = [p for p in pressures if p > onset.p]
+    lam0 = onset.lam0
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    job_tic = time.perf_counter()
-    log(f"{stage}: {len(specs)} run(s): {', '.join(specs)}")
-    states, residuals = 0, []
-    for name, spec in specs.items():
-        tic = time.perf_counter()
-        if stage == "inflation":
-            ds = run_inflation(Case(**spec["case"]), settings, spec["pressures"], spec["p_end"],
-                               log=log)
-        else:
-            parent = datasets.read(Path(parent_dir) / f"{spec['parent']}.nc")
-            if stage == "deflation":
-                from .adhesive import run_deflation
+    lm = LockedMap(solver.h, lam0, settings.lock_points)
+    hist = [np.array([onset.t0, onset.p, lam0])]
+    j = 0
+    end_lm = None
+    while True:
+        j += 1
+        x_new = j * solver.h
+        if j > settings.n - 2:
+            raise SolveError(f"{case.describe()}: contact zone reached the clamped edge before "
+                             f"p={p_end:.6g}")
+        guess = _extrapolate(hist) if len(hist) > 1 else hist[-1] + np.array([0.0, 0.0, 0.0])
+        zz, it, res = solver.inflation_state(lm, guess, x_edge=x_new)
+        t0, p, s_new = zz
+        prev = hist[-1]
+        # listed pressures (and p_end) crossed between the previous state and this one
+        for target in [q for q in remaining + [p_end] if prev[1] < q <= p]:
+            f = (target - prev[1]) / (p - prev[1])
+            g = (prev[0] + f * (t0 - prev[0]), lm.x_end + f * solver.h,
+                 prev[2] + f * (s_new - prev[2]))
+            zs, its, ress = solver.inflation_state(lm, g, p=target)
+            side = LockedMap.from_nodes(solver.h, lm.nodes_x + [zs[1]], lm.nodes_s + [zs[2]],
+                                        settings.lock_points)
+            kind = Kind.LISTED if target in remaining else Kind.PATH
+            steps.append(Step(kind, target, zs[0], lam0, its, ress,
+                              solver.profile(side, zs[0], target, zs[1], 0, 0.0, lam0)))
+            if target in remaining:
+                remaining.remove(target)
+            if target == p_end:
+                end_lm = side
+        if end_lm is not None:
+            break
+        lm.freeze(x_new, s_new)
+        hist.append(zz)
+        steps.append(Step(Kind.PATH, p, t0, lam0, it, res,
+                          solver.profile(lm, t0, p, x_new, 0, 0.0, lam0)))
+        if j % 20 == 0:
+            log(f"[{case.name}] adhesive step {j}: x*={x_new:.4f} p={p:.5f}")
+    attrs = dict(p_onset=onset.p, listed_pressures=pressures, p_end=p_end)
+    ds = _steps_dataset(case, settings, "inflation", steps, attrs, end_lm)
+    _done(log, case, "adhesive inflation", f"{len(steps)} steps ({j} edge steps)", tic,
+          max(s.residual for s in steps))
+    return ds
 
-                ds = run_deflation(parent, settings, spec["pressures"], spec["p_start"], log=log,
-                                   name=name, peel_dx=spec.get("peel_dx"))
-            elif stage == "peel":
-                from .peel import run_peel
 
-                ds = run_peel(parent, settings, spec["pressures"], spec["n_extent"], log=log,
-                              name=name)
-            else:
-                raise ValueError(f"unknown stage {stage!r}")
-        datasets.write(ds, out_dir / f"{name}.nc")
-        log(f"[{name}] {stage} written ({time.perf_counter() - tic:.3f} s)")
-        states += ds.sizes.get("step", ds.sizes.get("point", 0))
-        if "residual" in ds:
-            residuals.append(float(ds["residual"].max()))
-    unit = "peel states" if stage == "peel" else "load steps"
-    log(f"summary {stage}: {len(specs)} run(s), {states} {unit}, "
-        f"{time.perf_counter() - job_tic:.2f} s, max residual "
-        + (f"{max(residuals):.2e}" if residuals else "n/a (peel datasets carry G, not residuals)"))
+# ----------------------------------------------------------------------------------------------
+# deflation and peeling: from the end state of an adhesive inflation
+
+
+def deflate(inflation, settings: Settings, pressures, p_start: float | None = None, *,
+            dp_max: float = 0.1, peel_dx: float | None = None, name: str | None = None,
+            log=_quiet):
+    """Deflation without peeling from the end state of an adhesive ``inflation`` dataset.
+
+    The contact zone keeps the extent it had at ``p_start`` (default and only allowed value: the
+    inflation's end pressure, where its locked map is stored); the pressure is lowered through
+    ``pressures`` with intermediate steps no larger than ``dp_max`` (for the material-point
+    paths). With ``peel_dx`` each listed state is followed by its peeled partner
+    (``Kind.PEELED``): the same pressure with the contact zone shortened to ``x* - peel_dx`` (a
+    computed peel pair, Fig. 2). ``name`` names the run (default: the inflation's run).
+    """
+    tic = time.perf_counter()
+    case, lm = parent_of(inflation, settings, "deflation", name)
+    p_end = float(inflation.attrs["p_end"])
+    p_start = p_end if p_start is None else p_start
+    if not np.isclose(p_end, p_start, rtol=1e-9, atol=0.0):
+        raise ValueError(f"p_start={p_start} must be the inflation's end pressure "
+                         f"{inflation.attrs['p_end']} (its locked map)")
+    pressures = sorted((float(p) for p in pressures), reverse=True)
+    if pressures and pressures[0] > p_start:
+        raise ValueError(f"deflation pressures must be <= p_start={p_start}")
+    solver = AdhesiveSolver(case, settings)
+    start = inflation.isel(step=-1)
+    lam0 = float(start["lam0"])
+    t0 = float(start["t0"])
+    zz = np.array([t0, float(lm.slope(lm.x_end)[0])])
+    # the path: p_start, intermediate steps, the listed pressures
+    stops = [p_start]
+    for ptarget in pressures:
+        if ptarget < stops[-1]:
+            stops.extend(_substeps(stops[-1], ptarget, dp_max).tolist())
+    steps = []
+    prev = []
+    listed = set(pressures)
+    for i, p in enumerate(stops):
+        guess = zz if len(prev) < 2 else zz + (zz - prev[-2]) * (
+            (p - stops[i - 1]) / (stops[i - 1] - stops[i - 2]))
+        zz, it, res = solver.contact_state(lm, p, guess)
+        prev.append(zz.copy())
+        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
+            else Kind.PATH
+        steps.append(Step(kind, p, zz[0], lam0, it, res,
+                          solver.profile(lm, zz[0], p, lm.x_end, 1, zz[1], lam0)))
+        if peel_dx and kind == Kind.LISTED:
+            xp = lm.x_end - peel_dx
+            if xp <= 0.0:
+                raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
+            zp, itp, resp = solver.contact_state(lm, p, zz, x_edge=xp)
+            steps.append(Step(Kind.PEELED, p, zp[0], lam0, itp, resp,
+                              solver.profile(lm, zp[0], p, xp, 1, zp[1], lam0)))
+    attrs = dict(p_onset=float(inflation.attrs["p_onset"]), listed_pressures=pressures,
+                 p_start=p_start, parent_run=str(inflation.attrs["run"]),
+                 parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
+                 parent_git_commit=str(inflation.attrs["git_commit"]),
+                 peel_dx=float(peel_dx or 0.0))
+    ds = _steps_dataset(case, settings, "deflation", steps, attrs, lm)
+    _done(log, case, "deflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
+    return ds
+
+
+def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
+               x_min_frac: float = 0.02, dp_max: float = 0.1, name: str | None = None,
+               log=_quiet):
+    """Energy-release-rate sweeps over contact extents at each pressure (long-format dataset).
+
+    From the end state of the adhesive ``inflation`` the full contact zone is deflated to each
+    pressure (steps <= ``dp_max``); there ``G`` is evaluated at ``n_extent`` contact extents from
+    the inflation's ``x*(p)`` (or ``x_min_frac`` of the end extent below onset) to the end
+    extent, by the edge formula and by energy differences, with the pull-off point (the interior
+    minimum of ``G``). ``name`` names the run (default ``<inflation run>_peel``).
+    """
+    tic = time.perf_counter()
+    ps = PeelSolver(inflation, settings, name)
+    case, lm = ps.case, ps.lm
+    pressures = sorted(float(p) for p in pressures)
+    if pressures and pressures[-1] > ps.p_inflate:
+        raise ValueError(f"peel pressures must be <= the inflation's end pressure {ps.p_inflate}")
+    x_end = lm.x_end
+    # deflate the full contact zone from the inflation end state, down through the pressures
+    zz = np.array([ps.t0_end, float(lm.slope(x_end)[0])])
+    p_cur = ps.p_inflate
+    rows, prow = [], []
+    for p in sorted(pressures, reverse=True):
+        for pp in _substeps(p_cur, p, dp_max):
+            zz, _e = ps.state(pp, x_end, zz)
+        p_cur = p
+        x_inf = ps.x_inflation(p)
+        x_lo = max(x_inf, x_min_frac * x_end)
+        z = zz.copy()
+        curve = []
+        for xe in np.linspace(x_end, x_lo, n_extent):
+            z, e = ps.state(p, xe, z)
+            G_fd, _ = ps.G_difference(p, xe, z, e)
+            curve.append((xe, z.copy(), e, G_fd))
+        G = np.array([c[2]["G"] for c in curve])
+        q = ps.pull_off(p, [c[0] for c in curve], [c[1] for c in curve], G)
+        has_q = q is not None
+        qx, qG = q if has_q else (0.0, 0.0)
+        qrho = float(lm(qx)[0]) if has_q else 0.0
+        G_inf = rho_inf = 0.0
+        if x_inf > 0.0:
+            _zi, ei = ps.state(p, x_inf, curve[-1][1])
+            G_inf, rho_inf = ei["G"], ei["rho_star"]
+        prow.append((p, qx, qrho, qG, int(has_q), int(p > ps.p_onset), rho_inf, G_inf))
+        for xe, z, e, G_fd in reversed(curve):
+            rows.append((p, xe, e["rho_star"], e["t0"], e["s_plus"], e["lam1_contact"], e["Pi"],
+                         e["G"], G_fd))
+        log(f"[{case.name}] peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, {x_end:.4f}], "
+            f"min G={G.min():.4g}" + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
+    prow.sort()
+    rows.sort(key=lambda r: (r[0], r[1]))
+    names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd")
+    data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(names)}
+    pnames = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
+              "rho_star_inflation", "G_at_inflation")
+    for j, nm in enumerate(pnames, start=1):
+        data[nm] = np.array([r[j] for r in prow])
+    for nm in ("has_pulloff", "above_onset"):
+        data[nm] = data[nm].astype(np.int8)
+    coords = {"pressure": np.array([r[0] for r in prow]), "point": np.arange(len(rows))}
+    a = inflation.attrs
+    case = replace(case, name=name or f"{a['run']}_peel")
+    attrs = dict(p_onset=ps.p_onset, p_inflate=ps.p_inflate, parent_run=str(a["run"]),
+                 parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
+                 G_fd_dx=f"h/8, h/16, h/32 with Richardson (h = {ps.solver.h:.6g})")
+    ds = _dataset(case, settings, "peel", data, coords, attrs, registry=datasets.PEEL_VARIABLES)
+    _done(log, case, "peel", f"{len(pressures)} pressures, {len(rows)} states", tic)
+    return ds

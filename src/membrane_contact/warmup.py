@@ -20,24 +20,25 @@ def _adhesive_kernels():
     (so this part compiles beside the ``free`` part instead of after it)."""
     import numpy as np
 
-    from . import adhesive as adh
+    from .locked import LockedMap, shoot_locked
+    from .newton import newton_contact, newton_inflation
 
     h, n, x0 = 0.1, 10, 1e-3
-    lm = adh.LockedMap(h, 1.1, 4)
+    lm = LockedMap(h, 1.1, 4)
     lm.freeze(h, 1.1)
     lm(np.array([0.05]))
     lm.slope(np.array([0.05]))
     mat = (0.1, 1.0, 50.0, 0.5)
     txs, tss, npts = lm.stencil(0.0)
     calls = [
-        lambda: adh.shoot_locked(0.55, 2.0, h, 1, 1.0, *mat, h, lm.coef, lm.R, lm.xa, lm.m, n,
-                                 x0, np.zeros((n + 1, 4))),
-        lambda: adh.newton_contact(np.array([0.55, 1.1]), 2.0, 0.1, *mat, h, lm.coef, lm.R,
-                                   lm.xa, lm.m, n, x0, 1e-12, 2),
+        lambda: shoot_locked(0.55, 2.0, h, 1, 1.0, *mat, h, lm.coef, lm.R, lm.xa, lm.m, n, x0,
+                             np.zeros((n + 1, 4))),
+        lambda: newton_contact(np.array([0.55, 1.1]), 2.0, 0.1, *mat, h, lm.coef, lm.R, lm.xa,
+                               lm.m, n, x0, 1e-12, 2),
     ] + [
-        lambda fx=fix_x: adh.newton_inflation(np.array([0.55, 2.0, 1.1]), fx, 0.2, 2.0, *mat, h,
-                                              lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, n, x0,
-                                              1e-12, 2, np.eye(3), False)
+        lambda fx=fix_x: newton_inflation(np.array([0.55, 2.0, 1.1]), fx, 0.2, 2.0, *mat, h,
+                                          lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, n, x0,
+                                          1e-12, 2, np.eye(3), False)
         for fix_x in (True, False)
     ]
     for call in calls:
@@ -51,15 +52,14 @@ def compile_kernels(part: str, log=print) -> float:
     """Tiny solves that compile one part: ``free`` (free and frictionless shooting) or
     ``adhesive`` (adhesive inflation, deflation and peeling). The paper method compiles on its
     first use (it is not the default)."""
+    from . import Case, Settings, inflate
     from .jit import cache_dir
-    from .runs import run_inflation
-    from .solvers import Case, Settings
 
     tic = time.perf_counter()
     quiet = lambda *_: None  # noqa: E731
     s = Settings(n=16)
     if part == "free":
-        run_inflation(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "warm"), s, [2.5], log=quiet)
+        inflate(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "warm"), s, [2.5], log=quiet)
     elif part == "adhesive":
         _adhesive_kernels()
     else:

@@ -27,7 +27,7 @@ properties:
         exclusiveMinimum: 0
         default: 0.5
   solver:
-    description: numerical settings (membrane_contact.solvers.Settings; keys it does not accept are passed on to the run functions in params)
+    description: numerical settings (membrane_contact.Settings; keys it does not accept are passed on to the run functions in params; the old keys tol and max_iter stop with a message naming their successors)
     type: object
     additionalProperties: false
     default: {}
@@ -45,8 +45,20 @@ properties:
         minimum: 4
         maximum: 10000
         default: 100
-      tol:
-        description: "fast: max-norm of the edge residual; paper: relative bracket width"
+      residual_tol:
+        description: "fast method: a state is converged when the max-norm of its edge residual (rho(1/beta) - 1, eta(1/beta), and eta(x*) - l for adhesive inflation) is below this (was solver.tol)"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-12
+      bracket_rtol:
+        description: "paper method: a bisection stops when its bracket is narrower than this relative to its unknown (|x|; locked-zone unknowns, which may pass through 0: max(1, |x|)) (was solver.tol)"
+        units: "1"
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-12
+      pressure_rtol:
+        description: "paper method: a state is on a listed pressure p when |p_state - p| <= pressure_rtol p (the bisection on t0 or x* that lands on it) (was solver.tol)"
         units: "1"
         type: number
         exclusiveMinimum: 0
@@ -58,13 +70,20 @@ properties:
         exclusiveMinimum: 0
         maximum: 0.5
         default: 0.01
-      max_iter:
-        description: Newton iterations (fast) or bisection halvings per level (paper)
+      newton_max_iter:
+        description: "fast method: Newton-Broyden iterations per state (was solver.max_iter)"
         units: "1"
         type: integer
         minimum: 1
         maximum: 1000
         default: 40
+      max_halvings:
+        description: "paper method: cap on the halvings of one bisection, at each level of the nesting (was 4 * solver.max_iter)"
+        units: "1"
+        type: integer
+        minimum: 1
+        maximum: 4000
+        default: 160
       lock_points:
         description: "adhesive contact: nodes of the backward stencil of the locked map's slope = order of the history scheme in the edge advance (1 = one strip locked per step, first order)"
         units: "1"

@@ -1,0 +1,342 @@
+r"""The compiled Newton-Broyden root finders of every state (the ``fast`` method).
+
+One module for the three kinds of unknowns the solvers meet; each is Newton's method on the edge
+residual with a forward-difference Jacobian (step ``1e-7 max(1, |z_j|)``) and a backtracking line
+search, and shares the pieces below:
+
+:func:`newton_free`
+    free and frictionless states, two unknowns of ``z = (lam0, t0, p)`` (``t0`` or ``p`` fixed),
+    residual ``(rho(1/beta) - 1, eta(1/beta))`` (:func:`membrane_contact.integrator.shoot`).
+:func:`newton_inflation`
+    adhesive inflation states, unknowns ``(t0, p or x*, s_edge)`` with a trial interval on the
+    locked map, residual ``(eta(x*) - l, rho(1/beta) - 1, eta(1/beta))``
+    (:func:`membrane_contact.locked.shoot_locked`, mode 0).
+:func:`newton_contact`
+    states with a fixed locked zone (deflation, peeling), unknowns ``(t0, s+)`` at pressure ``p``,
+    residual ``(rho(1/beta) - 1, eta(1/beta))`` (mode 1).
+
+The first two reuse the Jacobian of the previous state (``J_in``, ``have_J``) with Broyden's
+rank-one update (:func:`broyden_update`) and rebuild it only when a step fails to halve the
+residual; the third, cheap and called from arbitrary guesses (peel sweeps), rebuilds it every
+iteration. Each returns its status (:mod:`membrane_contact.types`: ``OK``, ``BREAKDOWN`` at the
+start point, ``NOT_CONVERGED``), the unknowns, the iterations and the residual max-norm;
+:func:`newton_free` also the integrations it used (``shots``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from .jit import njit
+
+from . import integrator as itg
+from .locked import set_trial, shoot_locked
+from .types import BREAKDOWN, NOT_CONVERGED, OK
+
+
+# ----------------------------------------------------------------------------------------------
+# shared pieces
+
+
+@njit(cache=True)
+def broyden_update(J, e, r_old, r_new):
+    """Broyden's rank-one update of ``J`` in place after the step ``e``:
+    ``J += ((r_new - r_old) - J e) e^T / (e . e)``."""
+    m = e.shape[0]
+    ee = 0.0
+    for j in range(m):
+        ee += e[j] * e[j]
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += J[i, j] * e[j]
+        yi = r_new[i] - r_old[i] - acc
+        for j in range(m):
+            J[i, j] += yi * e[j] / ee
+
+
+@njit(cache=True)
+def solve_small(J, b):
+    """Solve ``J d = b`` for 2x2 or 3x3 ``J`` by Gaussian elimination with partial pivoting.
+
+    (numba's ``np.linalg.solve`` binds LAPACK and costs seconds of compile time per caller.)
+    """
+    m = b.shape[0]
+    A = J.copy()
+    x = b.copy()
+    for c in range(m):
+        piv = c
+        for r in range(c + 1, m):
+            if abs(A[r, c]) > abs(A[piv, c]):
+                piv = r
+        if piv != c:
+            for cc in range(m):
+                A[c, cc], A[piv, cc] = A[piv, cc], A[c, cc]
+            x[c], x[piv] = x[piv], x[c]
+        for r in range(c + 1, m):
+            f = A[r, c] / A[c, c]
+            for cc in range(c, m):
+                A[r, cc] -= f * A[c, cc]
+            x[r] -= f * x[c]
+    for c in range(m - 1, -1, -1):
+        acc = x[c]
+        for cc in range(c + 1, m):
+            acc -= A[c, cc] * x[cc]
+        x[c] = acc / A[c, c]
+    return x
+
+
+# ----------------------------------------------------------------------------------------------
+# free and frictionless states
+
+
+@njit(cache=True)
+def free_residual(z, alpha, beta, k, l, contact, nodes, n, x0):
+    """``(status, rho(1/beta) - 1, eta(1/beta))`` of the free/frictionless state ``z``."""
+    st, rf, ef, xf, xs, rs = itg.shoot(z[0], z[1], z[2], alpha, beta, k, l, contact, nodes, n,
+                                       x0, False, np.zeros((0, 4)))
+    return st, rf - 1.0, ef
+
+
+@njit(cache=True)
+def _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0):
+    """Forward-difference Jacobian of the edge residual in the unknowns ``(z[0], z[j1])`` (a
+    backward difference where the forward trial breaks down). Returns ``(ok, J, shots)``."""
+    J = np.empty((2, 2))
+    shots = 0
+    for col in range(2):
+        j = 0 if col == 0 else j1
+        h = 1e-7 * max(1.0, abs(z[j]))
+        zp = z.copy()
+        zp[j] += h
+        stp, a0, a1 = free_residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
+        shots += 1
+        if stp != OK:
+            zp[j] = z[j] - h
+            stp, a0, a1 = free_residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
+            shots += 1
+            h = -h
+            if stp != OK:
+                return False, J, shots
+        J[0, col] = (a0 - r0) / h
+        J[1, col] = (a1 - r1) / h
+    return True, J, shots
+
+
+@njit(cache=True)
+def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_iter, J_in,
+                have_J):
+    """Newton-Broyden on the two unknowns other than ``z[fix]`` (``fix`` = 1: t0, 2: p).
+
+    The Jacobian ``J_in`` of a neighbouring state (``have_J``) is reused and updated by Broyden's
+    rank-one formula after each step; it is rebuilt by forward differences only when a step fails
+    to halve the residual, and then a backtracking line search guards the step. Returns
+    ``(status, z, iterations, residual, J, shots)``: status ``OK``, ``NOT_CONVERGED`` or
+    ``BREAKDOWN`` (at the start point); ``shots`` = integrations used.
+    """
+    z = z_in.copy()
+    j1 = 2 if fix == 1 else 1
+    st, r0, r1 = free_residual(z, alpha, beta, k, l, contact, nodes, n, x0)
+    shots = 1
+    J = J_in.copy()
+    if st != OK:
+        return BREAKDOWN, z, 0, math.inf, J, shots
+    res = max(abs(r0), abs(r1))
+    fresh = False
+    if not have_J:
+        ok, J, ns = _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        shots += ns
+        if not ok:
+            return NOT_CONVERGED, z, 0, res, J, shots
+        fresh = True
+    for it in range(max_iter):
+        if res < tol:
+            return OK, z, it, res, J, shots
+        det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+        if det == 0.0 or not math.isfinite(det):
+            return NOT_CONVERGED, z, it, res, J, shots
+        d0 = -(J[1, 1] * r0 - J[0, 1] * r1) / det
+        d1 = -(-J[1, 0] * r0 + J[0, 0] * r1) / det
+        s = 1.0
+        accepted = False
+        for _ in range(30 if fresh else 1):
+            zt = z.copy()
+            zt[0] += s * d0
+            zt[j1] += s * d1
+            if zt[0] > 0.0:
+                stt, t0_, t1_ = free_residual(zt, alpha, beta, k, l, contact, nodes, n, x0)
+                shots += 1
+                if stt == OK:
+                    rt = max(abs(t0_), abs(t1_))
+                    if rt < 0.5 * res or rt < tol or (fresh and rt < res):
+                        broyden_update(J, np.array([s * d0, s * d1]), np.array([r0, r1]),
+                                       np.array([t0_, t1_]))
+                        z = zt
+                        r0, r1, res = t0_, t1_, rt
+                        accepted = True
+                        break
+            s *= 0.5
+        if accepted:
+            fresh = False
+            continue
+        if fresh:
+            return NOT_CONVERGED, z, it + 1, res, J, shots
+        ok, J, ns = _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        shots += ns
+        if not ok:
+            return NOT_CONVERGED, z, it + 1, res, J, shots
+        fresh = True
+    if res < tol:
+        return OK, z, max_iter, res, J, shots
+    return NOT_CONVERGED, z, max_iter, res, J, shots
+
+
+# ----------------------------------------------------------------------------------------------
+# states with a locked zone
+
+
+@njit(cache=True)
+def _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
+                        txs, tss, npts, n, x0):
+    """Residuals of an adhesive inflation state. Unknowns ``zz = (t0, p or x*, s_edge)``."""
+    if fix_x:
+        x_edge, p = x_fixed, zz[1]
+    else:
+        x_edge, p = zz[1], p_fixed
+    if x_edge <= xa[mf]:
+        return BREAKDOWN, 0.0, 0.0, 0.0
+    set_trial(coef, R, xa, mf, txs, tss, npts, zz[2], x_edge)
+    res = shoot_locked(zz[0], p, x_edge, 0, 0.0, alpha, beta, k, l, h, coef, R, xa, mf + 1, n,
+                       x0, np.zeros((0, 4)))
+    if res[0] != OK:
+        return BREAKDOWN, 0.0, 0.0, 0.0
+    return OK, res[3] - l, res[1] - 1.0, res[2]
+
+
+@njit(cache=True)
+def _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
+                        txs, tss, npts, n, x0):
+    J = np.empty((3, 3))
+    for j in range(3):
+        hj = 1e-7 * max(1.0, abs(zz[j]))
+        zp = zz.copy()
+        zp[j] += hj
+        st, a, b, c = _inflation_residual(zp, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
+                                          coef, R, xa, mf, txs, tss, npts, n, x0)
+        if st != OK:
+            return False, J
+        J[0, j] = (a - r[0]) / hj
+        J[1, j] = (b - r[1]) / hj
+        J[2, j] = (c - r[2]) / hj
+    return True, J
+
+
+@njit(cache=True)
+def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
+                     txs, tss, npts, n, x0, tol, max_iter, J_in, have_J):
+    """Newton-Broyden for an adhesive inflation state (as :func:`newton_free`, 3 unknowns).
+
+    ``J_in`` (the previous edge step's Jacobian, ``have_J``) is reused with rank-one updates and
+    rebuilt by forward differences, with a backtracking line search, only when a step fails to
+    halve the residual. Returns ``(status, zz, iterations, residual, J)``.
+    """
+    zz = zz_in.copy()
+    J = J_in.copy()
+    st, a, b, c = _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
+                                      R, xa, mf, txs, tss, npts, n, x0)
+    if st != OK:
+        return BREAKDOWN, zz, 0, math.inf, J
+    r = np.array([a, b, c])
+    res = np.max(np.abs(r))
+    fresh = False
+    if not have_J:
+        ok, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
+                                    R, xa, mf, txs, tss, npts, n, x0)
+        if not ok:
+            return NOT_CONVERGED, zz, 0, res, J
+        fresh = True
+    for it in range(max_iter):
+        if res < tol:
+            return OK, zz, it, res, J
+        d = solve_small(J, -r)
+        if not (math.isfinite(d[0]) and math.isfinite(d[1]) and math.isfinite(d[2])):
+            return NOT_CONVERGED, zz, it, res, J
+        sc = 1.0
+        ok = False
+        for _ in range(30 if fresh else 1):
+            zt = zz + sc * d
+            st, a, b, c = _inflation_residual(zt, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
+                                              coef, R, xa, mf, txs, tss, npts, n, x0)
+            if st == OK:
+                rt = np.array([a, b, c])
+                rn = np.max(np.abs(rt))
+                if rn < 0.5 * res or rn < tol or (fresh and rn < res):
+                    broyden_update(J, sc * d, r, rt)
+                    zz, r, res = zt, rt, rn
+                    ok = True
+                    break
+            sc *= 0.5
+        if ok:
+            fresh = False
+            continue
+        if fresh:
+            return NOT_CONVERGED, zz, it + 1, res, J
+        ok2, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
+                                     R, xa, mf, txs, tss, npts, n, x0)
+        if not ok2:
+            return NOT_CONVERGED, zz, it + 1, res, J
+        fresh = True
+    return (OK if res < tol else NOT_CONVERGED), zz, max_iter, res, J
+
+
+@njit(cache=True)
+def _contact_residual(zz, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n, x0):
+    res = shoot_locked(zz[0], p, x_edge, 1, zz[1], alpha, beta, k, l, h, coef, R, xa, m, n, x0,
+                       np.zeros((0, 4)))
+    if res[0] != OK:
+        return BREAKDOWN, 0.0, 0.0
+    return OK, res[1] - 1.0, res[2]
+
+
+@njit(cache=True)
+def newton_contact(zz_in, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n, x0, tol,
+                   max_iter):
+    """Damped Newton for a state with a fixed locked zone: unknowns ``(t0, s+)`` at pressure ``p``."""
+    zz = zz_in.copy()
+    st, a, b = _contact_residual(zz, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n, x0)
+    if st != OK:
+        return BREAKDOWN, zz, 0, math.inf
+    r = np.array([a, b])
+    res = np.max(np.abs(r))
+    for it in range(max_iter):
+        if res < tol:
+            return OK, zz, it, res
+        J = np.empty((2, 2))
+        for j in range(2):
+            hj = 1e-7 * max(1.0, abs(zz[j]))
+            zp = zz.copy()
+            zp[j] += hj
+            st, a, b = _contact_residual(zp, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n,
+                                         x0)
+            if st != OK:
+                return NOT_CONVERGED, zz, it, res
+            J[0, j] = (a - r[0]) / hj
+            J[1, j] = (b - r[1]) / hj
+        d = solve_small(J, -r)
+        sc = 1.0
+        ok = False
+        for _ in range(30):
+            zt = zz + sc * d
+            st, a, b = _contact_residual(zt, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n,
+                                         x0)
+            if st == OK:
+                rt = np.array([a, b])
+                rn = np.max(np.abs(rt))
+                if rn < res or rn < tol:
+                    zz, r, res = zt, rt, rn
+                    ok = True
+                    break
+            sc *= 0.5
+        if not ok:
+            return NOT_CONVERGED, zz, it + 1, res
+    return (OK if res < tol else NOT_CONVERGED), zz, max_iter, res

@@ -1,0 +1,197 @@
+"""Shared types of the solver: the case, the numerical settings, a state, its kind, status codes.
+
+No numba and no numerics here: every solver module imports this one, and light modules
+(:mod:`membrane_contact.datasets`, the figures) can read the state kinds without the solver.
+
+State kinds (the ``kind`` variable of a run dataset) are :class:`Kind`; the status codes the
+compiled kernels return are the integers :data:`OK` ... :data:`NO_BRACKET` (plain ``int``
+constants, which numba folds into the kernels), each with a message in :data:`STATUS_MESSAGES`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from enum import IntEnum
+from typing import NamedTuple
+
+
+class SolveError(RuntimeError):
+    """An equilibrium solve failed; the message names the case and the load step."""
+
+
+# ----------------------------------------------------------------------------------------------
+# status codes of the compiled kernels (integrator, locked-zone shooting, root finders)
+
+OK = 0  #: converged / integrated to the end
+BREAKDOWN = 1  #: the integration broke down (lam1 <= 0, lam2 <= 0, non-finite, meridian turns back)
+NO_STOP = 2  #: paper method: lam2 = beta not reached before the end of the extended grid
+NOT_CONVERGED = 3  #: a root finder used its iterations or could not lower the residual
+NO_BRACKET = 4  #: a bisection found no sign change, or its end point is not a solution
+
+STATUS_MESSAGES = {
+    OK: "converged",
+    BREAKDOWN: "integration breakdown (lam1 <= 0, lam2 <= 0 or a non-finite state)",
+    NO_STOP: "lam2 = beta not reached on the extended grid (paper method)",
+    NOT_CONVERGED: "no convergence within the iteration limit",
+    NO_BRACKET: "no bracket with a sign change, or the bisection end point is not a solution",
+}
+
+
+def status_message(status: int) -> str:
+    """The message of a kernel status code."""
+    return STATUS_MESSAGES.get(int(status), f"unknown status {status}")
+
+
+class Kind(IntEnum):
+    """Kind of a state of a run (dataset variable ``kind``)."""
+
+    PATH = 0  #: a step of the load path
+    LISTED = 1  #: the state at a listed pressure
+    ONSET = 2  #: contact onset (pole at eta = l)
+    FLAT = 3  #: the flat (pre-stretched) start
+    PEELED = 4  #: a listed deflation state peeled by peel_dx (Fig. 2)
+
+
+KIND_NAMES = {int(k): k.name.lower() for k in Kind}
+
+
+# ----------------------------------------------------------------------------------------------
+# case and settings
+
+
+@dataclass(frozen=True)
+class Case:
+    """Physical parameters of one run (non-dimensional, eq. 14)."""
+
+    alpha: float
+    beta: float
+    k: float
+    l: float
+    contact: str = "none"
+    name: str = "case"
+
+    def __post_init__(self):
+        # one numba specialisation for all cases: YAML integers (beta: 1) become floats
+        for f in ("alpha", "beta", "k", "l"):
+            object.__setattr__(self, f, float(getattr(self, f)))
+
+    def describe(self) -> str:
+        return (f"{self.name} (contact={self.contact}, alpha={self.alpha}, beta={self.beta}, "
+                f"k={self.k}, l={self.l})")
+
+    @classmethod
+    def from_attrs(cls, attrs, name: str | None = None) -> "Case":
+        """The case stored in a run dataset's attributes (``name`` defaults to its run)."""
+        return cls(float(attrs["alpha"]), float(attrs["beta"]), float(attrs["k"]),
+                   float(attrs["l"]), str(attrs["contact"]), name or str(attrs["run"]))
+
+
+#: settings of earlier versions -> the settings that replaced them, with what each measures
+RENAMED_SETTINGS = {
+    "tol": (("residual_tol", "fast: residual max-norm"),
+            ("bracket_rtol", "paper: relative bracket width"),
+            ("pressure_rtol", "paper: landing on a pressure")),
+    "max_iter": (("newton_max_iter", "fast: Newton iterations"),
+                 ("max_halvings", "paper: halvings per bisection, was 4 * max_iter")),
+}
+
+
+def renamed(old: str, prefix: str = "") -> str:
+    """``"<prefix>new (meaning), ..."`` for the renamed setting ``old``."""
+    parts = [f"{prefix}{new} ({what})" for new, what in RENAMED_SETTINGS[old]]
+    return ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Numerical settings (config section ``solver``; schema: workflow/schemas/config.schema.yaml).
+
+    method : ``fast`` (Newton-Broyden shooting) or ``paper`` (nested bisection, secs. 3.1-3.3).
+    n : intervals of the uniform material grid on ``[0, 1/beta]`` (RK4 steps; output grid).
+    x0_frac : pole start ``x0 = x0_frac / (beta n)`` (a fraction of the first cell).
+    residual_tol : fast: a state is converged when the max-norm of its edge residual is below.
+    newton_max_iter : fast: Newton-Broyden iterations per state.
+    bracket_rtol : paper: a bisection stops when its bracket is narrower than ``bracket_rtol``
+        relative to its unknown (``|x|``; the locked-zone unknowns ``q0``, ``s``, ``t0``, which
+        may pass through 0: ``max(1, |x|)``).
+    pressure_rtol : paper: a state is on a listed pressure ``p`` when ``|p_state - p| <=
+        pressure_rtol * p`` (the bisection on ``t0`` or ``x*`` that lands on it).
+    max_halvings : paper: cap on the halvings of one bisection (each level of the nesting).
+    lock_points : adhesive contact: nodes of the backward stencil of the locked map's slope
+        (order of the history scheme in the edge advance; 1 = one strip locked per step).
+    path_step : largest continuation step of a free/frictionless path in the scaled plane
+        ``(t0/l, p/p_end)`` (continuation.trace_inflation); sets the sampling density of a path.
+    """
+
+    method: str = "fast"
+    n: int = 100
+    x0_frac: float = 1e-2
+    residual_tol: float = 1e-12
+    newton_max_iter: int = 40
+    bracket_rtol: float = 1e-12
+    pressure_rtol: float = 1e-12
+    max_halvings: int = 160
+    lock_points: int = 4
+    path_step: float = 0.02
+
+    def __post_init__(self):
+        for f in ("n", "newton_max_iter", "max_halvings", "lock_points"):
+            object.__setattr__(self, f, int(getattr(self, f)))
+        for f in ("x0_frac", "residual_tol", "bracket_rtol", "pressure_rtol", "path_step"):
+            object.__setattr__(self, f, float(getattr(self, f)))
+        if self.method not in ("fast", "paper"):
+            raise ValueError(f"solver.method {self.method!r} not in ['fast', 'paper']")
+        # the pole series is truncated at O(x0^4): its error grows as x0^3.75 (1e-9 at 0.5)
+        if not 0.0 < self.x0_frac <= 0.5:
+            raise ValueError(f"solver.x0_frac = {self.x0_frac}: must be in (0, 0.5]")
+        if self.lock_points not in (1, 2, 3, 4):
+            raise ValueError(f"solver.lock_points = {self.lock_points}: must be 1, 2, 3 or 4")
+
+    def as_attrs(self) -> dict:
+        """The settings as dataset attributes (``n`` is stored as ``n_grid``)."""
+        a = {f.name: getattr(self, f.name) for f in fields(self)}
+        a["n_grid"] = a.pop("n")
+        return a
+
+
+def _settings_init_guard(init):
+    def __init__(self, *args, **kwargs):
+        for old in RENAMED_SETTINGS.keys() & kwargs.keys():
+            raise TypeError(f"Settings({old}=...): renamed to {renamed(old)}")
+        init(self, *args, **kwargs)
+
+    __init__.__doc__ = init.__doc__
+    return __init__
+
+
+Settings.__init__ = _settings_init_guard(Settings.__init__)
+
+
+@dataclass
+class Profile:
+    """One equilibrium on the material grid (``MembraneSolver.profile``,
+    ``AdhesiveSolver.profile``). Arrays have shape ``(n + 1,)``."""
+
+    x: np.ndarray
+    rho: np.ndarray
+    eta: np.ndarray
+    lam1: np.ndarray
+    lam2: np.ndarray
+    th: np.ndarray
+    t1: np.ndarray
+    t2: np.ndarray
+    sigma: np.ndarray
+    x_star: float
+    rho_star: float
+    eta_star: float = 0.0  # eta(x*) (0 before contact)
+
+
+class State(NamedTuple):
+    """One free or frictionless equilibrium, as the solvers return it."""
+
+    lam0: float
+    t0: float
+    p: float
+    status: int  # OK
+    iterations: int  # Newton iterations (fast) or outer halvings (paper)
+    residual: float  # max-norm of the edge residual (0 for the paper method)
+    shots: int = 0  # integrations of the fast solve (benchmarks/bench_core.py)
