@@ -137,7 +137,7 @@ def case():
 
 @pytest.fixture(scope="module")
 def settings():
-    return SimpleNamespace(n=120, x0_frac=1e-2, tol=1e-12, max_iter=40)
+    return SimpleNamespace(n=120, x0_frac=1e-2, residual_tol=1e-12, newton_max_iter=40)
 
 
 @pytest.fixture(scope="module")
@@ -373,3 +373,55 @@ def test_errors_name_the_physical_reason(case, settings):
         rigid.frictionless_state(case, settings, 1e4)
     with pytest.raises(rigid.RigidError, match="before the contact onset"):
         rigid.adhesive_inflation(case, settings, [], 0.5)
+
+
+# ----------------------------------------------------------------------------------------------
+# the approach k -> inf of the Winkler solver (public API; orders measured, not assumed)
+
+
+def _winkler_settings(n, tol):
+    from membrane_contact import Settings
+    try:
+        return Settings(n=n, residual_tol=tol)
+    except TypeError:
+        return Settings(n=n, tol=tol)
+
+
+def _order(d1, d2, k1, k2):
+    return math.log(abs(d1) / abs(d2)) / math.log(k2 / k1)
+
+
+def test_winkler_approaches_rigid(case, settings, inflation, deflated):
+    mc = pytest.importorskip("membrane_contact")
+    Case = mc.Case
+    inflate, peel_sweep = mc.inflate, mc.peel_sweep
+    ks = (1e2, 1e3)
+    st = _winkler_settings(200, 1e-10)
+    fr = rigid.frictionless_state(case, settings, P_FRIC)
+    th_m, lam1_layer, G_lim = rigid.winkler_edge_limit(ALPHA, deflated.edge, deflated.G)
+    rows = []
+    for k in ks:
+        f = inflate(Case(alpha=ALPHA, beta=BETA, k=k, l=L, contact="frictionless"), st,
+                    [P_FRIC]).isel(step=-1)
+        a_ds = inflate(Case(alpha=ALPHA, beta=BETA, k=k, l=L, contact="adhesive"), st, [P_END])
+        a = a_ds.isel(step=-1)
+        pk = peel_sweep(a_ds, st, [P_DEF], n_extent=2, x_min_frac=0.98)
+        i = int(np.argmax(pk.x_star.values))
+        rows.append(dict(f_t0=float(f.t0) - L, f_rho=float(f.rho_star) - fr.rho_star,
+                         a_t0=float(a.t0) - L, a_rho=float(a.rho_star) - inflation.end.rho_star,
+                         d_t0=float(pk.t0[i]) - L,
+                         dPi=float(pk.G[i] * pk.lam1_contact[i]) - deflated.G *
+                         deflated.edge.lam1_minus,
+                         lam1=float(pk.lam1_contact[i]) - lam1_layer,
+                         G=float(pk.G[i]) - G_lim))
+    orders = {q: _order(rows[0][q], rows[1][q], *ks) for q in rows[0]}
+    print("k -> inf differences", rows, "orders", orders)
+    for q in rows[0]:
+        assert abs(rows[1][q]) < abs(rows[0][q]), q  # every quantity approaches the rigid one
+    # pole heights: the penetration, ~ 1/k
+    assert 0.8 < orders["f_t0"] < 1.2 and 0.8 < orders["a_t0"] < 1.2
+    # contact radii and the edge (dPi/dx* per rho*, the layer stretch): ~ k^-1/2
+    for q in ("f_rho", "a_rho", "dPi", "lam1"):
+        assert 0.3 < orders[q] < 0.8, (q, orders[q])
+    # G per deformed contact-side length tends to G_rigid cos(th^-), not G_rigid
+    assert abs(rows[1]["G"]) < 0.5 * abs(deflated.G - G_lim)

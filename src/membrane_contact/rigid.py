@@ -136,9 +136,44 @@ plus the energy ``Pi``; ``n`` uniform cells in ``x`` whatever ``x_a`` (so the di
 smooth in ``x*``, as energy differences need), graded entry (``H <= u``) near the pole. Newton with
 a forward-difference Jacobian and backtracking solves each 2x2 system.
 
+The Winkler edge layer and the limit of its G
+---------------------------------------------
+On a Winkler zone with no slip only ``rho`` is locked; in a layer of width ``sqrt(T/k)`` inside
+the edge the membrane tilts (``rho' = r'`` held, ``lam1 = r'/cos th``) and the springs carry the
+line force of the rigid model as a distributed tension. With ``V = f(th) = x W1(r'/cos th) sin th``
+the layer obeys ``V' = k (eta - l) r r'``, ``eta' = r' tan th``, so the spring energy density at
+the edge is ``(k/2)(eta - l)^2 r r' = r' int_0^{th^-} tan(th) f'(th) dth`` (finite as
+``k -> inf``) and ``V`` continuity fixes ``f(th^-) = V^+``. Inserting this in the Winkler edge
+formula of :mod:`membrane_contact.peel` and integrating by parts (``r' int f sec^2 = int W1 dlam1``)
+the layer terms cancel exactly: ``dPi/dx*`` tends to the rigid ``dPi/dx*``. But eq. 25 divides by
+the deformed length ``lam1^- dx*`` on the contact side, and the layer keeps its tilt ``th^-`` at
+the edge as ``k -> inf``: the Winkler ``G`` tends to ``G_rigid cos th^-``, not to ``G_rigid``
+(:func:`winkler_edge_limit`). Per unit substrate (projected) area the two agree.
+
 The approach ``k -> inf`` (measured, tests/test_rigid.py; MR alpha = 0.1, beta = 1, l = 0.5)
 ----------------------------------------------------------------------------------------------
-See the table in :data:`K_INF_TABLE` (filled in from the measurement, not assumed).
+Winkler: the package's shooting solver (public ``inflate``/``peel_sweep``), n = 200, residual
+1e-10 (n = 400 agrees to 2e-8); it does not converge at k >= 2e3 (single shooting). Rigid: this
+module, n = 120-200. Orders between successive k (100 -> 300, 300 -> 1000) of the difference from
+the k = inf value.
+
+==========================================  ========  ========  ========  ========  ==============
+quantity                                    k = 1e2   k = 3e2   k = 1e3   k = inf   orders
+==========================================  ========  ========  ========  ========  ==============
+frictionless p = 4: t0                      0.536913  0.513227  0.504000  0.5       0.93, 0.99
+frictionless p = 4: rho*                    0.551710  0.509175  0.479400  0.439744  0.44, 0.47
+adhesive inflation p = 3.477: t0            0.530782  0.511408  0.503476  0.5       0.90, 0.99
+adhesive inflation p = 3.477: rho*          0.460716  0.426580  0.401106  0.365135  0.40, 0.45
+deflated to p = 1.4: t0                     0.506610  0.504102  0.501394  0.5       0.43, 0.90
+deflated p = 1.4: dPi/dx* / rho* (G lam1-)  0.291294  0.308425  0.318425  0.329841  0.54, 0.52
+deflated p = 1.4: lam1 at x*-               1.346770  1.357075  1.362435  1.367885  0.61, 0.56
+deflated p = 1.4: G (eq. 25)                0.216289  0.227271  0.233721  0.241133  0.53, 0.52
+==========================================  ========  ========  ========  ========  ==============
+
+(``k = inf`` of the last two rows: the layer limit ``r'/cos th^-`` and ``G_rigid cos th^-`` with
+``th^- = -0.3821``; the rigid model itself has ``lam1^- = r' = 1.269218``, ``G = 0.259879``.)
+Pole heights converge as ``1/k`` (the penetration ``p/k``), contact radii and edge quantities as
+``k^(-1/2)`` (the layer width).
 """
 from __future__ import annotations
 
@@ -155,7 +190,7 @@ __all__ = [
     "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
     "InflationState", "RigidLockedMap", "AdhesiveInflation", "free_state", "onset_state",
     "frictionless_state", "adhesive_inflation", "fixed_zone_state", "adhesive_deflation",
-    "edge_G", "G_energy", "free_zone_profile", "is_rigid",
+    "edge_G", "G_energy", "winkler_edge_limit", "free_zone_profile", "is_rigid",
 ]
 
 OK, BREAKDOWN, COMPRESSIVE, FOLDING = 0, 1, 2, 3
@@ -350,9 +385,16 @@ class InflationState(NamedTuple):
 
 
 def _num(settings):
-    n = int(getattr(settings, "n", 100))
-    return (n, float(getattr(settings, "x0_frac", 1e-2)), float(getattr(settings, "tol", 1e-12)),
-            int(getattr(settings, "max_iter", 40)))
+    """``(n, x0_frac, residual tolerance, Newton iterations)`` of a Settings object (either the
+    ``residual_tol``/``newton_max_iter`` or the older ``tol``/``max_iter`` names)."""
+    def get(names, default):
+        for nm in names:
+            if getattr(settings, nm, None) is not None:
+                return getattr(settings, nm)
+        return default
+    return (int(get(("n",), 100)), float(get(("x0_frac",), 1e-2)),
+            float(get(("residual_tol", "tol"), 1e-12)),
+            int(get(("newton_max_iter", "max_iter"), 40)))
 
 
 def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None):
@@ -755,6 +797,25 @@ def edge_G(alpha, x_star, rho_star, lam1_minus, lam1_plus, th_plus):
                         -t1p * math.sin(th_plus))
 
 
+def winkler_edge_limit(alpha, edge: EdgeState, G: float):
+    """The ``k -> inf`` limit of the Winkler edge of a fixed-zone state (module docstring,
+    "The Winkler edge layer"): ``(th_minus, lam1_minus, G_winkler)``, from ``V`` continuity
+    ``x W1(r'/cos th^-, lam2) sin th^- = V^+`` and ``G_winkler = G cos th^-``."""
+    x, lam2, rp, V = edge.x_star, edge.lam2, edge.lam1_minus, edge.V_plus
+    f = lambda t: x * float(dw_dlam1(rp / math.cos(t), lam2, alpha)) * math.sin(t) - V
+    lo, hi = (-0.5 * math.pi + 1e-9, 0.0) if V < 0 else (0.0, 0.5 * math.pi - 1e-9)
+    if V == 0.0:
+        return 0.0, rp, G
+    for _ in range(200):  # bisection: f increases with t wherever the meridian is in tension
+        mid = 0.5 * (lo + hi)
+        if f(mid) > 0:
+            hi = mid
+        else:
+            lo = mid
+    th = 0.5 * (lo + hi)
+    return th, rp / math.cos(th), G * math.cos(th)
+
+
 def _fixed_fun(lm, n, xe, re, p):
     case = lm.case
 
@@ -851,5 +912,3 @@ def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[r[0]]}")
     return out
 
-
-K_INF_TABLE = """(filled in by the measurement; see the module docstring section above)"""
