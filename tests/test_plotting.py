@@ -107,11 +107,10 @@ def test_peel_curves_pulloff():
 
 
 def test_fig03_from_computed_frictionless_run():
-    from membrane_contact.runs import run_inflation
-    from membrane_contact.solvers import Case, Settings
+    from membrane_contact import Case, Settings, inflate
 
-    ds = run_inflation(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "fig03a"), Settings(n=40),
-                       [0.409, 4.83], log=lambda m: None)
+    ds = inflate(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "fig03a"), Settings(n=40),
+                 [0.409, 4.83], log=lambda m: None)
     spec = C.figure_spec(CFG, "fig03")
     spec["panels"] = {"a": {**spec["panels"]["a"], "pressures": [0.409, 4.83]}}
     f = plotting.fig03({"fig03a": ds}, spec)
