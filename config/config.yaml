@@ -172,3 +172,34 @@ figures:
           n_extent: 40, pressures: [1.4, 1.6, 1.8, 2.3, 2.7]}
       b: {alpha: 0.1, beta: 2, contact: adhesive, stage: peel, p_inflate: 8.49, n_extent: 40,
           pressures: [1.2, 1.4, 1.6, 2.2, 2.4]}
+
+# Parameter studies beyond the paper (membrane_contact.studies; every key documented in the
+# schema). Built by `snakemake --cores 2 studies`, not by `all`: results/studies/<name>.nc/.pdf/.png.
+studies:
+  pulloff:
+    description: >-
+      Pull-off point (rho*_q, G_q) of peeling on deflation vs pre-stretch beta and substrate
+      stiffness k (MR, alpha = 0.1, l = 0.5): inflated adhesively to 2 p_onset, deflated to
+      0.7 p_onset. The paper: the pull-off point moves to larger rho* with pre-stretch, and a
+      stiffer substrate needs a stronger adhesion to hold the contact.
+    sweep:
+      beta: {start: 1, stop: 3, num: 5}
+      k: [10, 30, 100, 300, 1000, .inf]
+    fixed: {alpha: 0.1, l: 0.5}
+    quantities:
+      - {name: onset}
+      - {name: pulloff, relative_to: onset, p_inflate: 2.0, p: 0.7, n_extent: 16}
+    chunk_size: 5
+  indentation:
+    description: >-
+      Adhesive minus frictionless indentation t0 - l at a fixed pressure p = 6 over the material
+      (alpha) and the pre-stretch (beta), k = 50, l = 0.5: the paper's Fig. 6 claim (adhesive
+      contact indents more than frictionless), mapped.
+    sweep:
+      alpha: {start: 0, stop: 0.3, num: 7}
+      beta: {start: 1, stop: 2, num: 6}
+    fixed: {k: 50, l: 0.5}
+    quantities:
+      - {name: onset}
+      - {name: indentation, p: 6}
+    chunk_size: 6

@@ -229,7 +229,12 @@ def test_code_inputs_follow_the_imports(wf):
     n_fig = len(yaml.safe_load((wf / "config" / "config.yaml").read_text())["targets"])
     pkg = wf / "src" / "membrane_contact"
 
-    _edit(pkg / "analysis.py")  # imported by plotting only
+    _edit(pkg / "analysis.py")  # imported by plotting and the paper comparison, not the solver
+    jobs = planned(smk(wf, "-n").stdout)
+    assert set(jobs) == {"figure", "paper_comparison"} and len(jobs["figure"]) == n_fig
+    smk(wf, "--touch")
+
+    _edit(pkg / "plotting" / "figures.py")  # the figures only
     jobs = planned(smk(wf, "-n").stdout)
     assert set(jobs) == {"figure"} and len(jobs["figure"]) == n_fig
     smk(wf, "--touch")

@@ -227,6 +227,10 @@ def _root(path) -> Path:
     raise FileNotFoundError(f"no {MANIFEST} in {path} or in one directory below it")
 
 
+#: attributes every archived study dataset (results/studies/<name>.nc) carries
+STUDY_ATTRS = ("study", "study_config", "package_version", "git_commit", "Conventions")
+
+
 def verify(path, log=print) -> list[str]:
     """Problems found in an unpacked archive (empty: it verifies). See the module docstring."""
     from . import datasets
@@ -255,11 +259,14 @@ def verify(path, log=print) -> list[str]:
         except Exception as exc:  # noqa: BLE001 - any failure to open is a problem to report
             problems.append(f"{name}: cannot open ({' '.join(str(exc).split())[:120]})")
             continue
-        missing = [a for a in datasets.REQUIRED_ATTRS if a not in ds.attrs]
+        study = name.startswith("results/studies/")
+        required = STUDY_ATTRS if study else datasets.REQUIRED_ATTRS
+        missing = [a for a in required if a not in ds.attrs]
         if missing:
             problems.append(f"{name}: lacks attributes {missing}")
-        if str(ds.attrs.get("run", "")) != Path(name).stem:
-            problems.append(f"{name}: attribute run = {ds.attrs.get('run')!r} does not match")
+        key = "study" if study else "run"
+        if str(ds.attrs.get(key, "")) != Path(name).stem:
+            problems.append(f"{name}: attribute {key} = {ds.attrs.get(key)!r} does not match")
         n_ds += 1
     try:
         cfg = yaml.safe_load((root / CONFIG).read_text())

@@ -25,7 +25,8 @@ def _pressure(q: Mapping, key: str, p_onset: float | None) -> float:
 
 
 def _needs_onset(quantities) -> bool:
-    return any(q["name"] == "onset" or q.get("relative_to") == "onset" for q in quantities)
+    return any(q["name"] in ("onset", "indentation") or q.get("relative_to") == "onset"
+               for q in quantities)
 
 
 def _peel_minimum(peel_ds, p):
@@ -71,7 +72,9 @@ def evaluate(point: Mapping, quantities: Iterable[Mapping], settings, log=print)
             p = _pressure(q, "p", p_on)
             out["p_indentation"] = p
             for c in q.get("contacts", list(CONTACTS)):
-                st = datasets.at_pressure(inflation(c, p), p)
+                # below the onset no contact model applies: the free membrane (an adhesive
+                # inflation starts at the onset)
+                st = datasets.at_pressure(inflation(c if p > p_on else "none", p), p)
                 out[f"indentation_{c}"] = float(st["t0"]) - point["l"]
                 out[f"rho_star_{c}"] = float(st["rho_star"])
                 out[f"sigma_peak_{c}"] = float(np.min(st["sigma"].values))

@@ -31,9 +31,11 @@ Chunks and reruns
 -----------------
 Points go to jobs in *chunks* (about ``chunk_size`` points each) so that the per-job start-up does
 not dominate. Chunk boundaries are content-defined: walking the points in canonical order, a chunk
-ends after every point whose hash is 0 modulo ``chunk_size``. Extending a sweep therefore changes
-only the chunks the new points fall into; every other chunk keeps its points, its id (a digest of
-its points, quantities and solver settings) and its file, and is not rerun. A study's chunks live
+ends after a point whose hash is 0 modulo ``h = ceil(chunk_size / 2)`` once it holds at least ``h``
+points (and at ``2 chunk_size`` points at the latest), so chunks hold ``chunk_size`` points on
+average. Extending a sweep therefore changes only the chunks the new points fall into (and the
+next one or two, until the boundaries fall back in step); every other chunk keeps its points, its
+id (a digest of its points, quantities and solver settings) and its file, and is not rerun. A study's chunks live
 under ``results/studies/<name>/chunks/``, so editing one study never touches another.
 """
 from __future__ import annotations
@@ -148,12 +150,17 @@ def chunks(study: Mapping, solver: Mapping) -> dict[str, list[dict[str, float]]]
             out[cid] = list(cur)
             cur.clear()
 
+    half = max(1, -(-size // 2))
     for pt in points(study):
         cur.append(pt)
-        if int(hashlib.sha256(_key(pt).encode()).hexdigest(), 16) % size == 0:
+        if len(cur) >= 2 * size or (len(cur) >= half and _point_hash(pt) % half == 0):
             close()
     close()
     return out
+
+
+def _point_hash(pt) -> int:
+    return int(hashlib.sha256(_key(pt).encode()).hexdigest(), 16)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -238,8 +245,7 @@ def resolve(name: str, study: Mapping, defaults: Mapping) -> dict:
         where = base + ["sweep", key]
         if isinstance(spec, Mapping) and spec.get("scale") == "log" and min(
                 spec["start"], spec["stop"]) <= 0:
-            raise _err(where, "a log scale needs start and stop > 0",
-                       f"{spec['start']}..{spec['stop']}")
+            raise _err(where, "a log scale needs start and stop > 0", spec)
         lo, strict = _RANGES[key]
         for v in axis_values(spec):
             if math.isnan(v) or (v <= lo if strict else v < lo) or (

@@ -24,6 +24,11 @@ rule archive:
         figures=target_figures(),
         comparison="results/paper_comparison.md",
         table="results/grid/runs.json",
+        # every study that was built (results/studies/<name>.nc exists), with its figure; its
+        # config is in the archived config and in the dataset's attributes
+        studies=lambda wc: [f"results/studies/{n}.{ext}" for n in STUDIES
+                            if Path(f"results/studies/{n}.nc").exists()
+                            for ext in ("nc", "pdf", "png")],
     output:
         f"results/archive/{ARCHIVE}.tar.gz",
     params:

@@ -28,7 +28,9 @@ rule study_chunk:
         study=study_names(),
         chunk="[0-9a-f]{16}",
     params:
-        study=lambda wc: json_arg(STUDIES[wc.study]),
+        # what the chunk computes, not the whole study: extending the sweep changes no chunk's
+        # params (the chunk id is a digest of these, the points and the solver settings)
+        quantities=lambda wc: json_arg({"quantities": STUDIES[wc.study]["quantities"]}),
         points=lambda wc: json_arg(STUDY_CHUNKS[wc.study][wc.chunk]),
         solver=json_arg(CFG["solver"]),
     log:
@@ -36,7 +38,7 @@ rule study_chunk:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --study {params.study:q} --points {params.points:q}"
+        "python {input.adapter:q} --quantities {params.quantities:q} --points {params.points:q}"
         " --solver {params.solver:q} --out {output:q} --log {log:q}"
 
 

@@ -114,7 +114,8 @@ def study_figure(ds):
             xdim, ydim = dims[-1], dims[-2]
             facet = dims[0] if len(dims) > 2 else None
             rows = list(ds[facet].values) if facet else [None]
-            fig, axes = panels(len(names) * len(rows), ncols=len(names), width=3.4, height=2.9)
+            ncols = len(names) if facet else min(4, len(names))
+            fig, axes = panels(len(names) * len(rows), ncols=ncols, width=3.4, height=2.9)
             it = iter(axes)
             for r in rows:
                 sub = ds if facet is None else ds.sel({facet: r})

@@ -1,0 +1,159 @@
+"""Parameter studies: the grid, content-defined chunks, validation, reruns, and a small real study."""
+import copy
+import math
+import re
+
+import numpy as np
+import pytest
+import yaml
+
+from membrane_contact import config as C
+from membrane_contact import studies as S
+from test_workflow import ROOT, _fake_complete_run, copy_workflow, planned, smk
+
+SOLVER = {"method": "fast", "n": 100}
+
+
+def _study(**sweep):
+    sweep = sweep or {"beta": [1, 2], "k": [10, 100]}
+    fixed = {k: v for k, v in {"alpha": 0.1, "l": 0.5}.items() if k not in sweep}
+    return {"sweep": sweep, "fixed": fixed, "quantities": [{"name": "onset"}], "chunk_size": 4}
+
+
+def test_axis_values_lists_and_ranges():
+    assert S.axis_values([3, 1]) == [3.0, 1.0]
+    assert S.axis_values({"start": 1, "stop": 3, "num": 5}) == [1.0, 1.5, 2.0, 2.5, 3.0]
+    v = S.axis_values({"start": 10, "stop": 1000, "num": 3, "scale": "log"})
+    assert np.allclose(v, [10, 100, 1000], rtol=1e-12)
+    dims, coords = S.grid(_study(k=[math.inf, 10, 10], beta=[2, 1]))
+    assert dims == ["k", "beta"] and coords["k"] == [10.0, math.inf] and coords["beta"] == [1, 2]
+
+
+def test_points_cover_the_grid_once_with_fixed_values():
+    st = _study(beta=[1, 2, 3], k=[10, 100])
+    pts = S.points(st)
+    assert len(pts) == 6 and len({S._key(p) for p in pts}) == 6
+    assert all(p["alpha"] == 0.1 and p["l"] == 0.5 for p in pts)
+
+
+def _rerun(old, new):
+    """Chunk ids of ``new`` that ``old`` does not have (the jobs an edit plans)."""
+    return set(S.chunks(new, SOLVER)) - set(S.chunks(old, SOLVER))
+
+
+@pytest.mark.parametrize("extend", ["beta", "k"])
+def test_extending_a_sweep_reruns_only_the_chunks_of_the_new_points(extend):
+    old = _study(beta={"start": 1, "stop": 3, "num": 9}, k=[10, 30, 100, 300, 1000])
+    new = copy.deepcopy(old)
+    if extend == "beta":
+        new["sweep"]["beta"] = {"start": 1, "stop": 4, "num": 13}  # same step: old values kept
+    else:
+        new["sweep"]["k"] = [10, 30, 100, 300, 1000, 3000, math.inf]
+    old_keys = {S._key(p) for p in S.points(old)}
+    assert old_keys < {S._key(p) for p in S.points(new)}
+    new_chunks = S.chunks(new, SOLVER)
+    rerun = _rerun(old, new)
+    # the chunks that rerun are those holding new points, and at most two neighbours after
+    # each run of new points before the content-defined boundaries fall back in step
+    order = [S._key(p) for p in S.points(new)]
+    pos = {k: i for i, k in enumerate(order)}
+    size = old["chunk_size"]
+    for cid in rerun:
+        keys = [S._key(p) for p in new_chunks[cid]]
+        if any(k not in old_keys for k in keys):
+            continue
+        first = pos[keys[0]]
+        gap = [k for k in order[max(0, first - 4 * size):first] if k not in old_keys]
+        assert gap, f"chunk {cid} of old points only, far from any new point, reruns"
+    size = old["chunk_size"]
+    recomputed_old = sum(S._key(p) in old_keys for c in rerun for p in new_chunks[c])
+    n_new = len(order) - len(old_keys)
+    assert recomputed_old <= 2 * n_new + 4 * size, (recomputed_old, n_new)
+    assert len(set(new_chunks) - rerun) >= 1  # something is reused
+
+
+def test_chunk_ids_depend_on_quantities_and_solver():
+    st = _study()
+    a = set(S.chunks(st, SOLVER))
+    st2 = copy.deepcopy(st)
+    st2["quantities"] = [{"name": "onset"}, {"name": "indentation", "p": 3.0}]
+    assert a.isdisjoint(S.chunks(st2, SOLVER))
+    assert a.isdisjoint(S.chunks(st, {**SOLVER, "n": 200}))
+    assert a == set(S.chunks(copy.deepcopy(st), dict(SOLVER)))
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda s: s["sweep"].update(beta=[0.5, 1]),
+     "config error: studies.s.sweep.beta = [0.5, 1]: value 0.5 out of range (must be >= 1, finite)"),
+    (lambda s: (s["fixed"].pop("l"), s["sweep"].update(l={"start": 0, "stop": 1, "num": 3,
+                                                           "scale": "log"})),
+     "config error: studies.s.sweep.l = {'start': 0, 'stop': 1, 'num': 3, 'scale': 'log'}: a log scale needs start and stop > 0"),
+    (lambda s: s["fixed"].update(beta=2.0),
+     "config error: studies.s.fixed.beta: is also swept (remove it from fixed or sweep)"),
+    (lambda s: s["quantities"].append({"name": "pulloff", "p_inflate": 2.0}),
+     "config error: studies.s.quantities.1.p: required for quantity pulloff"),
+    (lambda s: s["quantities"].append({"name": "pulloff", "p_inflate": 2.0, "p": 3.0}),
+     "config error: studies.s.quantities.1.p = 3.0: must be <= p_inflate = 2.0 (deflation)"),
+])
+def test_study_errors_are_one_line_naming_the_key(edit, expected):
+    st = _study()
+    edit(st)
+    with pytest.raises(C.ConfigError) as exc:
+        S.resolve("s", st, {"k": 50, "l": 0.5})
+    assert str(exc.value) == expected
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda s: s.update(colour="red"), "config error: studies.s.colour: unknown key"),
+    (lambda s: s["sweep"].update(gamma=[1]), "config error: studies.s.sweep.gamma: unknown key"),
+    (lambda s: s["quantities"].append({"name": "stiffness"}),
+     "config error: studies.s.quantities.1.name = 'stiffness': must be one of onset"),
+])
+def test_study_schema_errors(edit, expected):
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    st = _study()
+    edit(st)
+    cfg["studies"] = {"s": st}
+    with pytest.raises(C.ConfigError) as exc:
+        C.validate(cfg)
+    assert str(exc.value).startswith(expected), str(exc.value)
+
+
+def test_k_may_be_infinite_in_a_study():
+    st = S.resolve("s", _study(k=[10, math.inf]), {"k": 50, "l": 0.5})
+    assert math.inf in S.grid(st)[1]["k"]
+
+
+# ----------------------------------------------------------------------------------------------
+# the workflow: what an edit of a study reruns
+
+
+def _with_studies(wf, studies):
+    cfg = yaml.safe_load((wf / "config" / "config.yaml").read_text())
+    cfg["studies"] = studies
+    (wf / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+
+
+def _chunk_ids(wf, name):
+    cfg = C.load(wf / "config" / "config.yaml")  # as the Snakefile resolves it (defaults filled)
+    return set(S.chunks(S.resolve(name, cfg["studies"][name], cfg["defaults"]), cfg["solver"]))
+
+
+def test_extension_reruns_only_new_chunks_and_other_studies_stay(tmp_path):
+    wf = copy_workflow(tmp_path)
+    a = _study(beta={"start": 1, "stop": 3, "num": 5}, k=[10, 100, 1000])
+    b = _study(alpha=[0, 0.1, 0.2])
+    _with_studies(wf, {"a": a, "b": b})
+    _fake_complete_run(wf, "studies")
+    before = _chunk_ids(wf, "a")
+    a2 = copy.deepcopy(a)
+    a2["sweep"]["beta"] = {"start": 1, "stop": 4, "num": 7}
+    _with_studies(wf, {"a": a2, "b": b})
+    jobs = planned(smk(wf, "-n", "studies").stdout)
+    chunks_planned = {re.search(r"chunks/(\w+)\.nc", o).group(1) for o in jobs["study_chunk"]}
+    want = _chunk_ids(wf, "a") - before
+    assert chunks_planned == want and want
+    assert len(want) < len(_chunk_ids(wf, "a"))  # old chunks are reused
+    assert all("/a/" in o for o in jobs["study_chunk"])  # study b untouched
+    assert jobs["study"] == ["results/studies/a.nc"]
+    assert set(jobs) <= {"study_chunk", "study", "studies"}
