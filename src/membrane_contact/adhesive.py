@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import bisection
+from . import bisection, multishoot
 from .integrator import material_nodes
-from .locked import LockedMap, shoot
+from .locked import LockedMap, LockedShot, shoot
 from .newton import newton_contact, newton_inflation
 from .physics import stress_resultants
 from .types import OK, Case, Profile, Settings, SolveError, status_message
@@ -46,6 +46,7 @@ class AdhesiveSolver:
         self.h = 1.0 / (case.beta * settings.n)
         self.x0 = settings.x0_frac * self.h
         self._jac: dict[bool, np.ndarray] = {}  # last Jacobian per kind of inflation solve
+        self._stiff = multishoot.StiffState()  # multiple shooting on stiff locked zones
         self.x = np.concatenate([[0.0], material_nodes(case.beta, settings.n)])  # output grid
 
     def _args(self):
@@ -74,14 +75,21 @@ class AdhesiveSolver:
         args = (fix_x, x_edge if fix_x else 0.0, p if p is not None else 0.0, *self._args(),
                 self.h, lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n, self.x0, s.residual_tol,
                 s.newton_max_iter)
-        J = self._jac.get(fix_x)
-        st, zz1, it, res, Jn = newton_inflation(zz, *args, J if J is not None else np.eye(3),
-                                                J is not None)
-        if st != OK and J is not None:  # a stale Jacobian: start afresh
-            st, zz1, it, res, Jn = newton_inflation(zz, *args, np.eye(3), False)
-        zz = zz1
-        if st == OK:
-            self._jac[fix_x] = Jn
+
+        def single():
+            J = self._jac.get(fix_x)
+            st, zz1, it, res, Jn = newton_inflation(zz, *args, J if J is not None else np.eye(3),
+                                                    J is not None)
+            if st != OK and J is not None:  # a stale Jacobian: start afresh
+                st, zz1, it, res, Jn = newton_inflation(zz, *args, np.eye(3), False)
+            if st == OK:
+                self._jac[fix_x] = Jn
+            return st, zz1, it, res
+
+        # single shooting, or multiple shooting on a stiff locked zone (multishoot.py)
+        st, zz, it, res = multishoot.locked_dispatch(
+            self, multishoot.NODE if fix_x else multishoot.SIDE, lm, guess,
+            0.0 if p is None else float(p), float(x_edge) if fix_x else 0.0, single)
         what = f"inflation state x*={x_edge:.6g}" if fix_x else f"inflation state p={p:.6g}"
         if st != OK:
             self.fail(what, f"residual {res:.3g} after {it} iterations, guess {guess}", st)
@@ -92,6 +100,10 @@ class AdhesiveSolver:
         1: fixed zone with outer slope ``s_plus``). Returns ``(out, shot)``: ``out`` (n + 1, 4)
         holds ``(rho, eta, lam1, th)`` at the nodes, ``shot`` the :class:`~.locked.LockedShot`."""
         out = np.zeros((self.n + 1, 4))
+        ms = multishoot.locked_profile(self, t0, p, x_edge, mode, s_plus)
+        if ms is not None:  # solved by multiple shooting: its nodes (a single shot would blow up)
+            out[:] = ms[0]
+            return out, LockedShot(OK, out[-1, 0], out[-1, 1], ms[2], ms[1], *[np.nan] * 5, p)
         shot = shoot(lm, t0, p, x_edge, mode, s_plus, *self._args(), self.n, self.x0, out)
         if shot.status != OK:
             raise SolveError(f"{self.case.describe()}: adhesive profile failed at p={p:.6g} "
@@ -121,9 +133,14 @@ class AdhesiveSolver:
         if s.method == "paper":
             return self._paper_fixed_zone(lm, p, guess, x_edge)
         zz = np.array(guess, dtype=float)
-        st, zz, it, res = newton_contact(zz, p, x_edge, *self._args(), self.h, lm.coef, lm.R,
-                                         lm.xa, lm.m, self.n, self.x0, s.residual_tol,
-                                         s.newton_max_iter)
+
+        def single():
+            return newton_contact(zz, p, x_edge, *self._args(), self.h, lm.coef, lm.R, lm.xa,
+                                  lm.m, self.n, self.x0, s.residual_tol, s.newton_max_iter)
+
+        # single shooting, or multiple shooting on a stiff locked zone (multishoot.py)
+        st, zz, it, res = multishoot.locked_dispatch(self, multishoot.FIXED, lm, zz, float(p),
+                                                     x_edge, single)
         if st != OK:
             self.fail(f"state p={p:.6g} with x*={x_edge:.6g}",
                       f"residual {res:.3g} after {it} iterations", st)

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import integrator as itg
+from . import multishoot
 from .bisection import paper_free
 from .newton import free_residual, newton_free
 from .physics import stress_resultants
@@ -53,6 +54,7 @@ class MembraneSolver:
         self.nodes_ext = itg.material_nodes(self.case.beta, s.n, extend=2.0)
         self.x0 = s.x0_frac / (self.case.beta * s.n)
         self._jac: dict[int, np.ndarray] = {}  # last converged Jacobian per fixed unknown
+        self._stiff = multishoot.StiffState()  # multiple shooting on stiff contact zones
 
     # -- pieces ---------------------------------------------------------------------------------
     def _args(self):
@@ -72,6 +74,11 @@ class MembraneSolver:
 
     # -- solves ---------------------------------------------------------------------------------
     def _newton(self, fix: int, z: np.ndarray):
+        """Single shooting, or multiple shooting where the contact zone is stiff
+        (:func:`membrane_contact.multishoot.solve_free_dispatch`)."""
+        return multishoot.solve_free_dispatch(self, fix, z)
+
+    def _newton_single(self, fix: int, z: np.ndarray):
         """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour)."""
         s = self.settings
         J = self._jac.get(fix)
@@ -149,8 +156,10 @@ class MembraneSolver:
             out[:, 0], out[:, 2] = c.beta * x, c.beta
             st, xs, rs = 0, 0.0, 0.0
         else:
-            st, rf, ef, xf, xs, rs = itg.shoot(state.lam0, state.t0, state.p, *self._args(),
-                                               self.nodes, s.n, self.x0, False, out)
+            st, xs, rs = self._stiff.profile(state, out)  # a multiple-shooting solve's nodes
+            if st is None:
+                st, rf, ef, xf, xs, rs = itg.shoot(state.lam0, state.t0, state.p, *self._args(),
+                                                   self.nodes, s.n, self.x0, False, out)
         if st != OK:
             raise SolveError(f"{c.describe()}: profile integration failed at p={state.p:.6g} "
                              f"({status_message(st)})")

@@ -1,0 +1,832 @@
+r"""Multiple shooting through stiff Winkler contact zones (issue 12, items 3 and 6).
+
+Why
+---
+On a Winkler contact zone the vertical equation is, to leading order, ``T eta'' ~ k (eta - l) - p``
+(PHYSICS.md sec. 7): its homogeneous modes grow like ``exp(x lam)`` with ``lam = sqrt(k/T)``
+(per material length, :func:`growth_rate`). Single shooting from the pole through a zone of
+material extent ``x*`` amplifies a change of the unknowns by about ``exp(lam x*)`` (``e^50`` at
+``k = 1e4``): beyond ``lam x* ~ 10`` the edge residual cannot be driven to ``1e-12``.
+
+Segments and unknowns
+---------------------
+The interval ``[0, 1/beta]`` (free and frictionless states) or the locked zone ``[0, x*]``
+(adhesive states) is cut at grid nodes into segments of ``cells`` cells, no longer than
+``SEGMENT_DECAYS`` decay lengths ``1/lam`` (at least one cell; :func:`segment_cells`). Each joint
+``j`` carries the state ``z_j`` (free: ``(lam2, eta, lam1, T)`` of :mod:`~.integrator`; locked zone:
+``(eta, Y = V/x^2)`` of :mod:`~.locked`) *and* a copy of the scalar unknowns ``S`` (parameters
+carried as constant states), so the Newton matrix of ``y = (S_0, [z_1, S_1], ..., [z_N-1, S_N-1])``
+with the rows ``(y_{j+1} - Phi_j(y_j))`` (matching at the joints) and the edge conditions after the
+last segment is banded (lower band ``d + m - 1 + d``, upper ``m + d + m - 1``, ``d`` state and
+``m`` scalar unknowns). Its columns are forward differences of one segment each (``d + m``
+integrations of one segment per joint, i.e. ``d + m`` integrations of the whole interval per
+Jacobian); it is solved by LAPACK's banded LU with partial pivoting
+(``scipy.linalg.solve_banded``) and the Newton step is guarded by a backtracking line search on the
+max-norm of all residuals (joint mismatches included), converged below ``Settings.residual_tol``.
+
+Inside a segment the integration is the package's RK4 in ``u = x^2`` (the same kernels' right-hand
+sides, the same contact-edge event splitting), with ``msub`` sub-steps per cell
+(:func:`substeps`): ``msub = ceil(lam h_100 / SUBSTEP_DECAY)``, ``h_100 = 1/(100 beta)`` the
+default spacing, so a sub-step is at most ``SUBSTEP_DECAY`` decay lengths at ``n = 100`` and the
+sub-steps refine with the grid (the scheme stays fourth order under refinement of ``n``). With one
+segment and ``msub = 1`` a segment kernel takes exactly the steps of the single shot
+(tests/test_hard_cases.py checks bitwise equality).
+
+Selection (:func:`use_multiple`)
+--------------------------------
+Multiple shooting is used when the estimated growth ``lam x*`` exceeds ``GROWTH_SWITCH`` (``x*``:
+the contact extent of the neighbouring converged state, or the edge of an adhesive state), or when
+single shooting failed and ``lam / beta > GROWTH_FALLBACK``. The paper's cases (``k <= 100``,
+``lam x* < 7``) keep single shooting: their numbers do not change. The solvers record the number of
+segments of each solve (dataset attribute ``shooting: single | multiple(<max segments>)``).
+
+Initial joint values come from the stored nodal profile of the neighbouring converged state
+(continuation moves in small steps); the converged nodal profile is stored for the output.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from .integrator import CONTACT_FRICTIONLESS, _bad, _event, _locate, _rk4
+from .jit import njit
+from .locked import (_lock_angle, _lock_eval, _rk4_free, _rk4_lock, _theta_from_force,
+                     set_trial)
+from .physics import dw_dlam1, pole_series, strain_energy
+from .types import BREAKDOWN, NOT_CONVERGED, OK
+
+GROWTH_SWITCH = 8.0  # lam * x*: e^8 ~ 3e3 amplification, single shooting still reaches 1e-12
+GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried by multiple
+SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= e^4 per segment)
+SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
+
+
+def growth_rate(k: float, lam: float, alpha: float) -> float:
+    """``sqrt(k/T)`` per material length at an equibiaxial stretch ``lam``: the vertical equation
+    ``(x W1 eta'/lam1)' = k (eta - l) rho rho'`` has ``T = W1/lam1`` and ``rho rho' ~ x lam^2``."""
+    return math.sqrt(k * lam ** 3 / dw_dlam1(lam, lam, alpha)) if k > 0 else 0.0
+
+
+def segment_cells(lam: float, h: float) -> int:
+    """Cells per segment: at most ``SEGMENT_DECAYS`` decay lengths, at least one cell."""
+    return max(1, int(SEGMENT_DECAYS / (lam * h))) if lam > 0 else 1 << 30
+
+
+def substeps(lam: float, beta: float) -> int:
+    """RK4 sub-steps per cell (module docstring), independent of ``n``."""
+    return max(1, int(math.ceil(lam / (100.0 * beta) / SUBSTEP_DECAY)))
+
+
+def use_multiple(lam: float, x_extent: float, beta: float, single_failed: bool = False) -> bool:
+    """The selection rule of the module docstring."""
+    if single_failed:
+        return lam / beta > GROWTH_FALLBACK
+    return lam * x_extent > GROWTH_SWITCH
+
+
+def joints_for(n_last: int, cells: int) -> np.ndarray:
+    """Node indices ``0 = j_0 < j_1 < ... < j_N-1 < n_last`` of the segment starts."""
+    return np.arange(0, n_last, cells, dtype=np.int64)
+
+
+def shooting_attr(max_segments: int) -> str:
+    """The dataset attribute ``shooting``."""
+    return "single" if max_segments <= 1 else f"multiple({max_segments})"
+
+
+# ----------------------------------------------------------------------------------------------
+# banded Newton (shared)
+
+
+@njit(cache=True)
+def _put(ab, ku, r, c, v):
+    ab[ku + r - c, c] = v
+
+
+def _bands(d, m):
+    return d + m - 1 + d, m + d + m - 1
+
+
+def newton_banded(F, J, y, d, m, tol, max_iter):
+    """Newton on ``F(y) = 0`` with the banded Jacobian ``J(y, r)`` (band storage of
+    ``solve_banded``); backtracking on the max-norm. Returns ``(status, y, it, res, evals)``."""
+    kl, ku = _bands(d, m)
+    st, r = F(y)
+    evals = 1
+    if st != OK:
+        return BREAKDOWN, y, 0, math.inf, evals
+    res = float(np.max(np.abs(r)))
+    for it in range(max_iter):
+        if res < tol:
+            return OK, y, it, res, evals
+        ok, ab, ne = J(y, r, kl, ku)
+        evals += ne
+        if not ok:
+            return NOT_CONVERGED, y, it, res, evals
+        try:
+            dy = solve_banded((kl, ku), ab, -r, check_finite=False)
+        except (np.linalg.LinAlgError, ValueError):
+            return NOT_CONVERGED, y, it, res, evals
+        if not np.all(np.isfinite(dy)):
+            return NOT_CONVERGED, y, it, res, evals
+        s = 1.0
+        for _ in range(30):
+            yt = y + s * dy
+            stt, rt = F(yt)
+            evals += 1
+            if stt == OK:
+                rn = float(np.max(np.abs(rt)))
+                if rn < res or rn < tol:
+                    y, r, res = yt, rt, rn
+                    break
+            s *= 0.5
+        else:
+            return NOT_CONVERGED, y, it + 1, res, evals
+    return (OK if res < tol else NOT_CONVERGED), y, max_iter, res, evals
+
+
+# ----------------------------------------------------------------------------------------------
+# free and frictionless states: segment kernel (integrator.shoot from node ja to node jb)
+
+
+@njit(cache=True)
+def free_segment(z0, z1, z2, z3, ja, jb, lam0, t0, p, alpha, k, l, contact, nodes, x0, msub,
+                 out):
+    """RK4 in ``u`` from node ``ja`` (0: the pole series of ``(lam0, t0, p)`` at ``x0``) with the
+    state ``z`` to node ``jb``; ``msub`` sub-steps per cell, contact-edge events as in
+    :func:`~.integrator.shoot`. ``out`` ((n + 1, 4) or (0, 4)) receives ``(rho, eta, lam1, th)``
+    at the nodes. Returns ``(status, z0, z1, z2, z3, x_star, rho_star)`` (last edge crossing)."""
+    store = out.shape[0] > 0
+    if ja == 0:
+        spring = contact == CONTACT_FRICTIONLESS and t0 > l
+        q0 = p - k * (t0 - l) if spring else p
+        rho, eta, lam1, th = pole_series(x0, lam0, t0, q0, alpha)
+        z0, z1, z2, z3 = rho / x0, eta, lam1, th / x0
+        u = x0 * x0
+        if store:
+            out[0, 0] = 0.0
+            out[0, 1] = t0
+            out[0, 2] = lam0
+            out[0, 3] = 0.0
+    else:
+        spring = contact == CONTACT_FRICTIONLESS and z1 > l
+        u = nodes[ja - 1] * nodes[ja - 1]
+    x_star = 0.0
+    rho_star = 0.0
+    for i in range(ja, jb):
+        u_end = nodes[i] * nodes[i]
+        u_cell = u_end - (nodes[i - 1] * nodes[i - 1] if i > 0 else 0.0)
+        budget = 8 * msub + 200
+        while u < u_end:
+            budget -= 1
+            if budget < 0:
+                return BREAKDOWN, z0, z1, z2, z3, x_star, rho_star
+            H = u_end - u
+            if i == 0 and H > u:
+                H = u
+            if msub > 1 and H > u_cell / msub:
+                H = u_cell / msub
+            y0, y1, y2, y3 = _rk4(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
+            if _bad(y0, y1, y2, y3):
+                return BREAKDOWN, z0, z1, z2, z3, x_star, rho_star
+            if contact == CONTACT_FRICTIONLESS:
+                ga = _event(0, z0, z1, l, 1.0)
+                gb = _event(0, y0, y1, l, 1.0)
+                if (ga > 0.0) != (gb > 0.0):
+                    hs = _locate(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, 1.0, spring)
+                    y0, y1, y2, y3 = _rk4(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
+                    y1 = l
+                    H = hs
+                    spring = not spring
+                    x_star = math.sqrt(u + hs)
+                    rho_star = x_star * y0
+            z0, z1, z2, z3 = y0, y1, y2, y3
+            u = u + H
+            if abs(u - u_end) < 1e-14 * u_end:
+                u = u_end
+        if store:
+            x = nodes[i]
+            out[i + 1, 0] = x * z0
+            out[i + 1, 1] = z1
+            out[i + 1, 2] = z2
+            out[i + 1, 3] = x * z3
+    return OK, z0, z1, z2, z3, x_star, rho_star
+
+
+@njit(cache=True)
+def _free_params(y, seg, fix, fv):
+    """``(lam0, t0, p)`` carried by segment ``seg``'s start."""
+    b = 0 if seg == 0 else 2 + 6 * (seg - 1) + 4
+    a0, a1 = y[b], y[b + 1]
+    if fix == 1:
+        return a0, fv, a1
+    return a0, a1, fv
+
+
+@njit(cache=True)
+def _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub, out):
+    lam0, t0, p = _free_params(y, seg, fix, fv)
+    if seg == 0:
+        z0 = z1 = z2 = z3 = 0.0
+    else:
+        b = 2 + 6 * (seg - 1)
+        z0, z1, z2, z3 = y[b], y[b + 1], y[b + 2], y[b + 3]
+    jb = joints[seg + 1] if seg + 1 < nseg else n
+    return free_segment(z0, z1, z2, z3, joints[seg], jb, lam0, t0, p, alpha, k, l, contact,
+                        nodes, x0, msub, out)
+
+
+@njit(cache=True)
+def free_ms_residual(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub, out):
+    """Joint mismatches and the edge residual ``(rho(1/beta) - 1, eta(1/beta))``. Returns
+    ``(status, F, x_star, rho_star)``."""
+    F = np.empty(y.shape[0])
+    xs_last = 0.0
+    rs_last = 0.0
+    for seg in range(nseg):
+        st, a0, a1, a2, a3, xs, rs = _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l,
+                                               contact, nodes, x0, msub, out)
+        if st != OK:
+            return st, F, 0.0, 0.0
+        if xs > 0.0:
+            xs_last, rs_last = xs, rs
+        if seg < nseg - 1:
+            b = 2 + 6 * seg
+            pb = 0 if seg == 0 else 2 + 6 * (seg - 1) + 4
+            F[6 * seg + 0] = y[b] - a0
+            F[6 * seg + 1] = y[b + 1] - a1
+            F[6 * seg + 2] = y[b + 2] - a2
+            F[6 * seg + 3] = y[b + 3] - a3
+            F[6 * seg + 4] = y[b + 4] - y[pb]
+            F[6 * seg + 5] = y[b + 5] - y[pb + 1]
+        else:
+            xf = nodes[n - 1]
+            F[6 * seg + 0] = xf * a0 - 1.0
+            F[6 * seg + 1] = a1
+    return OK, F, xs_last, rs_last
+
+
+@njit(cache=True)
+def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0,
+                     msub):
+    """Banded forward-difference Jacobian of :func:`free_ms_residual` (module docstring)."""
+    M = y.shape[0]
+    ab = np.zeros((kl + ku + 1, M))
+    none = np.zeros((0, 4))
+    evals = 0
+    for seg in range(nseg):
+        c0 = 0 if seg == 0 else 2 + 6 * (seg - 1)
+        ncol = 2 if seg == 0 else 6
+        pc = c0 if seg == 0 else c0 + 4  # columns of the carried scalars
+        st, b0, b1, b2, b3, xs, rs = _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l,
+                                               contact, nodes, x0, msub, none)
+        if st != OK:
+            return False, ab, evals
+        row = 6 * seg
+        for jc in range(ncol):
+            c = c0 + jc
+            hj = 1e-7 * max(1.0, abs(y[c]))
+            yp = y.copy()
+            yp[c] += hj
+            st, a0, a1, a2, a3, xs, rs = _free_map(yp, seg, fix, fv, joints, nseg, n, alpha, k,
+                                                   l, contact, nodes, x0, msub, none)
+            evals += 1
+            if st != OK:
+                yp[c] = y[c] - hj
+                hj = -hj
+                st, a0, a1, a2, a3, xs, rs = _free_map(yp, seg, fix, fv, joints, nseg, n, alpha,
+                                                       k, l, contact, nodes, x0, msub, none)
+                evals += 1
+                if st != OK:
+                    return False, ab, evals
+            if seg < nseg - 1:
+                _put(ab, ku, row + 0, c, -(a0 - b0) / hj)
+                _put(ab, ku, row + 1, c, -(a1 - b1) / hj)
+                _put(ab, ku, row + 2, c, -(a2 - b2) / hj)
+                _put(ab, ku, row + 3, c, -(a3 - b3) / hj)
+            else:
+                xf = nodes[n - 1]
+                _put(ab, ku, row + 0, c, xf * (a0 - b0) / hj)
+                _put(ab, ku, row + 1, c, (a1 - b1) / hj)
+        if seg < nseg - 1:
+            _put(ab, ku, row + 4, pc, -1.0)
+            _put(ab, ku, row + 5, pc + 1, -1.0)
+            for q in range(6):
+                _put(ab, ku, row + q, 2 + 6 * seg + q, 1.0)
+    return True, ab, evals
+
+
+def _z_nodes(out, x):
+    """Free-state variables ``(lam2, eta, lam1, T)`` at the nodes from ``(rho, eta, lam1, th)``."""
+    z = np.empty_like(out)
+    z[1:, 0] = out[1:, 0] / x[1:]
+    z[1:, 1] = out[1:, 1]
+    z[1:, 2] = out[1:, 2]
+    z[1:, 3] = out[1:, 3] / x[1:]
+    z[0] = (out[0, 2], out[0, 1], out[0, 2], 0.0)
+    return z
+
+
+def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_iter):
+    """Multiple-shooting solve of a free/frictionless state (``fix`` = 1: t0, 2: p fixed) from
+    the scalar guess ``z = (lam0, t0, p)`` and the nodal profile ``prev_out`` of a neighbouring
+    state. Returns ``(status, z, iterations, residual, evals, nseg, out, x_star, rho_star)``."""
+    alpha, _beta, k, l, contact = case_args
+    h = nodes[0]
+    msub = substeps(lam, beta)
+    joints = joints_for(n, segment_cells(lam, h))
+    nseg = joints.size
+    x = np.concatenate([[0.0], nodes[:n]])
+    zn = _z_nodes(prev_out, x)
+    fv = z[fix]
+    sc = (z[0], z[2]) if fix == 1 else (z[0], z[1])
+    y = [sc[0], sc[1]]
+    for j in joints[1:]:
+        y.extend([*zn[j], sc[0], sc[1]])
+    y = np.array(y, dtype=float)
+    none = np.zeros((0, 4))
+    args = (fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub)
+
+    def F(yy):
+        st, r, _, _ = free_ms_residual(yy, *args, none)
+        return st, r
+
+    def J(yy, r, kl, ku):
+        return free_ms_jacobian(yy, r, kl, ku, *args)
+
+    st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter)
+    out = np.zeros((n + 1, 4))
+    _, _, xs, rs = free_ms_residual(y, *args, out)
+    zz = np.array(z, dtype=float)
+    zz[0] = y[0]
+    zz[2 if fix == 1 else 1] = y[1]
+    # shots in units of whole-interval integrations
+    return st, zz, it, res, evals / max(1, nseg) + it, nseg, out, xs, rs
+
+
+# ----------------------------------------------------------------------------------------------
+# locked-zone states: segment kernels (locked.shoot_locked split at nodes, sub-steps)
+
+
+@njit(cache=True)
+def _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0):
+    r0, s0, sp0 = _lock_eval(0.0, h, coef, R, xa, m)
+    lam0 = s0
+    q0 = p - k * (t0 - l)
+    w0 = dw_dlam1(lam0, lam0, alpha)
+    th1 = -q0 * lam0 * lam0 / (2.0 * w0)
+    eta = t0 + 0.5 * lam0 * th1 * x0 * x0
+    Y = w0 * th1
+    Pi = 0.5 * strain_energy(lam0, lam0, alpha) * x0 * x0
+    return eta, Y, Pi, lam0
+
+
+@njit(cache=True)
+def locked_segment(eta, Y, ja, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, msub, out):
+    """Locked-zone RK4 in ``u`` from node ``ja`` (0: the pole start of ``(t0, p)``) with the state
+    ``(eta, Y)`` to ``x_b`` (a node, or the edge); ``msub`` sub-steps per cell. ``out`` receives
+    ``(rho, eta, lam1, th)`` at the nodes reached (contact side). Returns
+    ``(status, eta, Y, Pi)``, ``Pi`` the energy of the segment."""
+    store = out.shape[0] > 0
+    if ja == 0:
+        eta, Y, Pi, lam0 = _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0)
+        u = x0 * x0
+        if store:
+            out[0, 0] = 0.0
+            out[0, 1] = t0
+            out[0, 2] = lam0
+            out[0, 3] = 0.0
+    else:
+        Pi = 0.0
+        u = (ja * h) ** 2
+    u_b = x_b * x_b
+    i = ja + 1
+    while True:
+        xi = i * h
+        target = xi * xi if xi < x_b else u_b
+        u_cell = xi * xi - ((i - 1) * h) ** 2
+        while u < target:
+            H = target - u
+            if i == 1 and H > u:
+                H = u
+            if msub > 1 and H > u_cell / msub:
+                H = u_cell / msub
+            eta, Y, dpi = _rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
+            Pi += dpi
+            u = u + H
+            if abs(u - target) < 1e-14 * target:
+                u = target
+            if not (math.isfinite(eta) and math.isfinite(Y)):
+                return BREAKDOWN, eta, Y, Pi
+        if xi <= x_b * (1.0 + 1e-14):
+            if store:
+                r, s, sp = _lock_eval(xi, h, coef, R, xa, m)
+                th = _lock_angle(xi, Y, s, r / xi, alpha)
+                out[i, 0] = r
+                out[i, 1] = eta
+                out[i, 2] = s / math.cos(th)
+                out[i, 3] = th
+            i += 1
+            if xi >= x_b * (1.0 - 1e-14):
+                break
+        else:
+            break
+    return OK, eta, Y, Pi
+
+
+@njit(cache=True)
+def locked_tail(eta, Y, x_edge, mode, s_plus, p, alpha, k, l, h, coef, R, xa, m, n, out):
+    """Edge and outer (free, no spring) zone of :func:`~.locked.shoot_locked` from the contact-side
+    state ``(eta, Y)`` at ``x_edge``. Returns ``(status, rho_f, eta_f, Pi, lam1_m, s, th_m, th_p,
+    V)``."""
+    store = out.shape[0] > 0
+    r, s, sp = _lock_eval(x_edge, h, coef, R, xa, m)
+    lam2 = r / x_edge
+    th_m = _lock_angle(x_edge, Y, s, lam2, alpha)
+    lam1_m = s / math.cos(th_m)
+    V = x_edge * x_edge * Y
+    if mode == 0:
+        sp_out = s
+        th_p = th_m
+    else:
+        sp_out = s_plus
+        th_p = _theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
+    z0, z1, z2, z3 = lam2, eta, sp_out / math.cos(th_p), th_p / x_edge
+    u = x_edge * x_edge
+    i = int(x_edge / h * (1.0 + 1e-14)) + 1
+    if (i - 1) * h > x_edge * (1.0 + 1e-14):
+        i -= 1
+    Pi = 0.0
+    while i <= n:
+        xi = i * h
+        target = xi * xi
+        while u < target:
+            x_next = min(xi, 1.1 * math.sqrt(u))
+            H = target - u if x_next >= xi else x_next * x_next - u
+            z0, z1, z2, z3, dpi = _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
+            Pi += dpi
+            u = u + H
+            if x_next >= xi:
+                u = target
+            if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3)):
+                return BREAKDOWN, 0.0, 0.0, Pi, lam1_m, s, th_m, th_p, V
+        if store:
+            out[i, 0] = xi * z0
+            out[i, 1] = z1
+            out[i, 2] = z2
+            out[i, 3] = xi * z3
+        i += 1
+    xf = math.sqrt(u)
+    return OK, xf * z0, z1, Pi, lam1_m, s, th_m, th_p, V
+
+
+# kinds of locked-zone state: unknown scalars S and the end rows
+NODE, SIDE, FIXED = 0, 1, 2
+
+
+@njit(cache=True)
+def _locked_params(y, seg, kind, pf, xf):
+    """``(t0, p, x_edge, s)`` carried by segment ``seg``: NODE ``S = (t0, p, s_j)`` (edge ``xf``),
+    SIDE ``(t0, x*, s*)`` at pressure ``pf``, FIXED ``(t0, s+)`` at ``pf``, edge ``xf``."""
+    m = 2 if kind == FIXED else 3
+    b = 0 if seg == 0 else m + (2 + m) * (seg - 1) + 2
+    if kind == NODE:
+        return y[b], y[b + 1], xf, y[b + 2]
+    if kind == SIDE:
+        return y[b], pf, y[b + 1], y[b + 2]
+    return y[b], pf, xf, y[b + 1]
+
+
+@njit(cache=True)
+def _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf, txs,
+                tss, npts, n, x0, msub, out):
+    """Segment ``seg``: ``(status, eta, Y, Pi, [tail results])``; the last segment includes the
+    edge and the outer zone. NODE/SIDE write the trial interval of the carried ``(x*, s)``."""
+    t0, p, x_edge, s = _locked_params(y, seg, kind, pf, xf)
+    m = 2 if kind == FIXED else 3
+    if kind != FIXED:
+        if x_edge <= xa[mf]:
+            return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        set_trial(coef, R, xa, mf, txs, tss, npts, s, x_edge)
+        mm = mf + 1
+        mode = 0
+    else:
+        mm = mf
+        mode = 1
+    if seg == 0:
+        eta, Y = 0.0, 0.0
+    else:
+        b = m + (2 + m) * (seg - 1)
+        eta, Y = y[b], y[b + 1]
+    last = seg == nseg - 1
+    xb = x_edge if last else joints[seg + 1] * h
+    st, eta, Y, Pi = locked_segment(eta, Y, joints[seg], xb, t0, p, alpha, k, l, h, coef, R, xa,
+                                    mm, x0, msub, out)
+    if st != OK or not last:
+        return st, eta, Y, Pi, 0.0, 0.0, 0.0, 0.0
+    eta_edge = eta
+    res = locked_tail(eta, Y, x_edge, mode, s, p, alpha, k, l, h, coef, R, xa, mm, n, out)
+    if res[0] != OK:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # eta_edge - l, rho_f - 1, eta_f, Pi (locked part + outer)
+    return OK, eta_edge, Y, Pi + res[3], eta_edge - l, res[1] - 1.0, res[2], 0.0
+
+
+@njit(cache=True)
+def locked_ms_residual(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf,
+                       txs, tss, npts, n, x0, msub, out):
+    """Joint mismatches and the end rows (NODE, SIDE: ``eta(x*) - l, rho_f - 1, eta_f``; FIXED:
+    ``rho_f - 1, eta_f``). Returns ``(status, F, Pi, eta_edge)``."""
+    m = 2 if kind == FIXED else 3
+    w = 2 + m
+    F = np.empty(y.shape[0])
+    Pi = 0.0
+    eta_edge = 0.0
+    for seg in range(nseg):
+        st, e, Y, pi, g0, g1, g2, _ = _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha,
+                                                  beta, k, l, h, coef, R, xa, mf, txs, tss, npts,
+                                                  n, x0, msub, out)
+        if st != OK:
+            return st, F, 0.0, 0.0
+        Pi += pi
+        if seg < nseg - 1:
+            b = m + w * seg
+            pb = 0 if seg == 0 else m + w * (seg - 1) + 2
+            F[w * seg] = y[b] - e
+            F[w * seg + 1] = y[b + 1] - Y
+            for q in range(m):
+                F[w * seg + 2 + q] = y[b + 2 + q] - y[pb + q]
+        else:
+            eta_edge = e
+            if kind == FIXED:
+                F[w * seg] = g1
+                F[w * seg + 1] = g2
+            else:
+                F[w * seg] = g0
+                F[w * seg + 1] = g1
+                F[w * seg + 2] = g2
+    return OK, F, Pi, eta_edge
+
+
+@njit(cache=True)
+def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R,
+                       xa, mf, txs, tss, npts, n, x0, msub):
+    m = 2 if kind == FIXED else 3
+    w = 2 + m
+    M = y.shape[0]
+    ab = np.zeros((kl + ku + 1, M))
+    none = np.zeros((0, 4))
+    evals = 0
+    for seg in range(nseg):
+        c0 = 0 if seg == 0 else m + w * (seg - 1)
+        ncol = m if seg == 0 else w
+        pc = c0 if seg == 0 else c0 + 2
+        base = _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa,
+                           mf, txs, tss, npts, n, x0, msub, none)
+        if base[0] != OK:
+            return False, ab, evals
+        row = w * seg
+        for jc in range(ncol):
+            c = c0 + jc
+            hj = 1e-7 * max(1.0, abs(y[c]))
+            yp = y.copy()
+            yp[c] += hj
+            pert = _locked_map(yp, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef,
+                               R, xa, mf, txs, tss, npts, n, x0, msub, none)
+            evals += 1
+            if pert[0] != OK:
+                yp[c] = y[c] - hj
+                hj = -hj
+                pert = _locked_map(yp, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h,
+                                   coef, R, xa, mf, txs, tss, npts, n, x0, msub, none)
+                evals += 1
+                if pert[0] != OK:
+                    return False, ab, evals
+            if seg < nseg - 1:
+                _put(ab, ku, row, c, -(pert[1] - base[1]) / hj)
+                _put(ab, ku, row + 1, c, -(pert[2] - base[2]) / hj)
+            elif kind == FIXED:
+                _put(ab, ku, row, c, (pert[5] - base[5]) / hj)
+                _put(ab, ku, row + 1, c, (pert[6] - base[6]) / hj)
+            else:
+                _put(ab, ku, row, c, (pert[4] - base[4]) / hj)
+                _put(ab, ku, row + 1, c, (pert[5] - base[5]) / hj)
+                _put(ab, ku, row + 2, c, (pert[6] - base[6]) / hj)
+        if seg < nseg - 1:
+            for q in range(m):
+                _put(ab, ku, row + 2 + q, pc + q, -1.0)
+            for q in range(w):
+                _put(ab, ku, row + q, m + w * seg + q, 1.0)
+    # restore the trial interval of the unperturbed state
+    _locked_map(y, nseg - 1, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf,
+                txs, tss, npts, n, x0, msub, none)
+    return True, ab, evals
+
+
+def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, prev_nodes, tol,
+                 max_iter):
+    """Multiple-shooting solve of a locked-zone state. ``S``: the scalar guess (NODE ``(t0, p,
+    s)``, SIDE ``(t0, x*, s)``, FIXED ``(t0, s+)``); ``lm_arrays = (coef, R, xa, mf, txs, tss,
+    npts)`` (``mf``: frozen intervals used; NODE/SIDE write the trial interval ``mf``);
+    ``cells`` per segment, ``msub`` sub-steps per cell; ``prev_nodes``: ``(eta, Y)`` at the nodes
+    of a neighbouring state (the joint guesses). Returns ``(status, S, iterations, residual,
+    evals, nseg, out, Pi, eta_edge)``."""
+    alpha, beta, k, l = case_args
+    coef, R, xa, mf, txs, tss, npts = lm_arrays
+    m = 2 if kind == FIXED else 3
+    x_edge = S[1] if kind == SIDE else xf
+    j_last = int(math.ceil(x_edge / h * (1.0 - 1e-12)))  # first node at or beyond the edge
+    joints = joints_for(j_last, cells)
+    nseg = joints.size
+    y = list(map(float, S))
+    for j in joints[1:]:
+        y.extend([prev_nodes[j, 0], prev_nodes[j, 1], *map(float, S)])
+    y = np.array(y, dtype=float)
+    none = np.zeros((0, 4))
+    args = (kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf, txs, tss, npts,
+            n, x0, msub)
+
+    def F(yy):
+        st, r, _, _ = locked_ms_residual(yy, *args, none)
+        return st, r
+
+    def J(yy, r, kl, ku):
+        return locked_ms_jacobian(yy, r, kl, ku, *args)
+
+    st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter)
+    out = np.zeros((n + 1, 4))
+    _, _, Pi, eta_edge = locked_ms_residual(y, *args, out)
+    return st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, Pi, eta_edge
+
+
+def locked_joint_values(out, h, alpha):
+    """``(eta, Y)`` at the nodes ``x_j = j h`` of a stored profile ``(rho, eta, lam1, th)``
+    (``Y = V/x^2 = W1(lam1, rho/x) sin th / x``; meaningful on the locked zone)."""
+    z = np.zeros((out.shape[0], 2))
+    z[:, 0] = out[:, 1]
+    x = np.arange(out.shape[0]) * h
+    x[0] = 1.0
+    lam2 = np.where(out[:, 0] > 0, out[:, 0] / x, out[:, 2])
+    w1 = dw_dlam1.py_func(out[:, 2], lam2, alpha)  # numpy, not compiled
+    z[:, 1] = w1 * np.sin(out[:, 3]) / x
+    return z
+
+
+# ----------------------------------------------------------------------------------------------
+# dispatch: the solvers' hooks (solvers.MembraneSolver._newton, adhesive.AdhesiveSolver)
+
+
+class StiffState:
+    """Per solver: nodal profile and contact extent of the last converged state (joint guesses,
+    selection rule), the nodal profiles of recent multiple-shooting solves (for the output), and
+    the largest number of segments used (the dataset attribute ``shooting``)."""
+
+    CACHE = 16
+
+    def __init__(self):
+        self.last_out = None
+        self.last_x = 0.0
+        self.cache: dict = {}
+        self.max_segments = 1
+        self.solves = {"single": 0, "multiple": 0}
+
+    def remember(self, key, value):
+        self.cache[key] = value
+        while len(self.cache) > self.CACHE:
+            self.cache.pop(next(iter(self.cache)))
+
+    def profile(self, state, out):
+        """``(status, x*, rho*)`` with ``out`` filled if ``state`` was solved by multiple
+        shooting, else ``(None, 0, 0)``."""
+        hit = self.cache.get((float(state.lam0), float(state.t0), float(state.p)))
+        if hit is None:
+            return None, 0.0, 0.0
+        out[:] = hit[0]
+        return OK, hit[1], hit[2]
+
+    @property
+    def attr(self) -> str:
+        return shooting_attr(self.max_segments)
+
+
+def solve_free_dispatch(solver, fix, z):
+    """``MembraneSolver._newton`` with the selection rule of the module docstring."""
+    from .integrator import shoot
+    c, s, rec = solver.case, solver.settings, solver._stiff
+    lam = growth_rate(c.k, float(z[0]), c.alpha) if c.contact == "frictionless" else 0.0
+    tried_single = False
+    if not use_multiple(lam, rec.last_x, c.beta):
+        st, zz, it, res, shots = solver._newton_single(fix, z)
+        tried_single = True
+        if st == OK:
+            rec.solves["single"] += 1
+            if lam / c.beta > GROWTH_SWITCH:  # could turn stiff: keep x* and the nodes
+                out = np.zeros((s.n + 1, 4))
+                r = shoot(zz[0], zz[1], zz[2], *solver._args(), solver.nodes, s.n, solver.x0,
+                          False, out)
+                if r[0] == OK:
+                    rec.last_out, rec.last_x = out, r[4]
+            return st, zz, it, res, shots
+        if not use_multiple(lam, 0.0, c.beta, single_failed=True):
+            return st, zz, it, res, shots
+        failed = (st, zz, it, res, shots)
+    prev = rec.last_out
+    if prev is None:
+        prev = np.zeros((s.n + 1, 4))
+        r = shoot(z[0], z[1], z[2], *solver._args(), solver.nodes, s.n, solver.x0, False, prev)
+        if r[0] != OK:
+            return failed if tried_single else solver._newton_single(fix, z)
+    st, zz, it, res, shots, nseg, out, xs, rs = solve_free(
+        fix, np.asarray(z, dtype=float), solver._args(), solver.nodes, s.n, solver.x0, lam,
+        c.beta, prev, s.residual_tol, s.newton_max_iter)
+    if st != OK:
+        return failed if tried_single else solver._newton_single(fix, z)
+    rec.solves["multiple"] += 1
+    rec.max_segments = max(rec.max_segments, nseg)
+    rec.last_out, rec.last_x = out, xs
+    rec.remember((float(zz[0]), float(zz[1]), float(zz[2])), (out, xs, rs))
+    return st, zz, it, res, int(round(shots))
+
+
+def _locked_arrays(lm, kind):
+    txs, tss, npts = lm.stencil(0.0)
+    return (lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts)
+
+
+def _locked_key(t0, p, x_edge, mode, s_plus):
+    return (float(t0), float(p), float(x_edge), int(mode), float(s_plus) if mode else 0.0)
+
+
+def _locked_state_of(kind, S, pf, xf):
+    """``(t0, p, x_edge, mode, s_plus)`` of a solved locked-zone state."""
+    if kind == NODE:
+        return S[0], S[1], xf, 0, 0.0
+    if kind == SIDE:
+        return S[0], pf, S[1], 0, 0.0
+    return S[0], pf, xf, 1, S[1]
+
+
+def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
+    """Solve a locked-zone state (kind NODE ``(t0, p, s)`` at edge ``xf``, SIDE ``(t0, x*, s)``
+    at pressure ``pf``, FIXED ``(t0, s+)`` at ``pf``, edge ``xf``) by single shooting
+    (``single()`` -> ``(status, S, iterations, residual)``) or multiple shooting (rule of the
+    module docstring, ``x*`` the edge). Returns ``(status, S, iterations, residual)``."""
+    c, s = solver.case, solver.settings
+    rec = solver._stiff
+    lam = growth_rate(c.k, float(lm.nodes_s[0]), c.alpha)
+    x_edge = float(guess[1]) if kind == SIDE else float(xf)
+    tried = None
+    if not use_multiple(lam, x_edge, c.beta):
+        tried = single()
+        if tried[0] == OK:
+            rec.solves["single"] += 1
+            if lam / c.beta > GROWTH_SWITCH:  # could turn stiff: keep the nodes
+                st, _S, _i, _r, _e, _n, out, _pi, _ee = _locked_solve(
+                    solver, kind, lm, tried[1], pf, xf, lam, None, max_iter=0)
+                if st in (OK, NOT_CONVERGED):
+                    rec.last_out = out
+            return tried
+        if not use_multiple(lam, 0.0, c.beta, single_failed=True):
+            return tried
+    prev = rec.last_out
+    if prev is None:
+        return tried if tried is not None else single()
+    st, S, it, res, evals, nseg, out, Pi, eta_edge = _locked_solve(
+        solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, lam, prev, s.newton_max_iter)
+    if st != OK:
+        return tried if tried is not None else single()
+    rec.solves["multiple"] += 1
+    rec.max_segments = max(rec.max_segments, nseg)
+    rec.last_out = out
+    t0, p, xe, mode, sp = _locked_state_of(kind, S, pf, xf)
+    rec.remember(_locked_key(t0, p, xe, mode, sp), (out, Pi, eta_edge))
+    return OK, S, it, res
+
+
+def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter):
+    c, s = solver.case, solver.settings
+    if prev_out is None:  # one segment: the nodal profile of a (single-shot) solution
+        prev_nodes = np.zeros((s.n + 1, 2))
+        lam_use = 0.0
+    else:
+        prev_nodes = locked_joint_values(prev_out, solver.h, c.alpha)
+        lam_use = lam
+    if lam_use == 0.0:
+        return _solve_locked_with(kind, S, pf, xf, _locked_arrays(lm, kind), solver, 1 << 30, 1,
+                                  prev_nodes, max_iter)
+    return _solve_locked_with(kind, S, pf, xf, _locked_arrays(lm, kind), solver,
+                              segment_cells(lam, solver.h), substeps(lam, c.beta), prev_nodes,
+                              max_iter)
+
+
+def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes, max_iter):
+    c, s = solver.case, solver.settings
+    return solve_locked(kind, S, pf, xf, arrays, (c.alpha, c.beta, c.k, c.l), solver.h, s.n,
+                        solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter)
+
+
+def locked_profile(solver, t0, p, x_edge, mode, s_plus):
+    """``(out, Pi, eta_edge)`` of a locked-zone state solved by multiple shooting, or None."""
+    return solver._stiff.cache.get(_locked_key(t0, p, x_edge, mode, s_plus))
