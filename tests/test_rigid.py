@@ -425,3 +425,155 @@ def test_winkler_approaches_rigid(case, settings, inflation, deflated):
         assert 0.3 < orders[q] < 0.8, (q, orders[q])
     # G per deformed contact-side length tends to G_rigid cos(th^-), not G_rigid
     assert abs(rows[1]["G"]) < 0.5 * abs(deflated.G - G_lim)
+
+
+# ----------------------------------------------------------------------------------------------
+# k = inf through the public API and the configuration
+
+
+API_N = 60
+
+
+@pytest.fixture(scope="module")
+def api():
+    """Every stage through the public API at k = inf, and the rigid.py states to compare with."""
+    from membrane_contact import Case, Settings, contact_onset, deflate, inflate, peel_sweep
+
+    s = Settings(n=API_N)
+    fric = Case(ALPHA, BETA, math.inf, L, "frictionless", "api-fric")
+    adh = Case(ALPHA, BETA, math.inf, L, "adhesive", "api-adh")
+    a = inflate(adh, s, [1.0, P_END - 1.0, P_END])
+    return SimpleNamespace(
+        settings=s, fric=fric, adh=adh, onset=contact_onset(fric, s),
+        f=inflate(fric, s, [1.0, P_FRIC]), a=a,
+        d=deflate(a, s, [2.0, P_DEF], peel_dx=0.02),
+        pk=peel_sweep(a, s, [P_DEF, P_END - 0.5], n_extent=8, x_min_frac=0.3),
+        inf=rigid.adhesive_inflation(adh, s, [1.0, P_END - 1.0, P_END], P_END))
+
+
+def test_api_rigid_datasets_follow_the_schema(api):
+    from membrane_contact import datasets
+
+    for ds in (api.f, api.a, api.d, api.pk):
+        datasets.check(ds)
+        assert math.isinf(ds.attrs["k"])
+    for ds in (api.f, api.a, api.d):
+        assert set(datasets.VARIABLES) - {"x", "X", "step"} - set(ds.variables) <= (
+            set() if ds.attrs["contact"] == "adhesive" else {"lock_x", "lock_s", "rho_lock"})
+    assert {v for v in datasets.PEEL_VARIABLES} <= set(api.pk.variables)
+    assert np.isclose(api.onset, api.f.attrs["p_onset"], rtol=1e-12, atol=0)
+    assert np.isclose(api.onset, rigid.onset_state(api.fric, api.settings).p, rtol=1e-12)
+
+
+def test_api_rigid_listed_states_are_the_rigid_states(api):
+    from membrane_contact import datasets
+
+    s = api.settings
+    fr = rigid.frictionless_state(api.fric, s, P_FRIC)
+    st = datasets.at_pressure(api.f, P_FRIC)
+    assert abs(float(st.rho_star) - fr.rho_star) < 1e-9 and float(st.t0) == L
+    assert abs(float(st.lam0) - fr.lam0) < 1e-9 and abs(float(st.x_star) - fr.x_star) < 1e-9
+    free = datasets.at_pressure(api.f, 1.0)
+    fs = rigid.free_state(api.fric, s, p=1.0)
+    assert abs(float(free.t0) - fs.t0) < 1e-9 and float(free.x_star) == 0.0
+    for p in (P_END - 1.0, P_END):
+        st = datasets.at_pressure(api.a, p)
+        ref = [q for q in api.inf.states if q.p == p][0]
+        assert abs(float(st.x_star) - ref.x_star) < 1e-9
+        assert abs(float(st.rho_star) - ref.rho_star) < 1e-9
+    # the locked map round trip: the rebuilt map is the inflation's map
+    lm = rigid.RigidLockedMap.from_dataset(api.a, api.adh, s)
+    xx = np.linspace(0, api.inf.x_end, 37)
+    assert np.max(np.abs(lm(xx) - api.inf.locked_map(xx))) < 1e-9
+    ref_d = rigid.adhesive_deflation(api.inf, [2.0, P_DEF])
+    for p, ref in zip((2.0, P_DEF), ref_d):
+        sel = api.d.isel(step=np.flatnonzero((api.d.kind.values == 1)
+                                             & np.isclose(api.d.p.values, p)))
+        assert sel.sizes["step"] == 1
+        st = sel.isel(step=0)
+        assert abs(float(st.edge_line_force) - ref.edge.line_force) < 1e-8
+        assert abs(float(st.rho_star) - ref.rho_star) < 1e-12
+        # the next state is its partner peeled by peel_dx
+        nxt = api.d.isel(step=int(sel.step.values[0]) + 1)
+        assert int(nxt.kind) == 4 and abs(float(nxt.x_star) - (ref.x_star - 0.02)) < 1e-12
+
+
+def test_api_rigid_profiles_are_equilibria(api):
+    """The stored profiles: flat zone at eta = l with sigma = -p, the clamp conditions, the
+    stress resultants of the law written here, and the vertical balance of the free zone (the
+    line force the dataset declares carries the difference at the edge)."""
+    from membrane_contact import datasets
+
+    for ds, p in ((api.f, P_FRIC), (api.a, P_END), (api.d, P_DEF)):
+        st = datasets.at_pressure(ds, p)
+        x, rho, eta, lam1, lam2 = (st[v].values for v in ("x", "rho", "eta", "lam1", "lam2"))
+        xs = float(st.x_star)
+        on = x <= xs
+        assert np.all(eta[on] == L) and np.all(st.sigma.values[on] == -p)
+        assert np.all(st.sigma.values[~on] == 0.0)
+        assert abs(rho[-1] - 1.0) < 1e-6 and abs(eta[-1]) < 1e-6
+        assert np.allclose(st.t1.values, W1(lam1, lam2) / lam2, rtol=1e-12)
+        assert np.allclose(st.t2.values, W2(lam1, lam2) / lam1, rtol=1e-12)
+        # free zone: between two grid nodes above the edge, (x W1 sin th) changes by -p rho d rho
+        i = np.flatnonzero(~on)[[0, -1]]
+        th = np.arcsin(np.gradient(eta, x) / lam1)  # one-sided near the ends: not used there
+        V = x * W1(lam1, lam2) * np.sin(th)
+        j0, j1 = i[0] + 2, i[1] - 2
+        assert abs((V[j1] - V[j0]) + 0.5 * p * (rho[j1]**2 - rho[j0]**2)) < 5e-3
+    f = datasets.at_pressure(api.f, P_FRIC)
+    assert np.allclose(f.lam1.values[f.x.values <= float(f.x_star)], float(f.lam0), rtol=0,
+                       atol=1e-14)
+    assert float(datasets.at_pressure(api.d, P_DEF).edge_line_force) > 0
+
+
+def test_api_rigid_peel_G_is_the_closed_form(api):
+    """peel_sweep at k = inf: G from the stored edge quantities by the closed form written here,
+    G_fd (energy differences) agrees, G vanishes at the inflation extent above onset."""
+    from scipy.optimize import brentq
+
+    pk = api.pk
+    for i in range(pk.sizes["point"]):
+        xs, sp, F = float(pk.x_star[i]), float(pk.s_plus[i]), float(pk.edge_line_force[i])
+        lam2 = float(pk.rho_star[i]) / xs
+        lm_ = float(pk.lam1_contact[i])
+        # the free-side edge state from the stored slope rho'+ = lam1+ cos th+ and line force
+        # F = -t1+ sin th+, solved here
+        f = lambda t: W1(sp / math.cos(t), lam2) / lam2 * math.sin(t) + F
+        thp = 0.0 if F == 0.0 else brentq(f, *((-1.5, 0.0) if F > 0 else (0.0, 1.5)),
+                                          xtol=1e-15)
+        l1p = sp / math.cos(thp)
+        G_here = ((wden(lm_, lam2) - wden(l1p, lam2)) / (lm_ * lam2)
+                  + W1(l1p, lam2) / lam2 * (l1p / lm_ - math.cos(thp)))
+        assert abs(float(pk.G[i]) - G_here) < 1e-9
+        # the energy route carries the free-zone grid error of small zones (n = 60: ~1e-4 at
+        # x* = 0.1; it falls as ~h^4, tests above at n = 120: 1e-6)
+        assert abs(float(pk.G_fd[i]) - G_here) < 1e-3 * max(1.0, abs(G_here)), (i, xs)
+    above = pk.above_onset.values == 1
+    assert above.any() and np.all(np.abs(pk.G_at_inflation.values[above]) < 1e-7)
+    assert np.all(pk.rho_star_inflation.values[above] > 0)
+    assert "deformed contact" in pk.attrs["G_definition"]
+
+
+def test_config_panel_with_k_inf_validates():
+    """``k: .inf`` on a figure panel and in ``defaults`` passes the workflow's config validation,
+    reaches the run specs as inf and survives the rules' JSON arguments; NaN does not."""
+    import json
+    from pathlib import Path
+
+    import yaml
+
+    from membrane_contact import config as C
+
+    root = Path(__file__).resolve().parents[1]
+    schema = root / "workflow" / "schemas" / "config.schema.yaml"
+    cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    cfg["figures"]["fig03"]["panels"]["a"]["k"] = yaml.safe_load("k: .inf")["k"]
+    cfg["defaults"]["k"] = yaml.safe_load(".inf")
+    out = C.validate(cfg, schema)
+    runs = C.runs_for(out, ["fig03", "fig05"])
+    assert math.isinf(runs["fig03a"]["case"]["k"]) and math.isinf(runs["fig05a"]["case"]["k"])
+    spec = json.loads(json.dumps(C.canonical(C.stage_runs(out, "fig03", "inflation"))))
+    assert math.isinf(spec["fig03a"]["case"]["k"])
+    cfg["figures"]["fig03"]["panels"]["a"]["k"] = math.nan
+    with pytest.raises(C.ConfigError, match="fig03.panels.a.k"):
+        C.validate(cfg, schema)

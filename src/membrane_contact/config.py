@@ -221,9 +221,11 @@ def _check_physics(cfg: dict) -> None:
                 if stage in ("deflation", "peel") and eff["contact"] != "adhesive":
                     raise _err(where + ["contact"], f"must be adhesive with stage {stage}",
                                eff["contact"])
-                for key in ("alpha", "beta", "k", "l"):
+                for key in ("alpha", "beta", "l"):  # k: .inf is the rigid substrate (rigid.py)
                     if not math.isfinite(float(eff[key])):
                         raise _err(where + [key], "must be finite", eff[key])
+                if math.isnan(float(eff.get("k", 0.0))):
+                    raise _err(where + ["k"], "must be a number >= 0 (.inf: rigid)", eff["k"])
 
 
 def _effective(cfg: Mapping, panel: Mapping, curve: Mapping | None = None) -> dict:

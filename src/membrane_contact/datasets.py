@@ -44,7 +44,11 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "lam2": (("step", "x"), "1", "circumferential principal stretch"),
     "t1": (("step", "x"), "1", "meridional stress resultant T1/(C1 h)"),
     "t2": (("step", "x"), "1", "circumferential stress resultant T2/(C1 h)"),
-    "sigma": (("step", "x"), "1", "contact stress -k (eta - l) on the contact zone (eq. 26)"),
+    "sigma": (("step", "x"), "1", "contact stress -k (eta - l) on the contact zone (eq. 26); "
+                                  "-p on a rigid (k = inf) zone"),
+    "edge_line_force": (("step",), "1", "rigid substrate (k = inf) only: line force per unit "
+                                        "deformed edge length at the contact edge, -t1+ sin th+ "
+                                        "(tensile > 0; rigid.py)"),
     # adhesive runs: the locked map of the end state (deflation and peeling start from it)
     "lock_x": (("lock",), "1", "material radius of the locked-map nodes"),
     "lock_s": (("lock",), "1", "slope d rho_lock/dx at the locked-map nodes"),
@@ -64,6 +68,8 @@ PEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "Pi": (("point",), "1", "total potential energy / (2 pi C1 h Rf^2) (eqs. 9, 10)"),
     "G": (("point",), "1", "energy release rate per deformed area / (C1 h), edge formula (eq. 25, dS -> 0)"),
     "G_fd": (("point",), "1", "energy release rate from energy differences, Richardson in dS (eq. 25)"),
+    "edge_line_force": (("point",), "1", "rigid substrate (k = inf) only: edge line force per "
+                                         "unit deformed length, -t1+ sin th+ (tensile > 0)"),
     "q_x_star": (("pressure",), "1", "material radius of the pull-off point (min of G)"),
     "q_rho_star": (("pressure",), "1", "contact radius of the pull-off point (min of G)"),
     "q_G": (("pressure",), "1", "energy release rate at the pull-off point"),

@@ -184,7 +184,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .jit import njit
-from .physics import dw_dlam1, pole_series, rhs_free, strain_energy
+from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
+from .types import Kind, Profile, SolveError
 
 __all__ = [
     "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
@@ -199,8 +200,9 @@ _REASON = {BREAKDOWN: "integration broke down (non-finite state or non-positive 
            FOLDING: "meridian folding (rho' <= 0)"}
 
 
-class RigidError(RuntimeError):
-    """A rigid-substrate state failed; the message names the case and the physical reason."""
+class RigidError(SolveError):
+    """A rigid-substrate state failed; the message names the case and the physical reason (a
+    :class:`~membrane_contact.types.SolveError`, so callers of the API catch one type)."""
 
 
 def is_rigid(case) -> bool:
@@ -261,14 +263,13 @@ def _check(x, z0, z2, z3, alpha):
 
 
 @njit(cache=True)
-def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
-    """Integrate the free zone from ``x = xa`` with state ``(lam2, eta, lam1, T)`` to ``1/beta``.
+def shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out):
+    """Integrate the free zone from ``x = xa`` with state ``(lam2, eta, lam1, T)`` through the
+    increasing ``nodes`` (all ``> xa``; the last is the end).
 
-    ``n`` uniform cells in ``x``; ``out`` is ``(n + 1, 5)`` (filled with ``x, rho, eta, lam1, th``
-    at the nodes) or ``(0, 5)``. Returns ``status, rho(1/beta), eta(1/beta), Pi_free, x_fail``.
+    ``out`` is ``(len(nodes) + 1, 5)`` (filled with ``x, rho, eta, lam1, th`` at ``xa`` and the
+    nodes) or ``(0, 5)``. Returns ``status, rho(end), eta(end), Pi_free, x_fail``.
     """
-    xb = 1.0 / beta
-    hx = (xb - xa) / n
     u = xa * xa
     pi = 0.0
     store = out.shape[0] > 0
@@ -281,8 +282,9 @@ def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
         out[0, 2] = z1
         out[0, 3] = z2
         out[0, 4] = xa * z3
-    for i in range(1, n + 1):
-        xe = xb if i == n else xa + i * hx
+    xe = xa
+    for i in range(nodes.shape[0]):
+        xe = nodes[i]
         ue = xe * xe
         for _ in range(200):
             if u >= ue:
@@ -302,12 +304,28 @@ def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
         if st != OK:
             return st, 0.0, 0.0, 0.0, xe
         if store:
-            out[i, 0] = xe
-            out[i, 1] = xe * z0
-            out[i, 2] = z1
-            out[i, 3] = z2
-            out[i, 4] = xe * z3
-    return OK, xb * z0, z1, pi, xb
+            out[i + 1, 0] = xe
+            out[i + 1, 1] = xe * z0
+            out[i + 1, 2] = z1
+            out[i + 1, 3] = z2
+            out[i + 1, 4] = xe * z3
+    return OK, xe * z0, z1, pi, xe
+
+
+@njit(cache=True)
+def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
+    """Integrate the free zone from ``x = xa`` with state ``(lam2, eta, lam1, T)`` to ``1/beta``.
+
+    ``n`` uniform cells in ``x`` (:func:`shoot_nodes`); ``out`` is ``(n + 1, 5)`` (filled with
+    ``x, rho, eta, lam1, th`` at the nodes) or ``(0, 5)``. Returns ``status, rho(1/beta),
+    eta(1/beta), Pi_free, x_fail``.
+    """
+    xb = 1.0 / beta
+    hx = (xb - xa) / n
+    nodes = np.empty(n)
+    for i in range(1, n + 1):
+        nodes[i - 1] = xb if i == n else xa + i * hx
+    return shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -593,6 +611,26 @@ class RigidLockedMap:
     @property
     def x_end(self) -> float:
         return float(self.x[-1])
+
+    # the names the run datasets store (runs._steps_dataset: lock_x, lock_s, rho_lock, lock_h)
+    @property
+    def nodes_x(self) -> list:
+        return self.x.tolist()
+
+    @property
+    def nodes_s(self) -> list:
+        return self.s.tolist()
+
+    @property
+    def h(self) -> float:
+        """Step of the edge march (the last node may be closer: the end state)."""
+        return float(self.x[1] - self.x[0]) if len(self.x) > 2 else float(self.x[-1])
+
+    @classmethod
+    def from_dataset(cls, ds, case, settings) -> "RigidLockedMap":
+        """The locked map an adhesive rigid inflation dataset stores (its nodes ``lock_x``,
+        ``rho_lock``, ``lock_s``: the Hermite data itself, so the rebuilt map is the same)."""
+        return cls(case, settings, ds["lock_x"].values, ds["rho_lock"].values, ds["lock_s"].values)
 
     def _eval(self, x):
         x = np.atleast_1d(np.asarray(x, dtype=float))
@@ -912,3 +950,404 @@ def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[r[0]]}")
     return out
 
+
+
+# ----------------------------------------------------------------------------------------------
+# the runs of the public API at k = inf (runs.contact_onset / inflate / deflate / peel_sweep
+# dispatch here; runs._steps_dataset and runs._dataset build the datasets, same schema)
+#
+# Profiles are on the material grid x_i = i/(beta n) of every run dataset: the flat zone
+# x_i <= x* from its closed form (frictionless: rho = lam0 x; adhesive: rho = r(x)), the free zone
+# integrated from the edge state through the grid nodes above x* (the states themselves are
+# solved on n uniform cells of [x*, 1/beta], so the grid profile meets the clamp to the RK4 error
+# of that grid, not to the residual). sigma = -p on the zone (the distributed reaction, q = 0);
+# the edge line force is the declared variable ``edge_line_force``.
+
+
+class RunStep(NamedTuple):
+    """One state of a rigid run, with the fields of ``runs.Step``."""
+
+    kind: Kind
+    p: float
+    t0: float
+    lam0: float
+    iterations: int
+    residual: float
+    profile: Profile
+
+
+class RigidRun(NamedTuple):
+    """What :mod:`membrane_contact.runs` turns into a dataset."""
+
+    case: object
+    steps: list
+    attrs: dict
+    locked_map: object  # RigidLockedMap or None
+    extra: dict         # further per-step variables (edge_line_force)
+
+
+def _grid(case, settings) -> np.ndarray:
+    n = _num(settings)[0]
+    return np.arange(n + 1, dtype=float) / (case.beta * n)
+
+
+def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None):
+    """A state on the material grid. Free: ``lam0`` and ``t0`` (pole series at ``x0``).
+    Contact: ``flat(x) -> (rho, lam1)`` on ``[0, x*]`` and ``edge = (rho*, lam1+, th+)``."""
+    x = _grid(case, settings)
+    n, x0f = _num(settings)[:2]
+    rho, eta, lam1, th = (np.zeros_like(x) for _ in range(4))
+    if x_star <= 0.0 and p == 0.0:  # the flat (pre-stretched) start
+        lam = np.full_like(x, case.beta)
+        t1, t2 = stress_resultants.py_func(lam, lam, case.alpha)
+        return Profile(x, case.beta * x, np.zeros_like(x), lam, lam.copy(), np.zeros_like(x),
+                       t1, t2, np.zeros_like(x), 0.0, 0.0, 0.0)
+    if x_star <= 0.0:
+        x0 = x0f / (case.beta * n)
+        r0, e0, l0, th0 = pole_series(x0, lam0, t0, p, case.alpha)
+        xa, start, above = x0, (r0 / x0, e0, l0, th0 / x0), np.arange(1, n + 1)
+        rho[0], eta[0], lam1[0] = 0.0, t0, lam0
+    else:
+        above = np.flatnonzero(x > x_star * (1.0 + 1e-14))
+        on = np.setdiff1d(np.arange(n + 1), above)
+        rho[on], lam1[on] = flat(x[on])
+        eta[on] = case.l
+        rs, l1, tp = edge
+        xa, start = x_star, (rs / x_star, case.l, l1, tp / x_star)
+    out = np.zeros((len(above) + 1, 5))
+    st = shoot_nodes(xa, x[above], *start, p, case.alpha, out)[0]
+    if st != OK:
+        raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[st]}")
+    rho[above], eta[above], lam1[above], th[above] = out[1:, 1], out[1:, 2], out[1:, 3], \
+        out[1:, 4]
+    lam2 = np.empty_like(x)
+    lam2[1:] = rho[1:] / x[1:]
+    lam2[0] = lam1[0]
+    t1, t2 = stress_resultants.py_func(lam1, lam2, case.alpha)
+    sigma = np.zeros_like(x)
+    if x_star > 0.0:
+        sigma[x <= x_star * (1.0 + 1e-14)] = -p
+        return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, x_star, float(edge[0]),
+                       case.l)
+    return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, 0.0, 0.0, 0.0)
+
+
+def _residual(case, settings, p, xs, rs, l1, tp):
+    """Max-norm of the clamp residual of a contact state on its solve grid."""
+    r = _shoot_from(case, _num(settings)[0], xs, rs, l1, tp, p)
+    return max(abs(r[1] - 1.0), abs(r[2]))
+
+
+def _locked_flat(lm):
+    def flat(x):
+        x = np.asarray(x, dtype=float)
+        return lm(x), lm.slope(x)
+    return flat
+
+
+def _free_path(case, settings, pressures, p_end, path_step):
+    """Free states from the flat start, in pole height ``t0`` up to ``l`` (the onset), through
+    the listed pressures below the onset; stops at ``p_end`` if the path reaches it first.
+
+    Returns ``(steps, onset FreeState or None)``."""
+    flat = free_state(case, settings, p=0.0)
+    steps = [RunStep(Kind.LISTED if 0.0 in pressures else Kind.FLAT, 0.0, 0.0, flat.lam0, 0, 0.0,
+                     _profile(case, settings, 0.0, 0.0, lam0=flat.lam0))]
+    todo = sorted(q for q in pressures if q > 0.0)
+    m = max(2, int(math.ceil(1.0 / path_step)))
+    prev = flat
+    for j in range(1, m + 1):
+        t0 = case.l * j / m
+        cur = free_state(case, settings, t0=t0, guess=None if j == 1 else (prev.lam0, prev.p))
+        for q in [q for q in todo + [p_end] if prev.p < q <= cur.p]:
+            f = (q - prev.p) / (cur.p - prev.p)
+            fs = free_state(case, settings, p=q, guess=(prev.lam0 + f * (cur.lam0 - prev.lam0),
+                                                        prev.t0 + f * (cur.t0 - prev.t0)))
+            listed = q in todo
+            steps.append(RunStep(Kind.LISTED if listed else Kind.PATH, q, fs.t0, fs.lam0,
+                                 fs.iterations, fs.residual,
+                                 _profile(case, settings, q, fs.t0, lam0=fs.lam0)))
+            if listed:
+                todo.remove(q)
+            if q == p_end:
+                return steps, None
+        steps.append(RunStep(Kind.ONSET if j == m else Kind.PATH, cur.p, cur.t0, cur.lam0,
+                             cur.iterations, cur.residual,
+                             _profile(case, settings, cur.p, cur.t0, lam0=cur.lam0)))
+        prev = cur
+    return steps, prev
+
+
+def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
+    """Rigid inflation (``contact`` frictionless or adhesive): the free path to the onset, then
+    the contact path in the edge ``x*`` (frictionless: :func:`frictionless_state`; adhesive: the
+    history march of :func:`adhesive_inflation`, whose nodes are the path states)."""
+    pressures = sorted(float(p) for p in pressures)
+    p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
+    path_step = float(getattr(settings, "path_step", 0.02))
+    n, _, tol, mi = _num(settings)
+    xb = 1.0 / case.beta
+    steps, on = _free_path(case, settings, pressures, p_end, path_step)
+    attrs = dict(p_onset=on.p if on else -1.0, listed_pressures=pressures, p_end=p_end,
+                 substrate="rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge "
+                           "line force in edge_line_force (rigid.py)")
+    lm = None
+    if case.contact == "adhesive":
+        if on is None:
+            raise RigidError(f"{_describe(case)}: adhesive run ends at p={p_end} before contact "
+                             f"onset")
+        inf = adhesive_inflation(case, settings, pressures, p_end)
+        lm = inf.locked_map
+        flat = _locked_flat(lm)
+        rows = [(x, r, s, p, Kind.PATH, 0) for x, r, s, p in
+                zip(lm.x[1:-1], lm.r[1:-1], lm.s[1:-1], inf.nodes_p[1:-1])]
+        rows += [(st.x_star, st.rho_star, st.s, st.p, Kind.LISTED, 1) for st in inf.states
+                 if st.kind == "contact" and st.p < p_end]
+        end_kind = Kind.LISTED if p_end in pressures else Kind.PATH
+        rows.sort(key=lambda r: (r[0], r[5]))
+        rows.append((lm.x_end, float(lm.r[-1]), float(lm.s[-1]), p_end, end_kind, 1))
+        for xs, rs, ss, p, kind, _ in rows:
+            steps.append(RunStep(kind, p, case.l, inf.lam0_onset, 0,
+                                 _residual(case, settings, p, xs, rs, ss, 0.0),
+                                 _profile(case, settings, p, case.l, xs, flat, (rs, ss, 0.0))))
+    elif on is not None:
+        todo = [q for q in pressures if q > on.p]
+        prev = (on.lam0, on.p, 0.0)  # (lam0, p, x*)
+        dx = path_step * xb
+        j = 0
+        while True:
+            j += 1
+            xs = j * dx
+            if xs >= xb:
+                raise RigidError(f"{_describe(case)}: frictionless: the contact zone reached the "
+                                 f"clamp before p={p_end:.6g}")
+            z, it, res = _newton(lambda z: _fric_at(case, n, xs, z), prev[:2], tol, mi,
+                                 f"frictionless state x*={xs:.6g}", case)
+            cur = (float(z[0]), float(z[1]), xs)
+            done = False
+            for q in [q for q in todo + [p_end] if prev[1] < q <= cur[1]]:
+                f = (q - prev[1]) / (cur[1] - prev[1])
+                fs = frictionless_state(case, settings, q, guess=(
+                    prev[0] + f * (cur[0] - prev[0]), prev[2] + f * (cur[2] - prev[2])))
+                listed = q in todo
+                steps.append(_fric_step(case, settings, fs, Kind.LISTED if listed else Kind.PATH))
+                if listed:
+                    todo.remove(q)
+                done = done or q == p_end
+            if done:
+                break
+            steps.append(_fric_step(case, settings, FrictionlessState(
+                cur[1], cur[0], xs, cur[0] * xs, case.l, -cur[1], 0.0, it, res), Kind.PATH))
+            prev = cur
+    extra = {"edge_line_force": np.zeros(len(steps))}
+    return RigidRun(case, steps, attrs, lm, extra)
+
+
+def _fric_at(case, n, xs, z):
+    r = _shoot_from(case, n, xs, z[0] * xs, z[0], 0.0, z[1])
+    return r[0], np.array([r[1] - 1.0, r[2]])
+
+
+def _fric_step(case, settings, fs, kind):
+    lam0 = fs.lam0
+    prof = _profile(case, settings, fs.p, case.l, fs.x_star,
+                    lambda x: (lam0 * x, np.full_like(x, lam0)), (fs.rho_star, lam0, 0.0))
+    return RunStep(kind, fs.p, case.l, lam0, fs.iterations, fs.residual, prof)
+
+
+def parent_of(inflation, settings, stage, name=None):
+    """``(case, locked map)`` of the rigid adhesive ``inflation`` dataset a deflation or peel
+    run starts from (its stored nodes, :meth:`RigidLockedMap.from_dataset`)."""
+    from .types import Case
+
+    if inflation.attrs.get("contact") != "adhesive" or inflation.attrs.get("stage") != "inflation":
+        raise ValueError(f"{stage} needs an adhesive inflation dataset")
+    if _num(settings)[0] != int(inflation.attrs["n_grid"]):
+        raise ValueError(f"{stage} must use the inflation's grid (solver.n)")
+    case = Case.from_attrs(inflation.attrs, name)
+    return case, RigidLockedMap.from_dataset(inflation, case, settings)
+
+
+def _fixed_step(case, settings, lm, st, kind):
+    return RunStep(kind, st.p, case.l, float(lm.s[0]), st.iterations, st.residual,
+                   _profile(case, settings, st.p, case.l, st.x_star, _locked_flat(lm),
+                            (st.rho_star, st.lam1_plus, st.th_plus)))
+
+
+def deflation_run(inflation, settings, pressures, p_start=None, dp_max=0.1, peel_dx=None,
+                  name=None) -> RigidRun:
+    """Rigid deflation of the fixed locked zone (runs.deflate's arguments and kinds): each state
+    :func:`fixed_zone_state`; with ``peel_dx`` each listed state is followed by its partner
+    peeled to ``x* - peel_dx`` (``Kind.PEELED``)."""
+    case, lm = parent_of(inflation, settings, "deflation", name)
+    p_end = float(inflation.attrs["p_end"])
+    p_start = p_end if p_start is None else p_start
+    if not np.isclose(p_end, p_start, rtol=1e-9, atol=0.0):
+        raise ValueError(f"p_start={p_start} must be the inflation's end pressure {p_end} (its "
+                         f"locked map)")
+    pressures = sorted((float(p) for p in pressures), reverse=True)
+    if pressures and pressures[0] > p_start:
+        raise ValueError(f"deflation pressures must be <= p_start={p_start}")
+    stops = [p_start]
+    for q in pressures:
+        if q < stops[-1]:
+            nsub = max(1, int(math.ceil((stops[-1] - q) / dp_max - 1e-12)))
+            stops.extend(np.linspace(stops[-1], q, nsub + 1)[1:].tolist())
+    listed = set(pressures)
+    guess = np.array([float(lm.s[-1]), 0.0])
+    steps, force = [], []
+    for i, p in enumerate(stops):
+        st = fixed_zone_state(lm, p, guess)
+        guess = np.array([st.lam1_plus, st.th_plus])
+        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
+            else Kind.PATH
+        steps.append(_fixed_step(case, settings, lm, st, kind))
+        force.append(st.edge.line_force)
+        if peel_dx and kind == Kind.LISTED:
+            xp = lm.x_end - peel_dx
+            if xp <= 0.0:
+                raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
+            sp = fixed_zone_state(lm, p, guess, x_edge=xp)
+            steps.append(_fixed_step(case, settings, lm, sp, Kind.PEELED))
+            force.append(sp.edge.line_force)
+    t0 = case.l
+    attrs = dict(p_onset=float(inflation.attrs["p_onset"]), listed_pressures=pressures,
+                 p_start=p_start, parent_run=str(inflation.attrs["run"]),
+                 parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
+                 parent_git_commit=str(inflation.attrs["git_commit"]),
+                 peel_dx=float(peel_dx or 0.0),
+                 substrate=str(inflation.attrs.get("substrate", "rigid (k = inf)")))
+    return RigidRun(case, steps, attrs, lm, {"edge_line_force": np.array(force)})
+
+
+def inflation_extent(lm, p, p_onset, x_path, p_path):
+    """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset):
+    the root of ``p(x*)`` of :func:`inflation_slope` along the locked map, from the run's path."""
+    if p <= p_onset:
+        return 0.0
+    if p >= p_path[-1]:
+        return lm.x_end
+    j = int(np.searchsorted(p_path, p))
+    lo, hi = x_path[j - 1], x_path[j]
+    plo, phi = p_path[j - 1], p_path[j]
+    g = np.array([float(lm.slope(hi)[0]), phi])
+    xs = lo + (p - plo) / (phi - plo) * (hi - lo)
+    for _ in range(60):  # regula falsi (Illinois) on the bracket of the path
+        s_, p_ = inflation_slope(lm.case, lm.settings, xs, float(lm(xs)[0]), g)
+        g = np.array([s_, p_])
+        if abs(p_ - p) <= 1e-13 * max(1.0, abs(p)):
+            break
+        if p_ < p:
+            lo, plo = xs, p_
+        else:
+            hi, phi = xs, p_
+        xs = lo + (p - plo) / (phi - plo) * (hi - lo)
+    return float(xs)
+
+
+def _pull_off(lm, p, xs, states, G):
+    """Interior minimum of ``G`` over the extents (bounded scalar minimisation between the
+    neighbours of the discrete minimum): ``(x*, G)`` or None."""
+    from scipy.optimize import minimize_scalar
+
+    i = int(np.argmin(G))
+    if not 0 < i < len(xs) - 1:
+        return None
+    z = {"g": (states[i].lam1_plus, states[i].th_plus)}
+
+    def g_of(xe):
+        st = fixed_zone_state(lm, p, z["g"], x_edge=xe)
+        z["g"] = (st.lam1_plus, st.th_plus)
+        return st.G
+
+    lo, hi = sorted((xs[i - 1], xs[i + 1]))
+    opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
+    return float(opt.x), float(opt.fun)
+
+
+def fd_step(lm, xe) -> float:
+    """First peel step ``dx*`` of :func:`G_energy` at ``xe``: a quarter of the march step, kept
+    inside the locked-map piece of ``xe`` (the energy is smooth within a piece; across a node its
+    second derivative jumps, which would spoil the Richardson table)."""
+    h = lm.h
+    below = lm.x[lm.x < xe * (1.0 - 1e-12)]
+    room = xe - (below[-1] if below.size else 0.0)
+    return min(0.25 * h, 0.45 * room, 0.1 * xe)
+
+
+def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_max=0.1,
+             name=None, log=None):
+    """Rigid peel sweeps (runs.peel_sweep's arguments): ``G`` by the closed form
+    :func:`edge_G` (eq. 25 per deformed contact length ``lam1^- dx*``) and ``G_fd`` by energy
+    differences (:func:`G_energy`), the pull-off points. Returns ``(case, data, coords, attrs)``
+    for ``runs._dataset`` with ``datasets.PEEL_VARIABLES``."""
+    case, lm = parent_of(inflation, settings, "peeling", name)
+    p_onset, p_inflate = float(inflation.attrs["p_onset"]), float(inflation.attrs["p_end"])
+    pressures = sorted(float(p) for p in pressures)
+    if pressures and pressures[-1] > p_inflate:
+        raise ValueError(f"peel pressures must be <= the inflation's end pressure {p_inflate}")
+    adh = inflation["x_star"].values > 0.0
+    p_path = np.concatenate([[p_onset], inflation["p"].values[adh]])
+    x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
+    order = np.argsort(p_path, kind="stable")
+    p_path, x_path = p_path[order], x_path[order]
+    x_end = lm.x_end
+    guess = np.array([float(lm.s[-1]), 0.0])
+    p_cur = p_inflate
+    rows, prow = [], []
+    for p in sorted(pressures, reverse=True):
+        nsub = max(1, int(math.ceil((p_cur - p) / dp_max - 1e-12)))
+        for pp in np.linspace(p_cur, p, nsub + 1)[1:]:
+            st = fixed_zone_state(lm, pp, guess)
+            guess = np.array([st.lam1_plus, st.th_plus])
+        p_cur = p
+        x_inf = inflation_extent(lm, p, p_onset, x_path, p_path)
+        x_lo = max(x_inf, x_min_frac * x_end)
+        g = guess.copy()
+        curve = []
+        for xe in np.linspace(x_end, x_lo, n_extent):
+            st = fixed_zone_state(lm, p, g, x_edge=xe)
+            g = np.array([st.lam1_plus, st.th_plus])
+            curve.append((float(xe), st, G_energy(lm, st, d=fd_step(lm, xe))[0]))
+        G = np.array([c[1].G for c in curve])
+        q = _pull_off(lm, p, [c[0] for c in curve], [c[1] for c in curve], G)
+        has_q = q is not None
+        qx, qG = q if has_q else (0.0, 0.0)
+        qrho = float(lm(qx)[0]) if has_q else 0.0
+        G_inf = rho_inf = 0.0
+        if x_inf > 0.0:
+            si = fixed_zone_state(lm, p, (curve[-1][1].lam1_plus, curve[-1][1].th_plus),
+                                  x_edge=x_inf)
+            G_inf, rho_inf = si.G, si.rho_star
+        prow.append((p, qx, qrho, qG, int(has_q), int(p > p_onset), rho_inf, G_inf))
+        for xe, st, G_fd in reversed(curve):
+            rows.append((p, xe, st.rho_star, st.t0, st.lam1_plus * math.cos(st.th_plus),
+                         st.edge.lam1_minus, st.Pi, st.G, G_fd, st.edge.line_force))
+        if log is not None:
+            log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
+                f"{x_end:.4f}], min G={G.min():.4g}"
+                + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
+    prow.sort()
+    rows.sort(key=lambda r: (r[0], r[1]))
+    names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
+             "edge_line_force")
+    data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(names)}
+    pnames = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
+              "rho_star_inflation", "G_at_inflation")
+    for j, nm in enumerate(pnames, start=1):
+        data[nm] = np.array([r[j] for r in prow])
+    for nm in ("has_pulloff", "above_onset"):
+        data[nm] = data[nm].astype(np.int8)
+    coords = {"pressure": np.array([r[0] for r in prow]), "point": np.arange(len(rows))}
+    a = inflation.attrs
+    from dataclasses import replace
+    case = replace(case, name=name or f"{a['run']}_peel")
+    d0 = 0.25 / (case.beta * _num(settings)[0])
+    attrs = dict(p_onset=p_onset, p_inflate=p_inflate, parent_run=str(a["run"]),
+                 parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
+                 G_fd_dx=f"rigid.G_energy: dx* = {d0:.6g}, /2, /4 with Richardson",
+                 G_definition="eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
+                              "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
+                              "G cos(th^-), README 'The rigid substrate (k = inf)')",
+                 substrate=str(a.get("substrate", "rigid (k = inf)")))
+    return case, data, coords, attrs

@@ -12,6 +12,10 @@
   pull-off points (:mod:`membrane_contact.peel`).
 
 Every dataset is assembled by :func:`_dataset` (schema: :mod:`membrane_contact.datasets`).
+
+``k = inf`` (``Case(k=math.inf)``, ``k: .inf`` in the config) is the rigid flat substrate: each
+function dispatches to :mod:`membrane_contact.rigid` (``contact: none`` has no substrate, so its
+free path is the same at any ``k``), and the datasets are built here with the same schema.
 """
 from __future__ import annotations
 
@@ -22,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import datasets
+from . import datasets, rigid
 from .adhesive import AdhesiveSolver, parent_of
 from .continuation import cap_guess, trace_inflation
 from .locked import LockedMap
@@ -59,8 +63,10 @@ def _dataset(case: Case, settings: Settings, stage: str, data: dict, coords: dic
     return datasets.build(data, coords, a, registry=registry)
 
 
-def _steps_dataset(case, settings, stage, steps: list[Step], attrs, lm: LockedMap | None = None):
-    """Dataset of an inflation or deflation run (dims ``step``, ``x``; the locked map if any)."""
+def _steps_dataset(case, settings, stage, steps: list[Step], attrs, lm: LockedMap | None = None,
+                   extra: dict | None = None):
+    """Dataset of an inflation or deflation run (dims ``step``, ``x``; the locked map if any;
+    ``extra``: further declared per-step variables)."""
     x = steps[0].profile.x
     data = {
         "p": [s.p for s in steps],
@@ -75,6 +81,7 @@ def _steps_dataset(case, settings, stage, steps: list[Step], attrs, lm: LockedMa
     }
     for name in FIELDS:
         data[name] = np.stack([getattr(s.profile, name) for s in steps])
+    data.update(extra or {})
     if lm is not None:
         data["lock_x"] = np.array(lm.nodes_x)
         data["lock_s"] = np.array(lm.nodes_s)
@@ -102,6 +109,8 @@ def _done(log, case, what, n, tic, residual=None):
 def contact_onset(case: Case, settings: Settings | None = None) -> float:
     """Pressure at which the pole of the free membrane reaches the substrate (``t0 = l``)."""
     settings = settings or Settings()
+    if rigid.is_rigid(case):  # k = inf: the rigid substrate (membrane_contact.rigid)
+        return float(rigid.onset_state(case, settings).p)
     free = MembraneSolver(replace(case, contact="none"), settings)
     p_cap = cap_guess(case.beta, case.alpha, case.l)[2]  # a spherical cap at height l
     for factor in (2.0, 8.0, 32.0):
@@ -121,6 +130,12 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
     attribute (``-1`` if a free or frictionless path ends before onset). An adhesive run also
     stores the locked map of its end state, where :func:`deflate` and :func:`peel_sweep` start.
     """
+    if rigid.is_rigid(case) and case.contact != "none":  # k = inf (membrane_contact.rigid)
+        tic = time.perf_counter()
+        r = rigid.inflation_run(case, settings, pressures, p_end)
+        ds = _steps_dataset(case, settings, "inflation", r.steps, r.attrs, r.locked_map, r.extra)
+        _done(log, case, "rigid inflation", f"{len(r.steps)} steps", tic)
+        return ds
     if case.contact == "adhesive":
         return _inflate_adhesive(case, settings, pressures, p_end, log)
     tic = time.perf_counter()
@@ -223,6 +238,11 @@ def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
 # deflation and peeling: from the end state of an adhesive inflation
 
 
+def _rigid_parent(inflation) -> bool:
+    """The parent inflation dataset is on the rigid substrate (``k = inf``)."""
+    return math.isinf(float(inflation.attrs.get("k", 0.0)))
+
+
 def deflate(inflation, settings: Settings, pressures, p_start: float | None = None, *,
             dp_max: float = 0.1, peel_dx: float | None = None, name: str | None = None,
             log=_quiet):
@@ -236,6 +256,11 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     computed peel pair, Fig. 2). ``name`` names the run (default: the inflation's run).
     """
     tic = time.perf_counter()
+    if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
+        r = rigid.deflation_run(inflation, settings, pressures, p_start, dp_max, peel_dx, name)
+        ds = _steps_dataset(r.case, settings, "deflation", r.steps, r.attrs, r.locked_map, r.extra)
+        _done(log, r.case, "rigid deflation", f"{len(r.steps)} steps", tic)
+        return ds
     case, lm = parent_of(inflation, settings, "deflation", name)
     p_end = float(inflation.attrs["p_end"])
     p_start = p_end if p_start is None else p_start
@@ -296,6 +321,12 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     minimum of ``G``). ``name`` names the run (default ``<inflation run>_peel``).
     """
     tic = time.perf_counter()
+    if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
+        case, data, coords, attrs = rigid.peel_run(inflation, settings, pressures, n_extent,
+                                                   x_min_frac, dp_max, name, log)
+        ds = _dataset(case, settings, "peel", data, coords, attrs, registry=datasets.PEEL_VARIABLES)
+        _done(log, case, "rigid peel", f"{len(pressures)} pressures", tic)
+        return ds
     ps = PeelSolver(inflation, settings, name)
     case, lm = ps.case, ps.lm
     pressures = sorted(float(p) for p in pressures)
