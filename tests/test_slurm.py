@@ -38,9 +38,12 @@ import pytest
 
 from test_workflow import ROOT, copy_workflow
 
-# The target built both ways. For now Fig. 7's inflation runs (one numba_cache and one
-# inflation job); to be swapped for the small parameter study once it exists.
-TARGET = "results/runs/fig07/inflation"
+# The target built both ways: a small parameter study (two chunk jobs, the kernel compiles and
+# the gather with its figure go through the queue).
+STUDY = {"tiny": {"sweep": {"beta": [1.0, 2.0]}, "fixed": {"alpha": 0.1, "k": 50, "l": 0.5},
+                  "quantities": [{"name": "onset"}, {"name": "indentation", "p": 5.0}],
+                  "chunk_size": 1}}
+TARGET = "results/studies/tiny.nc"
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 ENABLED = os.environ.get("MC_SLURM") == "1"
@@ -81,9 +84,14 @@ def workdir(tmp_path):
 
 
 def _copy(dst: Path) -> Path:
+    import yaml
+
     dst.mkdir()
     copy_workflow(dst)
     shutil.copytree(ROOT / "profiles", dst / "profiles")
+    cfg = yaml.safe_load((dst / "config" / "config.yaml").read_text())
+    cfg["studies"] = STUDY
+    (dst / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     return dst
 
 
@@ -93,8 +101,9 @@ def _datasets(wf: Path) -> dict[str, Path]:
     return {str(f.relative_to(wf)): f for f in files}
 
 
-# dataset attributes that record when, not what (datasets.build stamps the write time)
+# what records when or how long, not what: the write time, a study point's wall time
 VOLATILE_ATTRS = {"created"}
+VOLATILE_VARS = {"wall_time"}
 
 
 def _attr_diff(x: dict, y: dict) -> list[str]:
@@ -108,7 +117,7 @@ def _differences(a, b) -> list[str]:
     diffs = []
     if keys := _attr_diff(a.attrs, b.attrs):
         diffs.append(f"attributes {keys}")
-    names_a, names_b = set(a.variables), set(b.variables)
+    names_a, names_b = set(a.variables) - VOLATILE_VARS, set(b.variables) - VOLATILE_VARS
     if names_a != names_b:
         diffs.append(f"variables only in one: {sorted(names_a ^ names_b)}")
     for name in sorted(names_a & names_b):
@@ -170,6 +179,8 @@ def test_slurm_run_equals_local_run(workdir):
             b.load()
             diffs = _differences(a, b)
             assert not diffs, f"{name}: SLURM and local runs differ: {diffs}"
+            a, b = a.drop_vars(VOLATILE_VARS, errors="ignore"), \
+                b.drop_vars(VOLATILE_VARS, errors="ignore")
             for ds in (a, b):
                 for key in VOLATILE_ATTRS:
                     ds.attrs.pop(key, None)

@@ -157,3 +157,46 @@ def test_extension_reruns_only_new_chunks_and_other_studies_stay(tmp_path):
     assert all("/a/" in o for o in jobs["study_chunk"])  # study b untouched
     assert jobs["study"] == ["results/studies/a.nc"]
     assert set(jobs) <= {"study_chunk", "study", "studies"}
+
+
+@pytest.mark.slow
+def test_a_small_study_end_to_end(tmp_path):
+    """A 2 x 2 study through the workflow: the dataset is on the grid, every point equals a direct
+    evaluation of that point, failed points keep their place with a reason, and the figure is
+    drawn; the indentation's sign follows the onset (no contact below it)."""
+    import xarray as xr
+
+    from membrane_contact import Settings
+    from membrane_contact.quantities import evaluate
+
+    wf = copy_workflow(tmp_path)
+    st = {"sweep": {"beta": [1.0, 2.0], "k": [50.0, math.inf]}, "fixed": {"alpha": 0.1, "l": 0.5},
+          "quantities": [{"name": "onset"}, {"name": "indentation", "p": 3.0}],
+          "chunk_size": 2}
+    _with_studies(wf, {"tiny": st})
+    res = smk(wf, "studies")
+    assert res.returncode == 0, res.stderr
+    ds = xr.open_dataset(wf / "results/studies/tiny.nc")
+    assert ds["indentation_adhesive"].dims == ("beta", "k")
+    assert ds.attrs["study"] == "tiny" and "git_commit" in ds.attrs
+    assert (wf / "results/studies/tiny.png").stat().st_size > 10_000
+    cfg = C.load(wf / "config" / "config.yaml")
+    task = S.task(S.resolve("tiny", cfg["studies"]["tiny"], cfg["defaults"]))
+    from dataclasses import replace
+    settings = replace(Settings(), path_step=task["path_step"])
+    for beta in (1.0, 2.0):
+        pt = {"alpha": 0.1, "l": 0.5, "beta": beta, "k": 50.0}
+        want = evaluate(pt, task["quantities"], settings)
+        got = ds.sel(beta=beta, k=50.0)
+        assert int(got["status"]) == 0
+        for name in ("p_onset", "indentation_frictionless", "indentation_adhesive",
+                     "rho_star_frictionless"):
+            assert float(got[name]) == pytest.approx(want[name], rel=1e-12, abs=1e-14)
+        below = 3.0 < want["p_onset"]
+        assert (want["indentation_frictionless"] < 0) == below
+        assert (want["rho_star_frictionless"] == 0.0) == below
+    for beta in (1.0, 2.0):  # k = inf: a computed state or a failure with its reason, in place
+        got = ds.sel(beta=beta, k=math.inf)
+        assert int(got["status"]) in (0, 2)
+        if int(got["status"]) == 2:
+            assert str(got["reason"].values) and np.isnan(float(got["indentation_adhesive"]))

@@ -130,10 +130,16 @@ def _detachment(q, inflation, p_on, settings) -> dict:
             "_note": f"min G stays {side} w={w:g} for p in [{ps[-1]:.4g}, {ps[0]:.4g}]"}
 
 
-def run_chunk(study: Mapping, pts: list[Mapping], settings, log=print) -> xr.Dataset:
-    """Evaluate ``pts``; one row per point (dim ``point``) with status and reason."""
+def run_chunk(task: Mapping, pts: list[Mapping], settings, log=print) -> xr.Dataset:
+    """Evaluate ``pts`` for ``task`` (:func:`membrane_contact.studies.task`: the quantities and
+    the study's path step); one row per point (dim ``point``) with status and reason."""
+    from dataclasses import replace
+
     from membrane_contact import SolveError
 
+    study = task
+    if "path_step" in task:
+        settings = replace(settings, path_step=float(task["path_step"]))
     names = variables(study["quantities"])
     rows, status, reason, wall = [], [], [], []
     for i, pt in enumerate(pts):

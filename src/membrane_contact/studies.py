@@ -137,6 +137,13 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=repr).encode()).hexdigest()
 
 
+def task(study: Mapping) -> dict:
+    """What a chunk job computes besides its points: the quantities and the study's path step
+    (a study needs only end states, so its continuation may be coarser than the figures'; every
+    state is still solved to the solver's tolerance)."""
+    return {"quantities": study["quantities"], "path_step": float(study.get("path_step", 0.1))}
+
+
 def chunks(study: Mapping, solver: Mapping) -> dict[str, list[dict[str, float]]]:
     """Content-defined chunks of the study's points: chunk id -> points (module docstring)."""
     size = int(study.get("chunk_size", 25))
@@ -145,8 +152,8 @@ def chunks(study: Mapping, solver: Mapping) -> dict[str, list[dict[str, float]]]
 
     def close():
         if cur:
-            cid = _digest({"points": [_key(p) for p in cur],
-                           "quantities": study["quantities"], "solver": solver})[:16]
+            cid = _digest({"points": [_key(p) for p in cur], "task": task(study),
+                           "solver": solver})[:16]
             out[cid] = list(cur)
             cur.clear()
 

@@ -30,7 +30,7 @@ rule study_chunk:
     params:
         # what the chunk computes, not the whole study: extending the sweep changes no chunk's
         # params (the chunk id is a digest of these, the points and the solver settings)
-        quantities=lambda wc: json_arg({"quantities": STUDIES[wc.study]["quantities"]}),
+        task=lambda wc: json_arg(mcstudies.task(STUDIES[wc.study])),
         points=lambda wc: json_arg(STUDY_CHUNKS[wc.study][wc.chunk]),
         solver=json_arg(CFG["solver"]),
     log:
@@ -38,7 +38,7 @@ rule study_chunk:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --quantities {params.quantities:q} --points {params.points:q}"
+        "python {input.adapter:q} --task {params.task:q} --points {params.points:q}"
         " --solver {params.solver:q} --out {output:q} --log {log:q}"
 
 

@@ -208,6 +208,13 @@ $defs:
         type: array
         minItems: 1
         items: {$ref: "#/$defs/quantity"}
+      path_step:
+        description: "continuation step of the study's paths (as solver.path_step); a study needs only end states, each still solved to the solver's tolerance"
+        units: "1"
+        type: number
+        minimum: 0.002
+        maximum: 0.2
+        default: 0.1
       chunk_size:
         description: "about this many points per job (content-defined chunks: extending a sweep reruns only the chunks of the new points)"
         units: "1"
