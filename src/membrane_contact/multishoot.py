@@ -60,6 +60,7 @@ from .types import BREAKDOWN, NOT_CONVERGED, OK
 GROWTH_SWITCH = 8.0  # lam * x*: e^8 ~ 3e3 amplification, single shooting still reaches 1e-12
 GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried by multiple
 SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= e^4 per segment)
+DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 
 
@@ -109,21 +110,53 @@ def _bands(d, m):
     return d + m - 1 + d, m + d + m - 1
 
 
-def newton_banded(F, J, y, d, m, tol, max_iter):
+def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
+    """The round-off acceptance of :mod:`~.newton` (``at_roundoff``) for the banded system: the
+    residual within ``ROUNDOFF_ULPS`` ulps of the unknowns' effect on it, ``|r_i| <= ULPS eps
+    sum_j |J_ij| |y_j|``, or the Newton update within ``ULPS`` ulps of every unknown; either only
+    below ``ROUNDOFF_CAP tol``. The rounding of a segment's ``steps`` RK4 steps adds up: the
+    floor is ``steps`` times that of one evaluation."""
+    from .newton import EPS, ROUNDOFF_CAP, ROUNDOFF_ULPS
+    if not res < ROUNDOFF_CAP * tol:
+        return False
+    M = y.shape[0]
+    scale = np.zeros(M)
+    ay = np.abs(y)
+    for b in range(kl + ku + 1):
+        off = b - ku  # row i = column j + off
+        j = np.arange(max(0, -off), min(M, M - off))
+        scale[j + off] += np.abs(ab[b, j]) * ay[j]
+    ulps = ROUNDOFF_ULPS * EPS * steps
+    if DEBUG:
+        i = int(np.argmax(np.abs(r) / (ulps * scale + 1e-300)))
+        print("  roundoff: worst row", i, "of", M, r[i], ulps * scale[i])
+    if np.all(np.abs(r) <= ulps * scale):
+        return True
+    return bool(np.all(np.abs(dy) <= ulps * ay))
+
+
+def newton_banded(F, J, y, d, m, tol, max_iter, steps=1):
     """Newton on ``F(y) = 0`` with the banded Jacobian ``J(y, r)`` (band storage of
-    ``solve_banded``); backtracking on the max-norm. Returns ``(status, y, it, res, evals)``."""
+    ``solve_banded``), rebuilt every iteration; backtracking on the max-norm. Converged below
+    ``tol``, or at the round-off floor (:func:`_at_roundoff`) when the line search or the
+    iterations run out. Returns ``(status, y, it, res, evals)``."""
     kl, ku = _bands(d, m)
     st, r = F(y)
     evals = 1
     if st != OK:
         return BREAKDOWN, y, 0, math.inf, evals
     res = float(np.max(np.abs(r)))
+    ab = dy = None
     for it in range(max_iter):
         if res < tol:
             return OK, y, it, res, evals
         ok, ab, ne = J(y, r, kl, ku)
+        if DEBUG:
+            print("newton_banded", it, res, y[:m])
         evals += ne
         if not ok:
+            if DEBUG:
+                print("jacobian failed")
             return NOT_CONVERGED, y, it, res, evals
         try:
             dy = solve_banded((kl, ku), ab, -r, check_finite=False)
@@ -139,12 +172,21 @@ def newton_banded(F, J, y, d, m, tol, max_iter):
             if stt == OK:
                 rn = float(np.max(np.abs(rt)))
                 if rn < res or rn < tol:
+                    slow = rn > 0.5 * res
                     y, r, res = yt, rt, rn
+                    if slow and res >= tol and _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol,
+                                                            steps):
+                        return OK, y, it + 1, res, evals
                     break
             s *= 0.5
         else:
-            return NOT_CONVERGED, y, it + 1, res, evals
-    return (OK if res < tol else NOT_CONVERGED), y, max_iter, res, evals
+            ok = _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps)
+            if DEBUG:
+                print("line search failed; at round-off:", ok)
+            return (OK if ok else NOT_CONVERGED), y, it + 1, res, evals
+    if res < tol or (ab is not None and _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps)):
+        return OK, y, max_iter, res, evals
+    return NOT_CONVERGED, y, max_iter, res, evals
 
 
 # ----------------------------------------------------------------------------------------------
@@ -356,7 +398,8 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
     def J(yy, r, kl, ku):
         return free_ms_jacobian(yy, r, kl, ku, *args)
 
-    st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter)
+    st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter,
+                                          steps=min(n, int(joints[1]) if nseg > 1 else n) * msub)
     out = np.zeros((n + 1, 4))
     _, _, xs, rs = free_ms_residual(y, *args, out)
     zz = np.array(z, dtype=float)
@@ -655,7 +698,8 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     def J(yy, r, kl, ku):
         return locked_ms_jacobian(yy, r, kl, ku, *args)
 
-    st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter)
+    st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter,
+                                          steps=min(n, cells) * msub)
     out = np.zeros((n + 1, 4))
     _, _, Pi, eta_edge = locked_ms_residual(y, *args, out)
     return st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, Pi, eta_edge
