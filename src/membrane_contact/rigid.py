@@ -150,6 +150,37 @@ the deformed length ``lam1^- dx*`` on the contact side, and the layer keeps its 
 the edge as ``k -> inf``: the Winkler ``G`` tends to ``G_rigid cos th^-``, not to ``G_rigid``
 (:func:`winkler_edge_limit`). Per unit substrate (projected) area the two agree.
 
+Which G is reported (decision, issue 12 item 4)
+-----------------------------------------------
+Every ``G`` the package reports (``peel_sweep``'s ``G`` and ``G_fd``, the figures, claims and
+studies) is eq. 25 as the paper defines it: the energy released per unit *deformed contact area*,
+``dPi/dx* / (rho* lam1^-)`` with ``lam1^-`` the meridional stretch on the contact side of the edge.
+At ``k = inf`` that is the closed form above (``G_rigid``). For a stiff Winkler substrate the same
+definition tends to ``G_rigid cos th^-``, *not* to ``G_rigid``: at the deflated state below
+(p = 1.4) ``G_winkler -> 0.2411`` while ``G_rigid = 0.2599`` (``th^- = -0.3821``,
+``cos th^- = 0.928``), because the Winkler contact-side length ``lam1^- dx*`` is measured on the
+tilted edge layer (``lam1^- -> r'/cos th^- = 1.3679`` against the rigid ``r' = 1.2692``), while
+``dPi/dx*`` itself converges (0.3298 per ``rho*`` on both sides). The two are the same energy
+release per unit *projected* (substrate) area. We keep the paper's definition and do not
+rescale either model; a comparison across ``k`` must compare ``G`` with ``G_rigid cos th^-``
+(:func:`winkler_edge_limit`) or compare ``dPi/dx*``. README, "The rigid substrate (k = inf)".
+
+Through the public API
+----------------------
+``contact_onset``, ``inflate`` (frictionless, adhesive), ``deflate`` and ``peel_sweep`` dispatch
+here when ``case.k`` is inf (:func:`inflation_run`, :func:`deflation_run`, :func:`peel_run`;
+``contact: none`` has no substrate and uses the free solver at any ``k``). The datasets have the
+schema of every run: profiles on the material grid (flat zone in closed form, free zone integrated
+through the grid nodes), ``sigma = -p`` on the contact zone (the distributed reaction; zero
+outside), ``edge_line_force`` (declared variable: ``-t1^+ sin th^+`` per unit deformed edge
+length, tensile > 0; 0 during inflation and frictionless contact), the locked map of an adhesive
+inflation as its Hermite nodes (``lock_x``, ``rho_lock``, ``lock_s``; rebuilt exactly by
+:meth:`RigidLockedMap.from_dataset`), the inflation path as the free path in ``t0`` up to the
+onset and then the contact path in ``x*`` (adhesive: the nodes of the edge march).
+Near the pole (``x*`` of a few grid cells) the free zone of a contact state varies on the scale
+``x*``, finer than its ``n`` uniform cells: ``G`` and ``G_fd`` there carry a grid error (at
+``n = 60`` ~1e-4 at ``x* = 0.09``, ~1e-3 at ``x* = 0.06``, falling as about ``h^4``).
+
 The approach ``k -> inf`` (measured, tests/test_rigid.py; MR alpha = 0.1, beta = 1, l = 0.5)
 ----------------------------------------------------------------------------------------------
 Winkler: the package's shooting solver (public ``inflate``/``peel_sweep``), n = 200, residual
