@@ -835,8 +835,11 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         if not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return tried
     prev = rec.last_out
-    if prev is None:
-        return tried if tried is not None else single()
+    if prev is None:  # no neighbour: the stiff limit's plateau, eta = t0, V = 0 (q ~ 0)
+        prev = np.zeros((s.n + 1, 4))
+        prev[:, 1] = float(guess[0])
+        prev[:, 0] = np.arange(s.n + 1) * solver.h * float(lm.nodes_s[0])
+        prev[:, 2] = float(lm.nodes_s[0])
     st, S, it, res, evals, nseg, out, Pi, eta_edge = _locked_solve(
         solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, lam, prev, s.newton_max_iter)
     if st != OK:
