@@ -13,7 +13,9 @@ from test_workflow import ROOT, copy_workflow, smk
 
 pytestmark = pytest.mark.slow
 
-SMALL = {"targets": ["fig03", "fig07"]}
+SMALL = {"targets": ["fig03", "fig07"],
+         "studies": {"tiny": {"sweep": {"beta": [1.0, 2.0]}, "quantities": [{"name": "onset"}],
+                              "chunk_size": 2}}}
 
 
 @pytest.fixture(scope="module")
@@ -21,6 +23,8 @@ def built(tmp_path_factory):
     """A workflow copy with the archive of Fig 3 + Fig 7 built, and the archive unpacked."""
     root = copy_workflow(tmp_path_factory.mktemp("wf"))
     (root / "small.yaml").write_text(yaml.safe_dump(SMALL))
+    res = smk(root, "studies", "--configfile", "small.yaml")  # a built study is archived
+    assert res.returncode == 0, res.stderr[-3000:]
     res = smk(root, "archive", "archive_verify", "--configfile", "small.yaml")
     assert res.returncode == 0, res.stderr[-3000:]
     tarballs = sorted((root / "results/archive").glob("membrane-contact-*.tar.gz"))
@@ -55,7 +59,7 @@ def test_archive_contents(built):
     datasets = {n for n in names if n.endswith(".nc")}
     assert datasets == {f"results/runs/{f}" for f in ("fig03/inflation/fig03a.nc",
                         "fig03/inflation/fig03b.nc", "fig07/inflation/fig07a.nc",
-                        "fig07/inflation/fig07b.nc")}
+                        "fig07/inflation/fig07b.nc")} | {"results/studies/tiny.nc"}
     # every file is in the manifest
     manifest = dict(line.split("  ")[::-1] for line in
                     (top / "MANIFEST.sha256").read_text().splitlines())
@@ -72,6 +76,18 @@ def test_archive_contents(built):
     assert cff["version"] in top.name
     # the workflow's own verification target passed
     assert (root / "results/archive" / f"{top.name}.verified.txt").is_file()
+
+
+def test_archive_holds_the_built_study_with_its_config(built):
+    import xarray as xr
+
+    root, tarball, top = built
+    for ext in ("nc", "pdf", "png"):
+        assert (top / f"results/studies/tiny.{ext}").is_file()
+    with xr.open_dataset(top / "results/studies/tiny.nc") as ds:
+        assert ds.attrs["study"] == "tiny" and "onset" in ds.attrs["study_config"]
+    cfg = yaml.safe_load((top / "config/config.yaml").read_text())
+    assert "tiny" in cfg["studies"]
 
 
 def test_verify_ok_and_detects_corruption(built, tmp_path):
