@@ -164,7 +164,9 @@ def _fill_defaults(inst, schema: dict, root: dict) -> None:
             _fill_defaults(val, schema["items"], root)
 
 
-def _err(path, msg, value=None) -> ConfigError:
+def key_error(path, msg, value=None) -> ConfigError:
+    """The one-line error for the key at ``path`` (a list of keys), e.g.
+    ``config error: figures.fig03.panels.a.beta = 0.5: must be >= 1`` (also used by studies)."""
     shown = "" if value is None else f" = {_show(value)}"
     return ConfigError(f"config error: {_keypath(path)}{shown}: {msg}")
 
@@ -174,7 +176,7 @@ def _check_physics(cfg: dict) -> None:
     figures = cfg["figures"]
     for i, t in enumerate(cfg.get("targets", [])):
         if t not in figures:
-            raise _err(["targets", i], f"no such figure (defined: {', '.join(sorted(figures))})", t)
+            raise key_error(["targets", i], f"no such figure (defined: {', '.join(sorted(figures))})", t)
     for fig, entry in figures.items():
         for pan, panel in entry["panels"].items():
             base = ["figures", fig, "panels", pan]
@@ -182,50 +184,50 @@ def _check_physics(cfg: dict) -> None:
             for key, allowed in (("p_end", "inflation"), ("p_start", "deflation"),
                                  ("p_inflate", "peel")):
                 if key in panel and stage != allowed:
-                    raise _err(base + [key], f"only allowed with stage {allowed} "
+                    raise key_error(base + [key], f"only allowed with stage {allowed} "
                                              f"(stage is {stage})", panel[key])
             if stage == "inflation":
                 if not pressures and "p_end" not in panel:
-                    raise _err(base + ["pressures"], "must list at least one pressure > 0 "
+                    raise key_error(base + ["pressures"], "must list at least one pressure > 0 "
                                                      "(or set p_end)", pressures)
                 if "p_end" in panel and pressures and max(pressures) > panel["p_end"]:
                     j = pressures.index(max(pressures))
-                    raise _err(base + ["pressures", j], f"must be <= p_end = {panel['p_end']}",
+                    raise key_error(base + ["pressures", j], f"must be <= p_end = {panel['p_end']}",
                                pressures[j])
                 if max(pressures, default=panel.get("p_end", 0.0)) <= 0.0:
-                    raise _err(base + ["pressures"], "the path needs a pressure > 0", pressures)
+                    raise key_error(base + ["pressures"], "the path needs a pressure > 0", pressures)
             else:
                 key = "p_start" if stage == "deflation" else "p_inflate"
                 if key not in panel:
-                    raise _err(base + [key], f"required with stage {stage} (pressure of the "
+                    raise key_error(base + [key], f"required with stage {stage} (pressure of the "
                                              f"adhesive inflation state to start from, > 0)")
                 if not pressures:
-                    raise _err(base + ["pressures"], "must list at least one pressure", pressures)
+                    raise key_error(base + ["pressures"], "must list at least one pressure", pressures)
                 for j, p in enumerate(pressures):
                     if p > panel[key]:
-                        raise _err(base + ["pressures", j], f"must be <= {key} = {panel[key]} "
+                        raise key_error(base + ["pressures", j], f"must be <= {key} = {panel[key]} "
                                                             f"({stage} lowers the pressure)", p)
             curves = panel.get("curves") or [None]
             names = [c["name"] for c in curves if c is not None]
             if len(set(names)) != len(names):
                 dup = next(n for n in names if names.count(n) > 1)
-                raise _err(base + ["curves"], "curve names must be unique", dup)
+                raise key_error(base + ["curves"], "curve names must be unique", dup)
             for j, curve in enumerate(curves):
                 eff = _effective(cfg, panel, curve)
                 where = base if curve is None else base + ["curves", j]
                 for key in ("alpha", "beta", "contact"):
                     if key not in eff:
-                        raise _err(where + [key], "required (set it on the panel"
+                        raise key_error(where + [key], "required (set it on the panel"
                                                   + ("" if curve is None else " or the curve")
                                                   + ")")
                 if stage in ("deflation", "peel") and eff["contact"] != "adhesive":
-                    raise _err(where + ["contact"], f"must be adhesive with stage {stage}",
+                    raise key_error(where + ["contact"], f"must be adhesive with stage {stage}",
                                eff["contact"])
                 for key in ("alpha", "beta", "l"):  # k: .inf is the rigid substrate (rigid.py)
                     if not math.isfinite(float(eff[key])):
-                        raise _err(where + [key], "must be finite", eff[key])
+                        raise key_error(where + [key], "must be finite", eff[key])
                 if math.isnan(float(eff.get("k", 0.0))):
-                    raise _err(where + ["k"], "must be a number >= 0 (.inf: rigid)", eff["k"])
+                    raise key_error(where + ["k"], "must be a number >= 0 (.inf: rigid)", eff["k"])
 
 
 def _effective(cfg: Mapping, panel: Mapping, curve: Mapping | None = None) -> dict:

@@ -236,7 +236,7 @@ MAX_POINTS = 100_000
 def resolve(name: str, study: Mapping, defaults: Mapping) -> dict:
     """``study`` with its fixed parameters completed (``FIXED_DEFAULTS``, then the config's
     ``defaults`` for k and l) and cross-key checks; raises :class:`StudyError` (one line)."""
-    from .config import _err  # the config's one-line error format
+    from .config import key_error  # the config's one-line error format
 
     base = ["studies", name]
     st = json.loads(json.dumps(study))  # a plain copy
@@ -245,36 +245,36 @@ def resolve(name: str, study: Mapping, defaults: Mapping) -> dict:
         fixed.setdefault(key, v)
     for key in st["sweep"]:
         if key in study.get("fixed", {}):
-            raise _err(base + ["fixed", key], "is also swept (remove it from fixed or sweep)")
+            raise key_error(base + ["fixed", key], "is also swept (remove it from fixed or sweep)")
         fixed.pop(key, None)
     st["fixed"] = fixed
     for key, spec in st["sweep"].items():
         where = base + ["sweep", key]
         if isinstance(spec, Mapping) and spec.get("scale") == "log" and min(
                 spec["start"], spec["stop"]) <= 0:
-            raise _err(where, "a log scale needs start and stop > 0", spec)
+            raise key_error(where, "a log scale needs start and stop > 0", spec)
         lo, strict = _RANGES[key]
         for v in axis_values(spec):
             if math.isnan(v) or (v <= lo if strict else v < lo) or (
                     key != "k" and not math.isfinite(v)):
                 rng = f"{'>' if strict else '>='} {lo:g}" + ("" if key == "k" else ", finite")
-                raise _err(where, f"value {v} out of range (must be {rng})", spec)
+                raise key_error(where, f"value {v} out of range (must be {rng})", spec)
     n = math.prod(len(grid(st)[1][d]) for d in st["sweep"])
     if n > MAX_POINTS:
-        raise _err(base + ["sweep"], f"{n} points: at most {MAX_POINTS}")
+        raise key_error(base + ["sweep"], f"{n} points: at most {MAX_POINTS}")
     need = {"indentation": ("p",), "pulloff": ("p_inflate", "p"),
             "detachment": ("w", "p_inflate", "pressures")}
     for j, q in enumerate(st["quantities"]):
         where = base + ["quantities", j]
         for key in need.get(q["name"], ()):
             if key not in q:
-                raise _err(where + [key], f"required for quantity {q['name']}")
+                raise key_error(where + [key], f"required for quantity {q['name']}")
         if q["name"] == "pulloff" and q["p"] > q["p_inflate"]:
-            raise _err(where + ["p"], f"must be <= p_inflate = {q['p_inflate']} (deflation)",
+            raise key_error(where + ["p"], f"must be <= p_inflate = {q['p_inflate']} (deflation)",
                        q["p"])
         if q["name"] == "detachment" and max(axis_values(q["pressures"])) > q["p_inflate"]:
-            raise _err(where + ["pressures"], f"must be <= p_inflate = {q['p_inflate']}")
+            raise key_error(where + ["pressures"], f"must be <= p_inflate = {q['p_inflate']}")
         names = [qq["name"] for qq in st["quantities"]]
         if names.count(q["name"]) > 1:
-            raise _err(where + ["name"], "each quantity at most once per study", q["name"])
+            raise key_error(where + ["name"], "each quantity at most once per study", q["name"])
     return st
