@@ -1352,8 +1352,11 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
             G_inf, rho_inf = si.G, si.rho_star
         prow.append((p, qx, qrho, qG, int(has_q), int(p > p_onset), rho_inf, G_inf))
         for xe, st, G_fd in reversed(curve):
+            prof = _profile(case, settings, p, case.l, xe, _locked_flat(lm),
+                            (st.rho_star, st.lam1_plus, st.th_plus))
             rows.append((p, xe, st.rho_star, st.t0, st.lam1_plus * math.cos(st.th_plus),
-                         st.edge.lam1_minus, st.Pi, st.G, G_fd, st.edge.line_force))
+                         st.edge.lam1_minus, st.Pi, st.G, G_fd, st.edge.line_force,
+                         float(min(prof.t1.min(), prof.t2.min()))))
         if log is not None:
             log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
                 f"{x_end:.4f}], min G={G.min():.4g}"
@@ -1361,8 +1364,11 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
     prow.sort()
     rows.sort(key=lambda r: (r[0], r[1]))
     names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
-             "edge_line_force")
+             "edge_line_force", "t_min")
     data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(names)}
+    from . import datasets
+    if "t_min" not in datasets.PEEL_VARIABLES:  # the smallest principal stress, where declared
+        data.pop("t_min")
     pnames = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
               "rho_star_inflation", "G_at_inflation")
     for j, nm in enumerate(pnames, start=1):
