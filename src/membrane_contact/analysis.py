@@ -8,6 +8,7 @@ import numpy as np
 import xarray as xr
 
 from . import datasets
+from .types import Kind
 
 ISO_TOL = 1e-4
 
@@ -95,7 +96,7 @@ def edge_point(state: xr.Dataset) -> tuple[float, float]:
 
 def peeled_state(ds: xr.Dataset, p: float):
     """The peeled partner (``kind`` 4) of the listed state at ``p``, or None."""
-    i = np.flatnonzero((ds["kind"].values == 4) & np.isclose(ds["p"].values, p, rtol=1e-9))
+    i = np.flatnonzero((ds["kind"].values == Kind.PEELED) & np.isclose(ds["p"].values, p, rtol=1e-9))
     return ds.isel(step=int(i[0])) if i.size else None
 
 
