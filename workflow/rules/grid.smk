@@ -22,6 +22,10 @@ rule numba_cache:
         "results/grid/numba-{part}.txt",
     wildcard_constraints:
         part="free|adhesive",
+    params:
+        # the kernel cache lives outside results/ (membrane_contact.jit): pointing the jobs at
+        # another cache root recompiles into it once (a source edit reruns through `code`)
+        cache_root=os.environ.get("MEMBRANE_CONTACT_CACHE_DIR", "(default)"),
     log:
         "results/logs/numba_cache_{part}.log",
     conda:
