@@ -110,11 +110,8 @@ def test_extreme_parameters_converge(alpha, beta, contact, pressures, tol):
 
 
 def test_near_rigid_substrate_frictionless():
-    """k = 1e4. Shooting from the pole through a stiff Winkler zone amplifies a change of t0 by
-    ~exp(sqrt(k/T) x*): beyond a small contact radius the edge residual jumps by 1e-2 for a 1e-9
-    change of t0 (and breaks down on the other side), so no shooting method can converge there.
-    Small contact zones converge and refine; larger ones must fail with a SolveError naming the
-    case (not a NaN, not a wrong state)."""
+    """k = 1e4, a small contact zone (single shooting): converges and refines. Larger zones are
+    solved by multiple shooting (test_stiff_frictionless_agrees_with_collocation)."""
     c = Case(0.1, 1.0, 1e4, 0.5, "frictionless", "hard-k1e4")
     out = {}
     for n in (100, 400):
@@ -126,14 +123,11 @@ def test_near_rigid_substrate_frictionless():
     assert 0.5 < out[400][0] < 0.5 + 1e-3  # the pole barely indents a near-rigid substrate
     # the indentation t0 - l ~ 2e-4 converges to 4e-5 of itself
     assert abs(out[100][0] - out[400][0]) < 1e-8 and abs(out[100][1] - out[400][1]) < 1e-5
-    with pytest.raises(SolveError, match="hard-k1e4.*contact=frictionless.*k=10000"):
-        listed(MembraneSolver(c), [6.0])
 
 
 def test_near_rigid_substrate_adhesive():
-    """k = 1e4 adhesive: the same ill-conditioning of shooting through the stiff locked zone.
-    Just above onset the march converges and refines; at p = 3 it must raise a SolveError that
-    names the case."""
+    """k = 1e4 adhesive just above onset: the march converges and refines (larger zones:
+    test_stiff_adhesive_agrees_with_collocation)."""
     c = replace(ADH, k=1e4, name="hard-adh-k1e4")
     vals = {}
     for n in (100, 400):
@@ -143,8 +137,6 @@ def test_near_rigid_substrate_adhesive():
     assert 0.5 < vals[400][0] < 0.5 + 1e-3 and vals[400][1] > 0.05
     assert abs(vals[100][0] - vals[400][0]) < 1e-8
     assert abs(vals[100][1] - vals[400][1]) < 1e-5
-    with pytest.raises(SolveError, match="hard-adh-k1e4.*contact=adhesive.*k=10000"):
-        inflate(c, Settings(), [3.0], log=quiet)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -294,3 +286,93 @@ def test_pole_start_point_over_decades(contact):
 def test_bad_start_point_rejected():
     with pytest.raises(ValueError):
         MembraneSolver(Case(0.1, 1.0, 50.0, 0.5, "none"), Settings(x0_frac=0.0))
+
+
+# ------------------------------------------------------------------------------------------------
+# stiff contact zones: multiple shooting (multishoot.py) against collocation (issue 12 items 3, 6)
+
+
+def test_one_segment_is_the_single_shot():
+    """The segment kernels with one segment and one sub-step per cell take the single shot's
+    steps: bitwise the same nodes (frictionless and locked zone)."""
+    from membrane_contact import integrator as itg
+    from membrane_contact import multishoot as ms
+    from membrane_contact.locked import shoot
+    c = Case(0.1, 1.0, 50.0, 0.5, "frictionless", "ms-one")
+    sv = MembraneSolver(c, Settings(n=100))
+    st = listed(sv, [4.83])[0]
+    a, b = np.zeros((101, 4)), np.zeros((101, 4))
+    r = itg.shoot(st.lam0, st.t0, st.p, *sv._args(), sv.nodes, 100, sv.x0, False, a)
+    q = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, 100, st.lam0, st.t0, st.p, c.alpha, c.k, c.l,
+                        sv._contact, sv.nodes, sv.x0, 1, b)
+    assert r[0] == q[0] == 0 and np.array_equal(a, b) and r[4] == q[5]
+    ds = inflate(ADH, Settings(n=100), [3.477], log=quiet)
+    lm = LockedMap.from_dataset(ds)
+    solver = AdhesiveSolver(ADH, Settings(n=100))
+    t0, p = float(ds["t0"][-1]), 2.0
+    z = np.array([t0, float(lm.slope(lm.x_end)[0])])
+    out = np.zeros((101, 4))
+    sh = shoot(lm, t0, p, lm.x_end, 1, z[1], ADH.alpha, ADH.beta, ADH.k, ADH.l, 100, solver.x0,
+               out)
+    res = ms.solve_locked(ms.FIXED, z, p, lm.x_end, ms._locked_arrays(lm, ms.FIXED),
+                          (ADH.alpha, ADH.beta, ADH.k, ADH.l), solver.h, 100, solver.x0, 1 << 30,
+                          1, np.zeros((101, 2)), 1e-12, 0)
+    assert res[5] == 1 and np.array_equal(res[6], out)
+    assert res[7] == pytest.approx(sh.Pi, rel=1e-14)  # the same terms, summed per zone
+
+
+STIFF = [(0.1, 1.0, 0.5), (0.1, 1.0, 1.0), (0.1, 3.0, 0.5), (1.0, 1.0, 0.5)]
+
+
+@pytest.mark.parametrize("alpha,beta,l", STIFF)
+def test_stiff_frictionless_agrees_with_collocation(alpha, beta, l):
+    """k = 1e4, inflated to 2 p_onset (lam x* >> 10, where single shooting cannot converge):
+    multiple shooting is chosen and agrees with scipy collocation (x-form equations, own
+    discretisation and root finder) to 1e-6 in t0, lam0 and x*."""
+    from membrane_contact import collocation, contact_onset
+    c = Case(alpha, beta, 1e4, l, "frictionless", f"stiff-a{alpha}-b{beta}-l{l}")
+    s = Settings(n=100)
+    p = 2.0 * contact_onset(c, s)
+    sv = MembraneSolver(c, s)
+    st = listed(sv, [p])[0]
+    assert sv._stiff.max_segments > 1
+    pr = sv.profile(st)
+    assert finite(pr.rho, pr.eta, pr.sigma)
+    col = collocation.free_state(c, p, pr, tol=1e-9)
+    assert abs(col["t0"] - st.t0) < 1e-6 * abs(st.t0)
+    assert abs(col["lam0"] - st.lam0) < 1e-6 * st.lam0
+    assert abs(col["x_star"] - pr.x_star) < 1e-6 * pr.x_star
+
+
+def test_stiff_frictionless_converges_at_fourth_order():
+    """k = 1e4: the sub-stepped segments refine with the grid; the n -> 2n differences of lam0
+    fall by more than 8 (observed order > 3; about 3.6 and 4.1)."""
+    c = Case(0.1, 1.0, 1e4, 0.5, "frictionless", "stiff-order")
+    lam = [listed(MembraneSolver(c, Settings(n=n)), [6.0])[0].lam0 for n in (100, 200, 400)]
+    d1, d2 = abs(lam[0] - lam[1]), abs(lam[1] - lam[2])
+    assert d2 < d1 / 8.0 and d1 < 1e-8
+
+
+def test_stiff_adhesive_agrees_with_collocation():
+    """k = 1e4 adhesive inflation to p = 3 (a locked zone of lam x* ~ 26) and deflation to 1.5,
+    both by multiple shooting: the end states agree with collocation of the same locked map to
+    1e-6 (p of the inflation edge state, t0 and the outer slope of the deflated state)."""
+    from membrane_contact import collocation
+    c = replace(ADH, k=1e4, name="stiff-adh")
+    s = Settings(n=200)
+    ds = inflate(c, s, [3.0], log=quiet)
+    assert str(ds.attrs["shooting"]).startswith("multiple")
+    lm = LockedMap.from_dataset(ds)
+    t0 = float(ds["t0"][-1])
+    t0c, pc, _ = collocation.locked_state(c, lm, lm.x_end, 0, 3.0, t0, tol=1e-9)
+    assert abs(pc - 3.0) < 1e-6 * 3.0 and abs(t0c - t0) < 1e-6 * t0
+    dd = deflate(ds, s, [1.5], log=quiet)
+    assert str(dd.attrs["shooting"]).startswith("multiple")
+    st = dd.isel(step=-1)
+    assert finite(st["rho"], st["eta"], st["sigma"])
+    s_edge = float(lm.slope(lm.x_end)[0])
+    t0c, spc, _ = collocation.locked_state(c, lm, lm.x_end, 1, 1.5, float(st["t0"]),
+                                           s_guess=s_edge, tol=1e-9)
+    solver = AdhesiveSolver(c, s)
+    z, _, _ = solver.contact_state(lm, 1.5, np.array([float(st["t0"]), s_edge]))
+    assert abs(t0c - z[0]) < 1e-6 * z[0] and abs(spc - z[1]) < 1e-6 * abs(z[1])

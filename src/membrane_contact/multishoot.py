@@ -732,9 +732,17 @@ class StiffState:
     def __init__(self):
         self.last_out = None
         self.last_x = 0.0
+        self.last_z = None
+        self.older = None
         self.cache: dict = {}
         self.max_segments = 1
         self.solves = {"single": 0, "multiple": 0}
+
+    def push(self, out, x_star, z):
+        """Store the nodal profile of a converged state (the one before it is kept as well)."""
+        if self.last_out is not None and self.last_z is not None:
+            self.older = (self.last_out, self.last_z)
+        self.last_out, self.last_x, self.last_z = out, x_star, np.array(z, dtype=float)
 
     def remember(self, key, value):
         self.cache[key] = value
@@ -771,12 +779,19 @@ def solve_free_dispatch(solver, fix, z):
                 r = shoot(zz[0], zz[1], zz[2], *solver._args(), solver.nodes, s.n, solver.x0,
                           False, out)
                 if r[0] == OK:
-                    rec.last_out, rec.last_x = out, r[4]
+                    rec.push(out, r[4], zz)
             return st, zz, it, res, shots
         if not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return st, zz, it, res, shots
         failed = (st, zz, it, res, shots)
     prev = rec.last_out
+    if prev is not None and rec.older is not None:  # secant extrapolation of the joint guesses
+        za, zb = rec.older[1], rec.last_z
+        dz = zb - za
+        dd = float(dz @ dz)
+        if dd > 0.0:
+            f = float((np.asarray(z, dtype=float) - zb) @ dz) / dd
+            prev = prev + max(-1.0, min(2.0, f)) * (prev - rec.older[0])
     if prev is None:
         prev = np.zeros((s.n + 1, 4))
         r = shoot(z[0], z[1], z[2], *solver._args(), solver.nodes, s.n, solver.x0, False, prev)
@@ -789,7 +804,7 @@ def solve_free_dispatch(solver, fix, z):
         return failed if tried_single else solver._newton_single(fix, z)
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
-    rec.last_out, rec.last_x = out, xs
+    rec.push(out, xs, zz)
     rec.remember((float(zz[0]), float(zz[1]), float(zz[2])), (out, xs, rs))
     return st, zz, it, res, int(round(shots))
 
