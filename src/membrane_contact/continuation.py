@@ -19,7 +19,45 @@ import numpy as np
 
 from .physics import dw_dlam1
 from .solvers import MembraneSolver
-from .types import OK, Kind, SolveError, State
+from .types import AXIS, COMPRESSIVE, OK, PRESSURE_MAXIMUM, Kind, SolveError, State, stop
+
+LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passes this
+LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
+DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its reason
+FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
+
+
+def min_principal_stress(profile) -> tuple[float, int, str]:
+    """``(t_min, i, name)``: the smallest principal stress resultant of a profile, its node and
+    whether it is ``t1`` (meridional) or ``t2`` (circumferential)."""
+    i1, i2 = int(np.argmin(profile.t1)), int(np.argmin(profile.t2))
+    t1, t2 = float(profile.t1[i1]), float(profile.t2[i2])
+    return (t1, i1, "t1") if t1 <= t2 else (t2, i2, "t2")
+
+
+def physical_stop(where: str, profile, step: str, err: Exception | None = None,
+                  edge_slope: float | None = None):
+    """The :class:`SolveError` with a physical reason for a run whose next state could not be
+    solved (at the smallest step) although the last converged one (``profile``, at the load step
+    ``step``) was: a compressive principal stress, the meridian at the axis (a principal stretch
+    below ``LAM_AXIS``) or folding back at a fixed contact edge (the outer slope ``edge_slope =
+    d rho/dx`` at ``x*+`` below ``FOLD_SLOPE``: the meridian turns back under the contact zone,
+    ``lam1+ = rho'/cos th+ -> 0``); ``None`` if none holds."""
+    t_min, i, name = min_principal_stress(profile)
+    x, rho = float(profile.x[i]), float(profile.rho[i])
+    if t_min <= 0.0:
+        return stop(COMPRESSIVE, where, f"{name} = {t_min:.3g} at x={x:.4g} (rho={rho:.4g}) at "
+                                        f"{step}")
+    lam = np.minimum(profile.lam1, profile.lam2)
+    j = int(np.argmin(lam))
+    if lam[j] < LAM_AXIS:
+        return stop(AXIS, where, f"principal stretch {lam[j]:.3g} at x={float(profile.x[j]):.4g} "
+                                 f"at {step}")
+    if edge_slope is not None and edge_slope < FOLD_SLOPE:
+        return stop(AXIS, where, f"the meridian folds back at the contact edge "
+                                 f"x*={profile.x_star:.4g} (d rho/dx at x*+ = {edge_slope:.3g} "
+                                 f"-> 0, lam1 there -> 0) at {step}")
+    return None
 
 
 @dataclass
@@ -105,6 +143,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         dt_hat, dp_hat = step[1] / tscale, step[2] / pscale
         fix_p = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat)
         new = None
+        switched = False
         while new is None:
             guess = z(cur) + step * (ds / d_prev)
             try:
@@ -112,11 +151,19 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                     new = solver.solve_at_p(guess[2], tuple(guess))
                 else:
                     new = solver.solve_at_t0(guess[1], tuple(guess))
-            except SolveError:
+                if _jumped(new, guess, step, ds / d_prev, tscale, pscale, ds):
+                    new = None
+                    raise SolveError(f"{case.describe()}: the corrector left the path at "
+                                     f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
+            except SolveError as err:
+                if not fixed_t0_only and not switched:  # the other natural parameter first
+                    fix_p, switched = not fix_p, True
+                    continue
+                fix_p, switched = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat), False
                 ds *= 0.5
-                if ds < 1e-7:
-                    raise
-        if new.t0 > t0_limit:
+                if ds < DS_FLOOR:
+                    raise _stopped(solver, cur, p_max, remaining, p_end, len(pts), err) from err
+        if new.t0 > t0_limit or new.lam0 > LAM_LIMIT:
             break
         pts.extend(crossings(cur, new))
         if stop_at_onset and onset_done:
@@ -130,9 +177,10 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         if progress is not None:
             progress(len(pts), cur)
     if remaining:
-        raise SolveError(f"{case.describe()}: pressure p={remaining[0]:.6g} is not reached on the "
-                         f"inflation path (maximum p={p_max:.6g} up to t0={cur.t0:.4g}); "
-                         f"lower it below the maximum")
+        raise stop(PRESSURE_MAXIMUM, case.describe(),
+                   f"p={remaining[0]:.6g} is not reached on the inflation path (maximum "
+                   f"p={p_max:.6g} up to t0={cur.t0:.4g}, lam0={cur.lam0:.4g}); lower it below "
+                   f"the maximum")
     # trim the overshoot beyond p_end: the path ends exactly at p_end
     out = []
     for pp in pts:
@@ -146,3 +194,31 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                                  Kind.PATH))
             break
     return out
+
+
+def _jumped(new: State, guess, step, f, tscale, pscale, ds) -> bool:
+    """The corrector jumped to another branch: it moved farther from the predictor than the
+    step itself (in the scaled plane), or the pole stretch moved by more than 5 % plus twice the
+    predicted change."""
+    err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
+    return err > 2.0 * ds or abs(new.lam0 - guess[0]) > 0.05 * abs(guess[0]) + 2.0 * abs(f * step[0])
+
+
+def _stopped(solver, cur: State, p_max: float, remaining, p_end: float, n_step: int, err):
+    """Why a path stops at ``cur`` (its next state is not solved at the smallest step): the
+    listed pressure beyond the path's maximum, a compressive stress or the meridian at the axis;
+    else the numerical failure ``err`` itself."""
+    case = solver.case
+    target = remaining[0] if remaining else p_end
+    where = case.describe()
+    if target > p_max and cur.p < p_max:  # past the maximum, descending
+        return stop(PRESSURE_MAXIMUM, where,
+                    f"p={target:.6g} is not reached on the inflation path (maximum p={p_max:.6g}; "
+                    f"followed beyond it to t0={cur.t0:.4g}, p={cur.p:.4g}); lower it below the "
+                    f"maximum")
+    try:
+        prof = solver.profile(cur)
+    except SolveError:
+        return err
+    return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, t0={cur.t0:.6g})",
+                         err) or err

@@ -37,6 +37,9 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
                              "onset, 3 flat, 4 peeled by peel_dx at a listed pressure"),
     "iterations": (("step",), "1", "solver iterations (Newton) or outer halvings (paper)"),
     "residual": (("step",), "1", "max-norm of the edge residual at convergence"),
+    "t_min": (("step",), "1", "smallest principal stress resultant min(t1, t2) over the membrane "
+                              "(< 0: compressive, membrane theory invalid, the sheet would wrinkle; "
+                              "flagged, not stopped)"),
     # per (step, x)
     "rho": (("step", "x"), "1", "deformed radius rho/Rf"),
     "eta": (("step", "x"), "1", "deformed height eta/Rf"),
@@ -68,6 +71,8 @@ PEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "Pi": (("point",), "1", "total potential energy / (2 pi C1 h Rf^2) (eqs. 9, 10)"),
     "G": (("point",), "1", "energy release rate per deformed area / (C1 h), edge formula (eq. 25, dS -> 0)"),
     "G_fd": (("point",), "1", "energy release rate from energy differences, Richardson in dS (eq. 25)"),
+    "t_min": (("point",), "1", "smallest principal stress resultant min(t1, t2) over the membrane "
+                               "(< 0: compressive, the sheet would wrinkle; flagged, not stopped)"),
     "edge_line_force": (("point",), "1", "rigid substrate (k = inf) only: edge line force per "
                                          "unit deformed length, -t1+ sin th+ (tensile > 0)"),
     "q_x_star": (("pressure",), "1", "material radius of the pull-off point (min of G)"),

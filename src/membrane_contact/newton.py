@@ -21,6 +21,19 @@ residual; the third, cheap and called from arbitrary guesses (peel sweeps), rebu
 iteration. Each returns its status (:mod:`membrane_contact.types`: ``OK``, ``BREAKDOWN`` at the
 start point, ``NOT_CONVERGED``), the unknowns, the iterations and the residual max-norm;
 :func:`newton_free` also the integrations it used (``shots``).
+
+Acceptance (scale-aware)
+------------------------
+A state is accepted when its residual max-norm is below ``tol`` (``Settings.residual_tol``), or,
+when the iteration can lower it no further (its line search fails, or the iterations run out),
+when it sits at the round-off floor of the problem (:func:`at_roundoff`): the residual is within
+``ROUNDOFF_ULPS`` ulps of the unknowns' own effect on it, ``|r_i| <= ROUNDOFF_ULPS eps sum_j
+|J_ij| |z_j|``, or the Newton update is within ``ROUNDOFF_ULPS`` ulps of every unknown,
+``|d_j| <= ROUNDOFF_ULPS eps |z_j|``; either only below ``ROUNDOFF_CAP tol``, so an
+ill-conditioned shot (a huge Jacobian) never passes a large residual. A stiff substrate
+(``|dr/dt0| ~ 1e4`` at ``k = 1e3``) has a floor of a few ``1e-12``: such states were rejected by
+the absolute test alone. The round-off test runs only where the absolute one has failed, so
+every state that converged before converges to the same numbers in the same iterations.
 """
 from __future__ import annotations
 
@@ -84,6 +97,35 @@ def solve_small(J, b):
             acc -= A[c, cc] * x[cc]
         x[c] = acc / A[c, c]
     return x
+
+
+ROUNDOFF_ULPS = 16.0  # the round-off floor: residual / Newton update within this many ulps
+ROUNDOFF_CAP = 1e3  # ... and below ROUNDOFF_CAP * tol
+EPS = 2.220446049250313e-16
+
+
+@njit(cache=True)
+def at_roundoff(J, r, z, res, tol):
+    """True if the residual ``r`` (max-norm ``res``) of the unknowns ``z`` (Jacobian ``J``) is at
+    the round-off floor of the problem (module docstring, "Acceptance"), below ``ROUNDOFF_CAP
+    tol``."""
+    if not res < ROUNDOFF_CAP * tol:
+        return False
+    m = r.shape[0]
+    floor = True
+    for i in range(m):
+        scale = 0.0
+        for j in range(m):
+            scale += abs(J[i, j]) * abs(z[j])
+        if not abs(r[i]) <= ROUNDOFF_ULPS * EPS * scale:
+            floor = False
+    if floor:
+        return True
+    d = solve_small(J, -r)
+    for j in range(m):
+        if not abs(d[j]) <= ROUNDOFF_ULPS * EPS * abs(z[j]):
+            return False
+    return True
 
 
 # ----------------------------------------------------------------------------------------------
@@ -180,13 +222,14 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
             fresh = False
             continue
         if fresh:
-            return NOT_CONVERGED, z, it + 1, res, J, shots
+            ok_ = at_roundoff(J, np.array([r0, r1]), np.array([z[0], z[j1]]), res, tol)
+            return (OK if ok_ else NOT_CONVERGED), z, it + 1, res, J, shots
         ok, J, ns = _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
         shots += ns
         if not ok:
             return NOT_CONVERGED, z, it + 1, res, J, shots
         fresh = True
-    if res < tol:
+    if res < tol or at_roundoff(J, np.array([r0, r1]), np.array([z[0], z[j1]]), res, tol):
         return OK, z, max_iter, res, J, shots
     return NOT_CONVERGED, z, max_iter, res, J, shots
 
@@ -280,13 +323,14 @@ def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
             fresh = False
             continue
         if fresh:
-            return NOT_CONVERGED, zz, it + 1, res, J
+            return (OK if at_roundoff(J, r, zz, res, tol) else NOT_CONVERGED), zz, it + 1, res, J
         ok2, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
                                      R, xa, mf, txs, tss, npts, n, x0)
         if not ok2:
             return NOT_CONVERGED, zz, it + 1, res, J
         fresh = True
-    return (OK if res < tol else NOT_CONVERGED), zz, max_iter, res, J
+    conv = res < tol or at_roundoff(J, r, zz, res, tol)
+    return (OK if conv else NOT_CONVERGED), zz, max_iter, res, J
 
 
 @njit(cache=True)
@@ -338,5 +382,5 @@ def newton_contact(zz_in, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n, x0
                     break
             sc *= 0.5
         if not ok:
-            return NOT_CONVERGED, zz, it + 1, res
+            return (OK if at_roundoff(J, r, zz, res, tol) else NOT_CONVERGED), zz, it + 1, res
     return (OK if res < tol else NOT_CONVERGED), zz, max_iter, res

@@ -39,7 +39,7 @@ from scipy.optimize import minimize_scalar
 
 from .adhesive import AdhesiveSolver, parent_of
 from .locked import shoot
-from .physics import dw_dlam1, strain_energy
+from .physics import dw_dlam1, strain_energy, stress_resultants
 from .types import OK, Settings, SolveError
 
 
@@ -61,6 +61,7 @@ class PeelSolver:
         keep = np.concatenate([[True], np.diff(p_path) > 0])
         self._x_of_p = PchipInterpolator(p_path[keep], x_path[keep])
         self.t0_end = float(inflation["t0"].values[-1])
+        self.lam0 = float(inflation["lam0"].values[-1])  # the locked pole stretch
 
     def x_inflation(self, p: float) -> float:
         """Material contact extent the adhesive inflation reaches at ``p`` (0 below onset)."""
@@ -75,9 +76,17 @@ class PeelSolver:
 
     def edge(self, p, x_edge, zz):
         c, sv = self.case, self.solver
-        r = shoot(self.lm, zz[0], p, x_edge, 1, zz[1], c.alpha, c.beta, c.k, c.l, sv.n, sv.x0)
+        out = np.zeros((sv.n + 1, 4))  # the fields, for the smallest principal stress
+        r = shoot(self.lm, zz[0], p, x_edge, 1, zz[1], c.alpha, c.beta, c.k, c.l, sv.n, sv.x0,
+                  out)
         if r.status != OK:
-            raise SolveError(f"{c.describe()}: peel state p={p:.6g} x*={x_edge:.6g} failed")
+            raise SolveError(f"{c.describe()}: peel state p={p:.6g} x*={x_edge:.6g}: profile "
+                             f"integration failed")
+        lam2_all = np.empty(sv.n + 1)
+        lam2_all[0] = self.lam0
+        lam2_all[1:] = out[1:, 0] / sv.x[1:]
+        t1, t2 = stress_resultants.py_func(out[:, 2], lam2_all, c.alpha)  # numpy, not compiled
+        t_min = float(min(t1.min(), t2.min()))
         eta_e, Pi, lam1_m, s_lock, th_m, th_p, V = (r.eta_edge, r.Pi, r.lam1_minus, r.s_edge,
                                                     r.th_minus, r.th_plus, r.V)
         rho = float(self.lm(x_edge)[0])
@@ -93,7 +102,7 @@ class PeelSolver:
         H_p = x_edge * dw_dlam1(lam1_p, lam2, c.alpha) * math.cos(th_p)
         dPi = L_m - L_p + P * (deta_p - deta_m) - H_p * (s_lock - s_plus)
         return dict(Pi=Pi, G=dPi / (rho * lam1_m), rho_star=rho, lam1_contact=lam1_m,
-                    s_plus=s_plus, t0=zz[0])
+                    s_plus=s_plus, t0=zz[0], t_min=t_min)
 
     def G_difference(self, p, x_edge, zz, e, fractions=(1 / 8, 1 / 16, 1 / 32)):
         """Eq. 25 by energy differences at ``dx* = f h`` (halving ``f``), Richardson-extrapolated.

@@ -28,11 +28,11 @@ import numpy as np
 
 from . import datasets, rigid
 from .adhesive import AdhesiveSolver, parent_of
-from .continuation import cap_guess, trace_inflation
+from .continuation import cap_guess, min_principal_stress, physical_stop, trace_inflation
 from .locked import LockedMap
 from .peel import PeelSolver
 from .solvers import MembraneSolver
-from .types import Case, Kind, Profile, Settings, SolveError
+from .types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Case, Kind, Profile, Settings, SolveError, stop
 
 __all__ = ["contact_onset", "inflate", "deflate", "peel_sweep"]
 
@@ -78,6 +78,7 @@ def _steps_dataset(case, settings, stage, steps: list[Step], attrs, lm: LockedMa
         "kind": np.array([s.kind for s in steps], dtype=np.int8),
         "iterations": np.array([s.iterations for s in steps], dtype=np.int32),
         "residual": [s.residual for s in steps],
+        "t_min": [min_principal_stress(s.profile)[0] for s in steps],
     }
     for name in FIELDS:
         data[name] = np.stack([getattr(s.profile, name) for s in steps])
@@ -95,6 +96,46 @@ def _substeps(p_from: float, p_to: float, dp_max: float) -> np.ndarray:
     """Pressures from ``p_from`` (excluded) to ``p_to`` (included) in steps of at most ``dp_max``."""
     nsub = max(1, int(math.ceil((p_from - p_to) / dp_max - 1e-12)))
     return np.linspace(p_from, p_to, nsub + 1)[1:]
+
+
+DP_FLOOR = 1e-6  #: adaptive steps: the smallest step, relative to the run's scale (p or x*)
+
+
+def _adaptive(solve, guess_at, s_from, s_to, on_sub, floor, why):
+    """Solve at ``s_to`` from the converged state at ``s_from`` (a pressure or a contact extent).
+
+    ``solve(s, guess)`` returns a solution or raises :class:`SolveError`; ``guess_at(s)`` is the
+    predictor from the states so far. A failed step is retried at half the distance (the
+    intermediate states are handed to ``on_sub(s, solution)``, which must extend what
+    ``guess_at`` sees) until it is below ``floor``; then ``why(s_last, s_failed, err)`` gives the
+    error to raise (a physical reason, :func:`membrane_contact.continuation.physical_stop`). With
+    no failure this is exactly one ``solve(s_to, guess_at(s_to))``.
+    """
+    pending, last = [s_to], s_from
+    while True:
+        s = pending[-1]
+        try:
+            sol = solve(s, guess_at(s))
+        except SolveError as err:
+            if abs(s - last) <= floor:
+                raise why(last, s, err) from err
+            pending.append(0.5 * (last + s))
+            continue
+        pending.pop()
+        last = s
+        if not pending:
+            return sol
+        on_sub(s, sol)
+
+
+def _why_stopped(case, stage, profile, step, what, edge_slope):
+    """``why`` of :func:`_adaptive` for a deflation or peel: the physical reason at the last
+    converged state (``profile()``, load step ``step()``, outer slope ``edge_slope()`` at the
+    contact edge), else the numerical error."""
+    def why(s_last, s_fail, err):
+        where = f"{case.describe()}: {stage} {what(s_last, s_fail)}"
+        return physical_stop(where, profile(), step(), err, edge_slope()) or err
+    return why
 
 
 def _done(log, case, what, n, tic, residual=None):
@@ -198,11 +239,19 @@ def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
     while True:
         j += 1
         x_new = j * solver.h
+        p_top = max(h_[1] for h_ in hist)
         if j > settings.n - 2:
-            raise SolveError(f"{case.describe()}: contact zone reached the clamped edge before "
-                             f"p={p_end:.6g}")
+            if p_top < p_end and hist[-1][1] < p_top:
+                raise stop(PRESSURE_MAXIMUM, case.describe(),
+                           f"p={p_end:.6g} is not reached on the adhesive inflation path "
+                           f"(maximum p={p_top:.6g}, then falling to the clamped edge)")
+            raise stop(CLAMPED_EDGE, case.describe(), f"x*={lm.x_end:.6g} at p={hist[-1][1]:.6g}, "
+                                                      f"before p={p_end:.6g}")
         guess = _extrapolate(hist) if len(hist) > 1 else hist[-1] + np.array([0.0, 0.0, 0.0])
-        zz, it, res = solver.inflation_state(lm, guess, x_edge=x_new)
+        try:
+            zz, it, res = solver.inflation_state(lm, guess, x_edge=x_new)
+        except SolveError as err:
+            raise _adhesive_stopped(case, steps[-1], p_top, p_end, hist, j, err) from err
         t0, p, s_new = zz
         prev = hist[-1]
         # listed pressures (and p_end) crossed between the previous state and this one
@@ -234,6 +283,19 @@ def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
     _done(log, case, "adhesive inflation", f"{len(steps)} steps ({j} edge steps)", tic,
           max(s.residual for s in steps))
     return ds
+
+
+def _adhesive_stopped(case, last: Step, p_top, p_end, hist, j, err):
+    """Why the adhesive march stops at edge step ``j``: ``p_end`` beyond the maximum of the
+    path (the pressure has fallen since), a compressive stress or the meridian at the axis at
+    the last converged state; else the numerical error ``err``."""
+    where = case.describe()
+    if p_top < p_end and hist[-1][1] < p_top:
+        return stop(PRESSURE_MAXIMUM, where,
+                    f"p={p_end:.6g} is not reached on the adhesive inflation path (maximum "
+                    f"p={p_top:.6g}; followed beyond it to p={hist[-1][1]:.6g} at edge step {j})")
+    return physical_stop(where, last.profile, f"edge step {j - 1} (p={last.p:.6g}, "
+                                              f"x*={last.profile.x_star:.6g})", err) or err
 
 
 # ----------------------------------------------------------------------------------------------
@@ -283,17 +345,37 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
         if ptarget < stops[-1]:
             stops.extend(_substeps(stops[-1], ptarget, dp_max).tolist())
     steps = []
-    prev = []
+    hist = []  # (p, zz) of the full-zone states, the secant predictor's history
     listed = set(pressures)
+
+    def guess_at(p):
+        if len(hist) < 2:
+            return hist[-1][1] if hist else zz
+        (p1, z1), (p2, z2) = hist[-2], hist[-1]
+        return z2 + (z2 - z1) * ((p - p2) / (p2 - p1))
+
+    def solve(p, guess):
+        return solver.contact_state(lm, p, guess)
+
+    def record(kind, p, sol):
+        zz_, it_, res_ = sol
+        hist.append((p, zz_.copy()))
+        steps.append(Step(kind, p, zz_[0], lam0, it_, res_,
+                          solver.profile(lm, zz_[0], p, lm.x_end, 1, zz_[1], lam0)))
+
+    why = _why_stopped(case, "deflation", lambda: steps[-1].profile,
+                       lambda: f"load step {len(steps) - 1} (p={steps[-1].p:.6g})",
+                       lambda a, b: f"from p={a:.6g} to p={b:.6g}", lambda: hist[-1][1][1])
     for i, p in enumerate(stops):
-        guess = zz if len(prev) < 2 else zz + (zz - prev[-2]) * (
-            (p - stops[i - 1]) / (stops[i - 1] - stops[i - 2]))
-        zz, it, res = solver.contact_state(lm, p, guess)
-        prev.append(zz.copy())
+        if i == 0:
+            sol = solve(p, guess_at(p))
+        else:
+            sol = _adaptive(solve, guess_at, hist[-1][0], p, lambda q, sl: record(Kind.PATH, q, sl),
+                            DP_FLOOR * p_start, why)
         kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
             else Kind.PATH
-        steps.append(Step(kind, p, zz[0], lam0, it, res,
-                          solver.profile(lm, zz[0], p, lm.x_end, 1, zz[1], lam0)))
+        record(kind, p, sol)
+        zz = sol[0]
         if peel_dx and kind == Kind.LISTED:
             xp = lm.x_end - peel_dx
             if xp <= 0.0:
@@ -339,16 +421,40 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     zz = np.array([ps.t0_end, float(lm.slope(x_end)[0])])
     p_cur = ps.p_inflate
     rows, prow = [], []
+    # adaptive steps (_adaptive): the last converged full-zone state and the last extent
+    cur = {"p": p_cur, "z": zz, "x": x_end, "zx": zz}
+
+    def full(q, g):
+        return ps.state(q, x_end, g)
+
+    why_p = _why_stopped(
+        case, "peel", lambda: ps.solver.profile(lm, cur["z"][0], cur["p"], x_end, 1, cur["z"][1],
+                                                ps.lam0),
+        lambda: f"the full-zone state at p={cur['p']:.6g}",
+        lambda a, b: f"full-zone deflation from p={a:.6g} to p={b:.6g}", lambda: cur["z"][1])
     for p in sorted(pressures, reverse=True):
         for pp in _substeps(p_cur, p, dp_max):
-            zz, _e = ps.state(pp, x_end, zz)
+            zz, _e = _adaptive(full, lambda q: cur["z"], cur["p"], pp,
+                               lambda q, sol: cur.update(p=q, z=sol[0]), DP_FLOOR * ps.p_inflate,
+                               why_p)
+            cur.update(p=pp, z=zz)
         p_cur = p
         x_inf = ps.x_inflation(p)
         x_lo = max(x_inf, x_min_frac * x_end)
         z = zz.copy()
+        cur.update(x=x_end, zx=z)
         curve = []
+        why_x = _why_stopped(
+            case, "peel", lambda: ps.solver.profile(lm, cur["zx"][0], p, cur["x"], 1,
+                                                    cur["zx"][1], ps.lam0),
+            lambda: f"the state p={p:.6g}, x*={cur['x']:.6g}",
+            lambda a, b, p=p: f"at p={p:.6g} from x*={a:.6g} to x*={b:.6g}",
+            lambda: cur["zx"][1])
         for xe in np.linspace(x_end, x_lo, n_extent):
-            z, e = ps.state(p, xe, z)
+            z, e = _adaptive(lambda xq, g, p=p: ps.state(p, xq, g), lambda xq: cur["zx"],
+                             cur["x"], xe, lambda xq, sol: cur.update(x=xq, zx=sol[0]),
+                             DP_FLOOR * x_end, why_x)
+            cur.update(x=xe, zx=z)
             G_fd, _ = ps.G_difference(p, xe, z, e)
             curve.append((xe, z.copy(), e, G_fd))
         G = np.array([c[2]["G"] for c in curve])
@@ -363,12 +469,13 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
         prow.append((p, qx, qrho, qG, int(has_q), int(p > ps.p_onset), rho_inf, G_inf))
         for xe, z, e, G_fd in reversed(curve):
             rows.append((p, xe, e["rho_star"], e["t0"], e["s_plus"], e["lam1_contact"], e["Pi"],
-                         e["G"], G_fd))
+                         e["G"], G_fd, e["t_min"]))
         log(f"[{case.name}] peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, {x_end:.4f}], "
             f"min G={G.min():.4g}" + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
     prow.sort()
     rows.sort(key=lambda r: (r[0], r[1]))
-    names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd")
+    names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
+             "t_min")
     data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(names)}
     pnames = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
               "rho_star_inflation", "G_at_inflation")

@@ -15,7 +15,42 @@ from typing import NamedTuple
 
 
 class SolveError(RuntimeError):
-    """An equilibrium solve failed; the message names the case and the load step."""
+    """An equilibrium solve failed or a run stopped; the message names the case and the load step.
+
+    ``reason`` is one of the physical reason codes of :data:`REASONS` when the run stopped for a
+    physical reason (``err.reason``; the message then starts with ``REASONS[reason]``), else
+    ``None`` (a numerical failure).
+    """
+
+    def __init__(self, message: str, reason: str | None = None):
+        if reason is not None and reason not in REASONS:
+            raise ValueError(f"unknown reason code {reason!r}; one of {sorted(REASONS)}")
+        super().__init__(message)
+        self.reason = reason
+
+
+def stop(reason: str, where: str, detail: str) -> SolveError:
+    """A :class:`SolveError` for a run that stops for the physical ``reason``:
+    ``"<where>: <message of the reason>: <detail>"``."""
+    return SolveError(f"{where}: {REASONS[reason]}: {detail}", reason)
+
+
+# ----------------------------------------------------------------------------------------------
+# physical reasons a run stops (SolveError.reason). Every run in the box (README, "Robustness")
+# converges or stops with one of these; tests/test_robustness.py checks the codes.
+
+PRESSURE_MAXIMUM = "pressure_maximum"  #: a listed pressure lies beyond the path's maximum
+COMPRESSIVE = "compressive_stress"  #: a principal stress turned compressive (wrinkling)
+AXIS = "meridian_axis"  #: the meridian reaches the axis or folds back (lam <= 0, rho -> 0)
+CLAMPED_EDGE = "contact_at_edge"  #: the contact zone reached the clamped edge
+
+REASONS = {
+    PRESSURE_MAXIMUM: "pressure beyond the maximum of the load path",
+    COMPRESSIVE: "a principal stress turned compressive: membrane theory stops, the sheet would "
+                 "wrinkle",
+    AXIS: "the meridian reaches the axis or folds back",
+    CLAMPED_EDGE: "the contact zone reached the clamped edge",
+}
 
 
 # ----------------------------------------------------------------------------------------------

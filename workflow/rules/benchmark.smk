@@ -20,3 +20,27 @@ rule work_precision:
         "../envs/membrane-contact.yaml"
     shell:
         "python benchmarks/work_precision.py results/benchmarks > {log} 2>&1"
+
+
+# Robustness map (issue 12): outcome (ok / stopped with a physical reason / failed), reason and
+# time of every stage (frictionless and adhesive inflation, deflation, peel) over a grid of the
+# box (benchmarks/robustness.py). Not part of `rule all`:
+#     snakemake -c2 results/benchmarks/robustness.nc      (about 5 min on 2 cores)
+
+
+rule robustness:
+    input:
+        code=code_of("benchmarks/robustness.py"),
+        bench="benchmarks/robustness.py",
+    output:
+        nc="results/benchmarks/robustness.nc",
+        pdf="results/benchmarks/robustness.pdf",
+        png="results/benchmarks/robustness.png",
+        summary="results/benchmarks/robustness.md",
+    log:
+        "results/logs/benchmarks/robustness.log",
+    threads: workflow.cores
+    conda:
+        "../envs/membrane-contact.yaml"
+    shell:
+        "python benchmarks/robustness.py results/benchmarks --jobs {threads} > {log} 2>&1"
