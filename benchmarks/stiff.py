@@ -87,8 +87,10 @@ def times_table(ks=(50.0, 1e3, 1e4, 1e6)):
                         ok, t, attr = _timed_states(case, s)
                 else:
                     ok, t, attr = _timed_states(case, s)
+                med = f"{1e3 * statistics.median(t):.3f}" if t else "-"
+                mx = f"{1e3 * max(t):.3f}" if t else "-"
                 rows.append(f"| {contact} | {k:g} | {label} | {len(t)} | {'yes' if ok else 'no'} "
-                            f"| {1e3 * statistics.median(t):.3f} | {1e3 * max(t):.3f} | {attr} |")
+                            f"| {med} | {mx} | {attr} |")
     return "\n".join(rows)
 
 
