@@ -376,3 +376,61 @@ def test_stiff_adhesive_agrees_with_collocation():
     solver = AdhesiveSolver(c, s)
     z, _, _ = solver.contact_state(lm, 1.5, np.array([float(st["t0"]), s_edge]))
     assert abs(t0c - z[0]) < 1e-6 * z[0] and abs(spc - z[1]) < 1e-6 * abs(z[1])
+
+
+def _stiff_peel(k, n, p=2.0, path=(0.25, 0.24, 0.23, 0.22, 0.21, 0.2, 0.19, 0.18, 0.17, 0.16),
+                at=(0.2, 0.16)):
+    """Adhesive inflation to p = 3, the full zone deflated to ``p``, then peeled along ``path``:
+    ``{x*: (edge quantities, G_fd)}`` at the extents ``at`` and the solver's shooting record."""
+    c = replace(ADH, k=k, name=f"stiff-peel-k{k:g}")
+    s = Settings(n=n)
+    ps = PeelSolver(inflate(c, s, [3.0], log=quiet), s)
+    lm = ps.lm
+    z = np.array([ps.t0_end, float(lm.slope(lm.x_end)[0])])
+    for pp in np.linspace(3.0, p, 11)[1:]:
+        z, e = ps.state(pp, lm.x_end, z)
+    res = {}
+    for x in path:
+        z, e = ps.state(p, x, z)
+        assert finite(list(e.values()))
+        if x in at:
+            res[x] = e, ps.G_difference(p, x, z, e)[0]
+    return res, dict(ps.solver._stiff.solves)
+
+
+def test_stiff_peel_G_by_multiple_shooting():
+    """k = 1e4 peeling (locked zones of lam x* ~ 20, beyond single shooting): the edge states
+    are multiply shot, their edge fields finite, and the edge-formula G agrees with the energy
+    differences of eq. 25; the gap is discretisation error: it shrinks under refinement, and G
+    itself refines."""
+    r100, rec = _stiff_peel(1e4, 100)
+    r200, _ = _stiff_peel(1e4, 200)
+    assert rec["multiple"] > 0
+    for x in r100:
+        (e1, g1), (e2, g2) = r100[x], r200[x]
+        d1, d2 = rel(g1, e1["G"]), rel(g2, e2["G"])
+        assert e1["G"] > 0.0 and d1 < 3e-3 and d2 < 5e-4 and d2 < d1 / 4.0, (x, d1, d2)
+        assert rel(e1["G"], e2["G"]) < 1e-3
+
+
+def test_stiff_peel_G_approaches_rigid_limit():
+    """k = 1e3 -> 1e4 (the 1e4 edge by multiple shooting): G of the full zone deflated to
+    p = 1.4 approaches the Winkler layer limit G_rigid cos th- of the rigid model (rigid.py, its
+    own equations) at the order k^-1/2 of the edge layer."""
+    import math
+    from membrane_contact import peel_sweep, rigid
+    s = Settings(n=100, residual_tol=1e-10)  # as benchmarks/rigid_limit.py
+    G = {}
+    for k in (1e3, math.inf, 1e4):
+        a = inflate(replace(ADH, k=k, name=f"rigid-trend-k{k:g}"), s, [3.477], log=quiet)
+        pk = peel_sweep(a, s, [1.4], n_extent=2, x_min_frac=0.98)
+        i = int(np.argmax(pk.x_star.values))
+        G[k] = float(pk.G[i]), float(pk.G_fd[i])
+        if k == math.inf:
+            lm = rigid.RigidLockedMap.from_dataset(a, replace(ADH, k=k), s)
+            fz = rigid.fixed_zone_state(lm, 1.4, (float(pk.s_plus[i]) / math.cos(-0.5), -0.5))
+            G_lim = rigid.winkler_edge_limit(ADH.alpha, fz.edge, fz.G)[2]
+    d3, d4 = G[1e3][0] - G_lim, G[1e4][0] - G_lim
+    order = math.log(abs(d3) / abs(d4)) / math.log(10.0)
+    assert abs(d4) < abs(d3) and 0.35 < order < 0.7, (G, G_lim, order)
+    assert rel(G[1e4][1], G[1e4][0]) < 1e-3  # energy differences at k = 1e4 too

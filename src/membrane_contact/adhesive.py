@@ -103,7 +103,7 @@ class AdhesiveSolver:
         ms = multishoot.locked_profile(self, t0, p, x_edge, mode, s_plus)
         if ms is not None:  # solved by multiple shooting: its nodes (a single shot would blow up)
             out[:] = ms[0]
-            return out, LockedShot(OK, out[-1, 0], out[-1, 1], ms[2], ms[1], *[np.nan] * 5, p)
+            return out, LockedShot(OK, out[-1, 0], out[-1, 1], ms[2], ms[1], *ms[3], p)
         shot = shoot(lm, t0, p, x_edge, mode, s_plus, *self._args(), self.n, self.x0, out)
         if shot.status != OK:
             raise SolveError(f"{self.case.describe()}: adhesive profile failed at p={p:.6g} "

@@ -578,6 +578,40 @@ def _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, 
 
 
 @njit(cache=True)
+def locked_ms_edge(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf, txs,
+                   tss, npts, n, x0, msub):
+    """Edge quantities of the last segment (as :func:`~.locked.shoot_locked` returns them):
+    ``(status, eta_edge, lam1_minus, s_edge, th_minus, th_plus, V)``; restores the trial
+    interval of ``y`` (NODE/SIDE)."""
+    none = np.zeros((0, 4))
+    seg = nseg - 1
+    t0, p, x_edge, s = _locked_params(y, seg, kind, pf, xf)
+    m = 2 if kind == FIXED else 3
+    if kind != FIXED:
+        if x_edge <= xa[mf]:
+            return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        set_trial(coef, R, xa, mf, txs, tss, npts, s, x_edge)
+        mm = mf + 1
+        mode = 0
+    else:
+        mm = mf
+        mode = 1
+    if seg == 0:
+        eta, Y = 0.0, 0.0
+    else:
+        b = m + (2 + m) * (seg - 1)
+        eta, Y = y[b], y[b + 1]
+    st, eta, Y, Pi = locked_segment(eta, Y, joints[seg], x_edge, t0, p, alpha, k, l, h, coef, R,
+                                    xa, mm, x0, msub, none)
+    if st != OK:
+        return st, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    res = locked_tail(eta, Y, x_edge, mode, s, p, alpha, k, l, h, coef, R, xa, mm, n, none)
+    if res[0] != OK:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return OK, eta, res[4], res[5], res[6], res[7], res[8]
+
+
+@njit(cache=True)
 def locked_ms_residual(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf,
                        txs, tss, npts, n, x0, msub, out):
     """Joint mismatches and the end rows (NODE, SIDE: ``eta(x*) - l, rho_f - 1, eta_f``; FIXED:
@@ -702,7 +736,9 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
                                           steps=min(n, cells) * msub)
     out = np.zeros((n + 1, 4))
     _, _, Pi, eta_edge = locked_ms_residual(y, *args, out)
-    return st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, Pi, eta_edge
+    edge = locked_ms_edge(y, *args)
+    return (st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, Pi, eta_edge,
+            edge[2:])
 
 
 def locked_joint_values(out, h, alpha):
@@ -842,7 +878,7 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         if tried[0] == OK:
             rec.solves["single"] += 1
             if lam / c.beta > GROWTH_SWITCH:  # could turn stiff: keep the nodes
-                st, _S, _i, _r, _e, _n, out, _pi, _ee = _locked_solve(
+                st, _S, _i, _r, _e, _n, out, _pi, _ee, _ed = _locked_solve(
                     solver, kind, lm, tried[1], pf, xf, lam, None, max_iter=0)
                 if st in (OK, NOT_CONVERGED):
                     rec.last_out = out
@@ -855,7 +891,7 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         prev[:, 1] = float(guess[0])
         prev[:, 0] = np.arange(s.n + 1) * solver.h * float(lm.nodes_s[0])
         prev[:, 2] = float(lm.nodes_s[0])
-    st, S, it, res, evals, nseg, out, Pi, eta_edge = _locked_solve(
+    st, S, it, res, evals, nseg, out, Pi, eta_edge, edge = _locked_solve(
         solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, lam, prev, s.newton_max_iter)
     if st != OK:
         return tried if tried is not None else single()
@@ -863,7 +899,7 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
     rec.max_segments = max(rec.max_segments, nseg)
     rec.last_out = out
     t0, p, xe, mode, sp = _locked_state_of(kind, S, pf, xf)
-    rec.remember(_locked_key(t0, p, xe, mode, sp), (out, Pi, eta_edge))
+    rec.remember(_locked_key(t0, p, xe, mode, sp), (out, Pi, eta_edge, edge))
     return OK, S, it, res
 
 
@@ -890,5 +926,6 @@ def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes,
 
 
 def locked_profile(solver, t0, p, x_edge, mode, s_plus):
-    """``(out, Pi, eta_edge)`` of a locked-zone state solved by multiple shooting, or None."""
+    """``(out, Pi, eta_edge, (lam1_minus, s_edge, th_minus, th_plus, V))`` of a locked-zone
+    state solved by multiple shooting, or None."""
     return solver._stiff.cache.get(_locked_key(t0, p, x_edge, mode, s_plus))

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import minimize_scalar
 
+from . import multishoot
 from .adhesive import AdhesiveSolver, parent_of
 from .locked import shoot
 from .physics import dw_dlam1, strain_energy, stress_resultants
@@ -76,9 +77,13 @@ class PeelSolver:
 
     def edge(self, p, x_edge, zz):
         c, sv = self.case, self.solver
-        out = np.zeros((sv.n + 1, 4))  # the fields, for the smallest principal stress
-        r = shoot(self.lm, zz[0], p, x_edge, 1, zz[1], c.alpha, c.beta, c.k, c.l, sv.n, sv.x0,
-                  out)
+        ms = multishoot.locked_profile(sv, zz[0], p, x_edge, 1, zz[1])
+        if ms is not None:  # solved by multiple shooting: its nodes and edge (no single shot)
+            out, r = sv.integrate(self.lm, zz[0], p, x_edge, 1, zz[1])
+        else:
+            out = np.zeros((sv.n + 1, 4))  # the fields, for the smallest principal stress
+            r = shoot(self.lm, zz[0], p, x_edge, 1, zz[1], c.alpha, c.beta, c.k, c.l, sv.n,
+                      sv.x0, out)
         if r.status != OK:
             raise SolveError(f"{c.describe()}: peel state p={p:.6g} x*={x_edge:.6g}: profile "
                              f"integration failed")
