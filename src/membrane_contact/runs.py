@@ -16,6 +16,14 @@ Every dataset is assembled by :func:`_dataset` (schema: :mod:`membrane_contact.d
 ``k = inf`` (``Case(k=math.inf)``, ``k: .inf`` in the config) is the rigid flat substrate: each
 function dispatches to :mod:`membrane_contact.rigid` (``contact: none`` has no substrate, so its
 free path is the same at any ``k``), and the datasets are built here with the same schema.
+
+A run either converges or raises :class:`~membrane_contact.types.SolveError`; one that stops for a
+physical reason carries its code in ``err.reason`` (:data:`membrane_contact.types.REASONS`:
+``pressure_maximum``, ``compressive_stress``, ``meridian_axis``, ``contact_at_edge``). Every state
+records its smallest principal stress ``t_min``: a compressive state (``t_min < 0``) is flagged,
+not stopped; a run stops with ``compressive_stress`` only where its next state cannot be solved
+and the last converged one is compressive. Deflation and peel sweeps halve a failed step (down to
+:data:`DP_FLOOR` of the run's scale, :func:`_adaptive`) before they stop.
 """
 from __future__ import annotations
 
@@ -315,7 +323,9 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     The contact zone keeps the extent it had at ``p_start`` (default and only allowed value: the
     inflation's end pressure, where its locked map is stored); the pressure is lowered through
     ``pressures`` with intermediate steps no larger than ``dp_max`` (for the material-point
-    paths). With ``peel_dx`` each listed state is followed by its peeled partner
+    paths); a failed step is retried at half the size (the extra states are path steps) down to
+    ``DP_FLOOR * p_start``, where the run stops with its physical reason. With ``peel_dx`` each
+    listed state is followed by its peeled partner
     (``Kind.PEELED``): the same pressure with the contact zone shortened to ``x* - peel_dx`` (a
     computed peel pair, Fig. 2). ``name`` names the run (default: the inflation's run).
     """
