@@ -62,6 +62,7 @@ GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried 
 SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= e^4 per segment)
 DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
+CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
 
 
 def growth_rate(k: float, lam: float, alpha: float) -> float:
@@ -135,11 +136,26 @@ def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
     return bool(np.all(np.abs(dy) <= ulps * ay))
 
 
-def newton_banded(F, J, y, d, m, tol, max_iter, steps=1):
+def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
+    """:func:`_newton_banded` with chord reuse (``jac``); where that ends unconverged (e.g. at a
+    round-off floor reached on another path), once more without reuse, from ``y``."""
+    out = _newton_banded(F, J, y, d, m, tol, max_iter, steps, jac)
+    if out[0] == OK or jac is None:
+        return out
+    jac["ab"] = None
+    again = _newton_banded(F, J, y, d, m, tol, max_iter, steps, None)
+    return again[:4] + (again[4] + out[4],)
+
+
+def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     """Newton on ``F(y) = 0`` with the banded Jacobian ``J(y, r)`` (band storage of
-    ``solve_banded``), rebuilt every iteration; backtracking on the max-norm. Converged below
-    ``tol``, or at the round-off floor (:func:`_at_roundoff`) when the line search or the
-    iterations run out. Returns ``(status, y, it, res, evals)``."""
+    ``solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
+    round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out.
+
+    Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
+    same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
+    is rebuilt and the step taken with the line search. The Jacobian in use is left in
+    ``jac["ab"]``. Returns ``(status, y, it, res, evals)``."""
     kl, ku = _bands(d, m)
     st, r = F(y)
     evals = 1
@@ -147,9 +163,34 @@ def newton_banded(F, J, y, d, m, tol, max_iter, steps=1):
         return BREAKDOWN, y, 0, math.inf, evals
     res = float(np.max(np.abs(r)))
     ab = dy = None
+    if jac is not None:
+        old = jac.get("ab")
+        if old is not None and old.shape == (kl + ku + 1, y.shape[0]):
+            ab = old
+    fresh = False
     for it in range(max_iter):
         if res < tol:
+            if jac is not None:
+                jac["ab"] = ab
             return OK, y, it, res, evals
+        if jac is not None and ab is not None and not fresh:  # chord step, kept Jacobian
+            try:
+                dy = solve_banded((kl, ku), ab, -r, check_finite=False)
+            except (np.linalg.LinAlgError, ValueError):
+                dy = None
+            if dy is not None and np.all(np.isfinite(dy)):
+                stt, rt = F(y + dy)
+                evals += 1
+                if stt == OK:
+                    rn = float(np.max(np.abs(rt)))
+                    if rn < CHORD_RATE * res or rn < tol:
+                        y, r, res = y + dy, rt, rn
+                        continue
+                if _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps):
+                    if jac is not None:
+                        jac["ab"] = ab
+                    return OK, y, it, res, evals
+        fresh = True
         ok, ab, ne = J(y, r, kl, ku)
         if DEBUG:
             print("newton_banded", it, res, y[:m])
@@ -176,7 +217,10 @@ def newton_banded(F, J, y, d, m, tol, max_iter, steps=1):
                     y, r, res = yt, rt, rn
                     if slow and res >= tol and _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol,
                                                             steps):
+                        if jac is not None:
+                            jac["ab"] = ab
                         return OK, y, it + 1, res, evals
+                    fresh = slow or s < 1.0  # a contracting full step: reuse the Jacobian next
                     break
             s *= 0.5
         else:
@@ -185,6 +229,8 @@ def newton_banded(F, J, y, d, m, tol, max_iter, steps=1):
                 print("line search failed; at round-off:", ok)
             return (OK if ok else NOT_CONVERGED), y, it + 1, res, evals
     if res < tol or (ab is not None and _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps)):
+        if jac is not None:
+            jac["ab"] = ab
         return OK, y, max_iter, res, evals
     return NOT_CONVERGED, y, max_iter, res, evals
 
@@ -371,7 +417,7 @@ def _z_nodes(out, x):
     return z
 
 
-def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_iter):
+def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_iter, jac=None):
     """Multiple-shooting solve of a free/frictionless state (``fix`` = 1: t0, 2: p fixed) from
     the scalar guess ``z = (lam0, t0, p)`` and the nodal profile ``prev_out`` of a neighbouring
     state. Returns ``(status, z, iterations, residual, evals, nseg, out, x_star, rho_star)``."""
@@ -399,7 +445,8 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
         return free_ms_jacobian(yy, r, kl, ku, *args)
 
     st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter,
-                                          steps=min(n, int(joints[1]) if nseg > 1 else n) * msub)
+                                          steps=min(n, int(joints[1]) if nseg > 1 else n) * msub,
+                                          jac=jac)
     out = np.zeros((n + 1, 4))
     _, _, xs, rs = free_ms_residual(y, *args, out)
     zz = np.array(z, dtype=float)
@@ -703,7 +750,7 @@ def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, joints, nseg, alpha, beta, k,
 
 
 def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, prev_nodes, tol,
-                 max_iter):
+                 max_iter, jac=None):
     """Multiple-shooting solve of a locked-zone state. ``S``: the scalar guess (NODE ``(t0, p,
     s)``, SIDE ``(t0, x*, s)``, FIXED ``(t0, s+)``); ``lm_arrays = (coef, R, xa, mf, txs, tss,
     npts)`` (``mf``: frozen intervals used; NODE/SIDE write the trial interval ``mf``);
@@ -733,7 +780,7 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
         return locked_ms_jacobian(yy, r, kl, ku, *args)
 
     st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter,
-                                          steps=min(n, cells) * msub)
+                                          steps=min(n, cells) * msub, jac=jac)
     out = np.zeros((n + 1, 4))
     _, _, Pi, eta_edge = locked_ms_residual(y, *args, out)
     edge = locked_ms_edge(y, *args)
@@ -773,6 +820,7 @@ class StiffState:
         self.cache: dict = {}
         self.max_segments = 1
         self.solves = {"single": 0, "multiple": 0}
+        self.jac: dict = {}  # per kind of state: the last banded Jacobian (chord reuse)
 
     def push(self, out, x_star, z):
         """Store the nodal profile of a converged state (the one before it is kept as well)."""
@@ -921,8 +969,11 @@ def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter):
 
 def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes, max_iter):
     c, s = solver.case, solver.settings
+    # chord reuse on the inflation march (NODE/SIDE); fixed-zone paths rebuild every iteration
+    jac = (solver._stiff.jac.setdefault(("locked", kind), {})
+           if cells < 1 << 30 and kind != FIXED else None)
     return solve_locked(kind, S, pf, xf, arrays, (c.alpha, c.beta, c.k, c.l), solver.h, s.n,
-                        solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter)
+                        solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter, jac=jac)
 
 
 def locked_profile(solver, t0, p, x_edge, mode, s_plus):
