@@ -22,10 +22,13 @@ SMALL = {"targets": ["fig03", "fig07"],
 def built(tmp_path_factory):
     """A workflow copy with the archive of Fig 3 + Fig 7 built, and the archive unpacked."""
     root = copy_workflow(tmp_path_factory.mktemp("wf"))
-    (root / "small.yaml").write_text(yaml.safe_dump(SMALL))
-    res = smk(root, "studies", "--configfile", "small.yaml")  # a built study is archived
+    # (the config itself is edited: --configfile merges, it could not remove the shipped studies)
+    cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    cfg.update(SMALL)
+    (root / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    res = smk(root, "studies")  # a built study is archived
     assert res.returncode == 0, res.stderr[-3000:]
-    res = smk(root, "archive", "archive_verify", "--configfile", "small.yaml")
+    res = smk(root, "archive", "archive_verify")
     assert res.returncode == 0, res.stderr[-3000:]
     tarballs = sorted((root / "results/archive").glob("membrane-contact-*.tar.gz"))
     assert len(tarballs) == 1

@@ -49,8 +49,11 @@ def test_closure_matches_what_python_actually_imports(tmp_path):
                                     if getattr(m, '__file__', None)
                                     and m.__name__.startswith('membrane_contact'))))
         """)
+        import os
+
+        env = {**os.environ, "PYTHONPATH": str(sources.PKG_DIR.parent)}  # this tree's package
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             cwd=tmp_path, check=True).stdout.split()
+                             cwd=tmp_path, check=True, env=env).stdout.split()
         loaded = {Path(f[4:]).resolve() for f in out if f.startswith("MOD:")}
         assert loaded, script.name
         assert loaded <= set(sources.closure([script])), (script.name, loaded - set(
