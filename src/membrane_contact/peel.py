@@ -39,9 +39,12 @@ from scipy.optimize import minimize_scalar
 
 from . import multishoot
 from .adhesive import AdhesiveSolver, parent_of
+from .continuation import physical_stop
 from .locked import shoot
 from .physics import dw_dlam1, strain_energy, stress_resultants
 from .types import OK, Settings, SolveError
+
+X_FLOOR = 1e-6  #: smallest contact-extent step of state_from, relative to its start extent
 
 
 class PeelSolver:
@@ -74,6 +77,29 @@ class PeelSolver:
         """``(t0, s+)``, iterations, residual and the edge quantities of the state ``(p, x*)``."""
         zz, it, res = self.solver.contact_state(self.lm, p, guess, x_edge=x_edge)
         return zz, self.edge(p, x_edge, zz)
+
+    def state_from(self, p, x_edge, x_from, z_from):
+        """:meth:`state` at ``x_edge`` from the converged state ``z_from`` at ``x_from``. A failed
+        solve is retried at half the distance from the last converged extent, down to
+        ``X_FLOOR * x_from``; there the sweep stops with the physical reason of the last converged
+        state (:func:`membrane_contact.continuation.physical_stop`), or the numerical error."""
+        pending, last_x, last_z = [x_edge], x_from, z_from
+        while True:
+            xt = pending[-1]
+            try:
+                z, e = self.state(p, xt, last_z)
+            except SolveError as err:
+                if abs(xt - last_x) > X_FLOOR * x_from:
+                    pending.append(0.5 * (last_x + xt))
+                    continue
+                prof = self.solver.profile(self.lm, last_z[0], p, last_x, 1, last_z[1], self.lam0)
+                raise (physical_stop(f"{self.case.describe()}: peel at p={p:.6g} from x*={last_x:.6g}"
+                                     f" to x*={xt:.6g}", prof, f"the state p={p:.6g}, "
+                                     f"x*={last_x:.6g}", err, float(last_z[1])) or err) from err
+            pending.pop()
+            last_x, last_z = xt, z
+            if not pending:
+                return z, e
 
     def edge(self, p, x_edge, zz):
         c, sv = self.case, self.solver
@@ -127,7 +153,7 @@ class PeelSolver:
         raw = []
         for f in fractions:
             dx = f * h * scale
-            z2, e2 = self.state(p, x_edge - dx, zz)
+            z2, e2 = self.state_from(p, x_edge - dx, x_edge, zz)
             raw.append((e["Pi"] - e2["Pi"]) / (e["rho_star"] * e["lam1_contact"] * dx))
         table = list(raw)
         for order in range(1, len(table)):
