@@ -200,3 +200,24 @@ def test_a_small_study_end_to_end(tmp_path):
         assert int(got["status"]) in (0, 2)
         if int(got["status"]) == 2:
             assert str(got["reason"].values) and np.isnan(float(got["indentation_adhesive"]))
+
+
+def test_a_failed_quantity_keeps_the_others(monkeypatch):
+    """A solve that fails in one quantity leaves the point's other quantities computed, the
+    failed ones NaN, status 2 and the solver's message as the reason."""
+    import membrane_contact
+    from membrane_contact import Settings, SolveError
+    from membrane_contact.quantities import run_chunk
+
+    def broken(*a, **k):
+        raise SolveError("peel sweep broke (test)")
+
+    monkeypatch.setattr(membrane_contact, "peel_sweep", broken, raising=False)
+    task = {"quantities": [{"name": "onset"},
+                           {"name": "pulloff", "relative_to": "onset", "p_inflate": 1.5,
+                            "p": 0.7, "n_extent": 8}], "path_step": 0.1}
+    pt = {"alpha": 0.1, "beta": 1.0, "k": 50.0, "l": 0.5}
+    ds = run_chunk(task, [pt], Settings(n=40), log=lambda *_: None)
+    assert int(ds["status"][0]) == S.STATUS_FAILED
+    assert "pulloff: SolveError: peel sweep broke" in str(ds["reason"].values[0])
+    assert np.isfinite(float(ds["p_onset"][0])) and np.isnan(float(ds["G_q"][0]))

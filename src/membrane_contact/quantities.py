@@ -41,65 +41,85 @@ def _peel_minimum(peel_ds, p):
 
 
 def evaluate(point: Mapping, quantities: Iterable[Mapping], settings, log=print) -> dict:
-    """The quantities of interest at one point: ``{variable: value, ..., "notes": [...]}``.
+    """The quantities of interest at one point: ``{variable: value, ..., "notes": [...],
+    "failures": [...]}``.
 
-    Raises :class:`membrane_contact.SolveError` (naming the case and the reason) if a solve fails.
+    A quantity whose solve fails (:class:`membrane_contact.SolveError`, naming the case and the
+    reason) is left out with its reason in ``failures``; the others are still computed (a
+    quantity that needs the onset pressure fails with it).
     """
-    from membrane_contact import Case, contact_onset, inflate, peel_sweep
+    from membrane_contact import Case, SolveError, contact_onset, inflate, peel_sweep
 
     quantities = list(quantities)
     base = dict(alpha=point["alpha"], beta=point["beta"], k=point["k"], l=point["l"])
     tag = ", ".join(f"{k}={point[k]:g}" for k in SWEEPABLE)
-    out: dict[str, Any] = {"notes": []}
+    out: dict[str, Any] = {"notes": [], "failures": []}
     p_on = None
+    onset_error = None
     if _needs_onset(quantities):
-        p_on = float(contact_onset(Case(**base, contact="none", name=f"onset {tag}"),
-                                      settings))
+        try:
+            p_on = float(contact_onset(Case(**base, contact="none", name=f"onset {tag}"),
+                                       settings))
+        except (SolveError, ArithmeticError, ValueError) as exc:
+            onset_error = exc
     inflations: dict[tuple, Any] = {}
 
     def inflation(contact, p):
         key = (contact, p)
         if key not in inflations:
             inflations[key] = inflate(Case(**base, contact=contact, name=f"{contact} {tag}"),
-                                         settings, [p], log=lambda *_: None)
+                                      settings, [p], log=lambda *_: None)
         return inflations[key]
 
     for q in quantities:
         name = q["name"]
-        if name == "onset":
-            out["p_onset"] = p_on
-        elif name == "indentation":
-            p = _pressure(q, "p", p_on)
-            out["p_indentation"] = p
-            for c in q.get("contacts", list(CONTACTS)):
-                # below the onset no contact model applies: the free membrane (an adhesive
-                # inflation starts at the onset)
-                st = datasets.at_pressure(inflation(c if p > p_on else "none", p), p)
-                out[f"indentation_{c}"] = float(st["t0"]) - point["l"]
-                out[f"rho_star_{c}"] = float(st["rho_star"])
-                out[f"sigma_peak_{c}"] = float(np.min(st["sigma"].values))
-            if all(f"indentation_{c}" in out for c in CONTACTS):
-                out["indentation_excess"] = (out["indentation_adhesive"]
-                                             - out["indentation_frictionless"])
-        elif name == "pulloff":
-            p_inf, p = _pressure(q, "p_inflate", p_on), _pressure(q, "p", p_on)
-            out["p_pulloff"] = p
-            peel = peel_sweep(inflation("adhesive", p_inf), settings, [p],
-                                 int(q.get("n_extent", 16)), log=lambda *_: None)
-            G, rho, interior = _peel_minimum(peel, p)
-            out["has_pulloff"] = float(interior)
-            out["G_q"], out["rho_star_q"] = (G, rho) if interior else (math.nan, math.nan)
-            if not interior:
-                out["notes"].append(f"no pull-off point at p={p:.4g} (G(rho*) has no interior "
-                                    f"minimum)")
-        elif name == "detachment":
-            out.update(_detachment(q, inflation, p_on, settings))
-            if not math.isfinite(out["p_detach"]):
-                out["notes"].append(out.pop("_note"))
-            out.pop("_note", None)
-        else:
-            raise StudyError(f"unknown quantity {name!r}")
+        try:
+            if onset_error is not None and (name in ("onset", "indentation")
+                                            or q.get("relative_to") == "onset"):
+                raise onset_error
+            _quantity(q, point, out, p_on, inflation, settings, peel_sweep)
+        except (SolveError, ArithmeticError, ValueError) as exc:
+            out["failures"].append(f"{name}: " + " ".join(f"{type(exc).__name__}: {exc}".split()))
     return out
+
+
+def _quantity(q, point, out, p_on, inflation, settings, peel_sweep) -> None:
+    """Compute one quantity of interest into ``out`` (see :func:`evaluate`)."""
+    name = q["name"]
+    if name == "onset":
+        out["p_onset"] = p_on
+    elif name == "indentation":
+        p = _pressure(q, "p", p_on)
+        out["p_indentation"] = p
+        for c in q.get("contacts", list(CONTACTS)):
+            # below the onset no contact model applies: the free membrane (an adhesive
+            # inflation starts at the onset)
+            st = datasets.at_pressure(inflation(c if p > p_on else "none", p), p)
+            out[f"indentation_{c}"] = float(st["t0"]) - point["l"]
+            out[f"rho_star_{c}"] = float(st["rho_star"])
+            out[f"sigma_peak_{c}"] = float(np.min(st["sigma"].values))
+        if all(f"indentation_{c}" in out for c in CONTACTS):
+            out["indentation_excess"] = (out["indentation_adhesive"]
+                                         - out["indentation_frictionless"])
+    elif name == "pulloff":
+        p_inf, p = _pressure(q, "p_inflate", p_on), _pressure(q, "p", p_on)
+        out["p_pulloff"] = p
+        peel = peel_sweep(inflation("adhesive", p_inf), settings, [p],
+                          int(q.get("n_extent", 16)), log=lambda *_: None)
+        G, rho, interior = _peel_minimum(peel, p)
+        out["has_pulloff"] = float(interior)
+        out["G_q"], out["rho_star_q"] = (G, rho) if interior else (math.nan, math.nan)
+        if not interior:
+            out["notes"].append(f"no pull-off point at p={p:.4g} (G(rho*) has no interior "
+                                f"minimum)")
+    elif name == "detachment":
+        res = _detachment(q, inflation, p_on, settings)
+        note = res.pop("_note", None)
+        out.update(res)
+        if note:
+            out["notes"].append(note)
+    else:
+        raise StudyError(f"unknown quantity {name!r}")
 
 
 def _detachment(q, inflation, p_on, settings) -> dict:
@@ -135,8 +155,6 @@ def run_chunk(task: Mapping, pts: list[Mapping], settings, log=print) -> xr.Data
     the study's path step); one row per point (dim ``point``) with status and reason."""
     from dataclasses import replace
 
-    from membrane_contact import SolveError
-
     study = task
     if "path_step" in task:
         settings = replace(settings, path_step=float(task["path_step"]))
@@ -146,17 +164,14 @@ def run_chunk(task: Mapping, pts: list[Mapping], settings, log=print) -> xr.Data
         tic = time.perf_counter()
         try:
             vals = evaluate(pt, study["quantities"], settings, log=log)
-            notes = vals.pop("notes")
-            status.append(STATUS_NOTE if notes else STATUS_OK)
-            reason.append("; ".join(notes))
-        except (SolveError, ArithmeticError, ValueError) as exc:
-            vals = {}
-            status.append(STATUS_FAILED)
-            reason.append(" ".join(f"{type(exc).__name__}: {exc}".split()))
-            log(f"point {i}: failed: {reason[-1]}")
         except Exception:  # a bug, not a physical stop: fail the job loudly
             log(traceback.format_exc())
             raise
+        notes, failures = vals.pop("notes"), vals.pop("failures")
+        status.append(STATUS_FAILED if failures else STATUS_NOTE if notes else STATUS_OK)
+        reason.append("; ".join(failures + notes))
+        if failures:
+            log(f"point {i}: {reason[-1]}")
         rows.append([float(vals.get(n, math.nan)) for n in names])
         wall.append(time.perf_counter() - tic)
     data = np.array(rows, dtype=float).reshape(len(pts), len(names))

@@ -8,8 +8,9 @@ One panel per quantity-of-interest variable:
 - more: the maps faceted over the values of the third parameter (rows), the rest held at their
   first value (named in the panel title).
 
-Failed points are always visible: a red cross (lines) or a crossed grey cell (maps); points where
-a quantity does not exist (status 1, e.g. no pull-off point) are hollow / hatched.
+Failed values are always visible: a red cross (lines) or a crossed grey cell (maps) where a
+quantity failed (status 2 and no value); where a quantity does not exist (status 1, e.g. no
+pull-off point) the marker is hollow / the cell hatched.
 """
 from __future__ import annotations
 
@@ -50,13 +51,14 @@ def _lines(ax, ds, var, dim):
     y = ds[var].values
     st = ds["status"].values
     ax.plot(x, y, "o-", ms=3.5, color="k")
-    bad = st == 2
+    missing = ~np.isfinite(y)
+    bad = (st == 2) & missing
     if bad.any():
         lo = np.nanmin(y) if np.isfinite(y).any() else 0.0
         ax.plot(x[bad], np.full(bad.sum(), lo), "x", color=FAILED_COLOR, ms=7, mew=1.5,
                 label="failed")
         ax.legend(loc="best")
-    note = st == 1
+    note = (st == 1) & missing
     if note.any():
         lo = np.nanmin(y) if np.isfinite(y).any() else 0.0
         ax.plot(x[note], np.full(note.sum(), lo), "o", mfc="none", color="0.4", ms=6,
@@ -77,6 +79,8 @@ def _map(fig, ax, da, status, xdim, ydim):
                          np.ma.masked_invalid(z), cmap="viridis", shading="flat")
     fig.colorbar(mesh, ax=ax, shrink=0.85)
     for (j, i), s in np.ndenumerate(st):
+        if np.isfinite(z[j, i]):
+            continue  # computed (another quantity of the point may have failed)
         if s == 2:
             ax.add_patch(_cell(i, j, "0.75"))
             ax.plot([i], [j], "x", color=FAILED_COLOR, ms=6, mew=1.5)
