@@ -211,7 +211,7 @@ def _stopped(solver, cur: State, p_max: float, remaining, p_end: float, n_step: 
     case = solver.case
     target = remaining[0] if remaining else p_end
     where = case.describe()
-    if target > p_max and cur.p < p_max:  # past the maximum, descending
+    if target > p_max and cur.p < (1.0 - 1e-3) * p_max:  # past the maximum, descending
         return stop(PRESSURE_MAXIMUM, where,
                     f"p={target:.6g} is not reached on the inflation path (maximum p={p_max:.6g}; "
                     f"followed beyond it to t0={cur.t0:.4g}, p={cur.p:.4g}); lower it below the "
