@@ -143,7 +143,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         dt_hat, dp_hat = step[1] / tscale, step[2] / pscale
         fix_p = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat)
         new = None
-        switched = False  # the other natural parameter is tried once per step, at its full size
+        switched = False  # the other natural parameter is tried before each halving
         while new is None:
             guess = z(cur) + step * (ds / d_prev)
             try:
@@ -159,7 +159,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                 if not fixed_t0_only and not switched:  # the other natural parameter first
                     fix_p, switched = not fix_p, True
                     continue
-                fix_p = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat)
+                fix_p, switched = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat), False
                 ds *= 0.5
                 if ds < DS_FLOOR:
                     raise _stopped(solver, cur, p_max, remaining, p_end, len(pts), err) from err
