@@ -35,7 +35,6 @@ Command line::
 """
 from __future__ import annotations
 
-import ast
 import functools
 import hashlib
 import os
@@ -69,25 +68,23 @@ def _names_kernel_machinery(path: Path) -> bool:
     import njit``, or the module itself) or anything of numba. A module that takes only helpers
     from here (``from .jit import cache_dir``, as warmup does) holds no kernel."""
     me = f"{sources.PACKAGE}.jit"
-    tree = ast.parse(Path(path).read_text(), filename=str(path))
 
     def numba_name(name):
         return name == "numba" or name.startswith("numba.")
 
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            if any(numba_name(a.name) or a.name == me for a in node.names):
+    for level, mod, names in sources.import_statements(path):
+        names = set(names)
+        if not names:  # import x
+            if numba_name(mod) or mod == me:
                 return True
-        elif isinstance(node, ast.ImportFrom):
-            mod, names = node.module or "", {a.name for a in node.names}
-            if node.level == 0 and numba_name(mod):
+            continue
+        if level == 0 and numba_name(mod):
+            return True
+        if (level == 0 and mod == me) or (level == 1 and mod == "jit"):
+            if names & {"njit", "*"}:
                 return True
-            if (node.level == 0 and mod == me) or (node.level == 1 and mod == "jit"):
-                if names & {"njit", "*"}:
-                    return True
-            if "jit" in names and ((node.level == 0 and mod == sources.PACKAGE)
-                                   or (node.level == 1 and not mod)):
-                return True
+        if "jit" in names and ((level == 0 and mod == sources.PACKAGE) or (level == 1 and not mod)):
+            return True
     return False
 
 

@@ -48,7 +48,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import solve_banded
 
 from .integrator import CONTACT_FRICTIONLESS, _bad, _event, _locate, _rk4
 from .jit import njit
@@ -156,6 +155,8 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
     is rebuilt and the step taken with the line search. The Jacobian in use is left in
     ``jac["ab"]``. Returns ``(status, y, it, res, evals)``."""
+    from scipy.linalg import solve_banded  # here: importing scipy.linalg costs every job ~0.15 s
+
     kl, ku = _bands(d, m)
     st, r = F(y)
     evals = 1

@@ -34,8 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
-from scipy.optimize import minimize_scalar
 
 from . import multishoot
 from .adhesive import AdhesiveSolver, parent_of
@@ -63,6 +61,8 @@ class PeelSolver:
         order = np.argsort(p_path)
         p_path, x_path = p_path[order], x_path[order]
         keep = np.concatenate([[True], np.diff(p_path) > 0])
+        from scipy.interpolate import PchipInterpolator  # here: costs every job ~0.3 s
+
         self._x_of_p = PchipInterpolator(p_path[keep], x_path[keep])
         self.t0_end = float(inflation["t0"].values[-1])
         self.lam0 = float(inflation["lam0"].values[-1])  # the locked pole stretch
@@ -176,5 +176,7 @@ class PeelSolver:
             return eq["G"]
 
         lo, hi = sorted((xs[i - 1], xs[i + 1]))
+        from scipy.optimize import minimize_scalar
+
         opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
         return float(opt.x), float(opt.fun)

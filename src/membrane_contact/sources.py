@@ -17,6 +17,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import os
+import re
 from pathlib import Path
 from typing import Iterable
 
@@ -47,6 +48,40 @@ def module_name(path: Path) -> str | None:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
+_STATEMENTS: dict[Path, tuple[tuple[int, int], list]] = {}
+# an import statement anywhere in a line (lazy imports inside functions included); string
+# literals (docstrings with examples) are blanked first, backslash continuations joined
+_STRINGS = re.compile(r'(?s)("""|\'\'\').*?\1|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'')
+_IMPORT = re.compile(r"^[ \t]*(?:from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n#;]+)"
+                     r"|import[ \t]+([^\n#;]+))", re.M)
+
+
+def import_statements(path: os.PathLike) -> list[tuple[int, str, list[str]]]:
+    """The import statements of ``path`` as ``(level, module, names)``: ``from ..a.b import c, d``
+    is ``(2, "a.b", ["c", "d"])``, ``import x.y as z`` is ``(0, "x.y", [])``. Read from the text
+    (comments and string literals ignored), cached per file version: every workflow job computes
+    closures at start-up, and a full syntax-tree walk of the package would cost it ~0.3 s."""
+    path = Path(path).resolve()
+    st = path.stat()
+    key = (st.st_mtime_ns, st.st_size)
+    hit = _STATEMENTS.get(path)
+    if hit is not None and hit[0] == key:
+        return hit[1]
+    text = path.read_text().replace("\\\n", " ")
+    text = _STRINGS.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    text = re.sub(r"#[^\n]*", "", text)
+    out = []
+    for level, mod, names, plain in _IMPORT.findall(text):
+        if plain:
+            out.extend((0, m.split()[0], []) for m in plain.split(",") if m.strip())
+        else:
+            names = [n.split()[0] for n in names.strip("()").replace("\n", " ").split(",")
+                     if n.strip()]
+            out.append((len(level), mod, names))
+    _STATEMENTS[path] = (key, out)
+    return out
+
+
 def _lazy_table() -> dict[str, str]:
     """The package's lazily imported public names: the literal dict ``_LAZY`` (name -> module,
     relative to the package) of its ``__init__.py``, read without importing it (PEP 562
@@ -66,28 +101,25 @@ def _lazy_table() -> dict[str, str]:
 def _imports(path: Path) -> set[str]:
     """Package modules named by the import statements of ``path`` (absolute dotted names)."""
     path = Path(path)
-    tree = ast.parse(path.read_text(), filename=str(path))
     me = module_name(path)
     is_pkg = path.name == "__init__.py"
     found: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                if me is None:
-                    continue
-                base = me.split(".") if is_pkg else me.split(".")[:-1]
-                base = base[: len(base) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+    for level, mod, names in import_statements(path):
+        if not names:  # import a.b.c
             found.add(mod)
-            # ``from pkg import sub``: ``sub`` may be a submodule
-            found.update(f"{mod}.{a.name}" for a in node.names)
-            if mod == PACKAGE:  # ``from membrane_contact import inflate``: a lazy public name
-                lazy = _lazy_table()
-                found.update(lazy[a.name] for a in node.names if a.name in lazy)
+            continue
+        if level:
+            if me is None:
+                continue
+            base = me.split(".") if is_pkg else me.split(".")[:-1]
+            base = base[: len(base) - (level - 1)]
+            mod = ".".join(base + ([mod] if mod else []))
+        found.add(mod)
+        # ``from pkg import sub``: ``sub`` may be a submodule
+        found.update(f"{mod}.{n}" for n in names)
+        if mod == PACKAGE:  # ``from membrane_contact import inflate``: a lazy public name
+            lazy = _lazy_table()
+            found.update(lazy[n] for n in names if n in lazy)
     out = set()
     for name in found:
         # every parent package's __init__ runs before the module itself
