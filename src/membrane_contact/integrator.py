@@ -72,7 +72,7 @@ def rhs_u(u, lam2, eta, lam1, T, p, alpha, k, l, spring):
 
 
 @njit(cache=True)
-def _rk4(u, H, z0, z1, z2, z3, p, alpha, k, l, spring):
+def rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring):
     """One classical RK4 step of size ``H`` in ``u``."""
     a0, a1, a2, a3 = rhs_u(u, z0, z1, z2, z3, p, alpha, k, l, spring)
     h2 = 0.5 * H
@@ -90,7 +90,7 @@ def _rk4(u, H, z0, z1, z2, z3, p, alpha, k, l, spring):
 
 
 @njit(cache=True)
-def _event(kind, z0, z1, l, beta):
+def edge_event(kind, z0, z1, l, beta):
     """Event function: ``eta - l`` (kind 0, contact edge) or ``lam2 - beta`` (kind 1, paper stop)."""
     if kind == 0:
         return z1 - l
@@ -98,7 +98,7 @@ def _event(kind, z0, z1, l, beta):
 
 
 @njit(cache=True)
-def _locate(kind, u, H, z0, z1, z2, z3, g_a, g_b, p, alpha, k, l, beta, spring):
+def locate_event(kind, u, H, z0, z1, z2, z3, g_a, g_b, p, alpha, k, l, beta, spring):
     """Sub-step ``H*`` in ``(0, H]`` at which the event changes sign, by Illinois regula falsi."""
     lo, hi = 0.0, H
     glo, ghi = g_a, g_b
@@ -108,8 +108,8 @@ def _locate(kind, u, H, z0, z1, z2, z3, g_a, g_b, p, alpha, k, l, beta, spring):
         hs = (lo * ghi - hi * glo) / (ghi - glo)
         if hs <= lo or hs >= hi:
             hs = 0.5 * (lo + hi)
-        y0, y1, y2, y3 = _rk4(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
-        g = _event(kind, y0, y1, l, beta)
+        y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
+        g = edge_event(kind, y0, y1, l, beta)
         if g == 0.0 or (hi - lo) < 1e-15 * H:
             break
         if (g > 0.0) == (glo > 0.0):
@@ -129,7 +129,7 @@ def _locate(kind, u, H, z0, z1, z2, z3, g_a, g_b, p, alpha, k, l, beta, spring):
 
 
 @njit(cache=True)
-def _bad(z0, z1, z2, z3):
+def bad_state(z0, z1, z2, z3):
     return not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3))
 
 
@@ -180,27 +180,27 @@ def shoot(lam0, t0, p, alpha, beta, k, l, contact, nodes, n_grid, x0, stop_at_be
             H = u_end - u
             if i == 0 and H > u:
                 H = u
-            y0, y1, y2, y3 = _rk4(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
-            if _bad(y0, y1, y2, y3):
+            y0, y1, y2, y3 = rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
+            if bad_state(y0, y1, y2, y3):
                 return BREAKDOWN, 0.0, 0.0, math.sqrt(u), x_star, rho_star
             # contact edge inside the step: split there
             if contact == CONTACT_FRICTIONLESS:
-                ga = _event(0, z0, z1, l, beta)
-                gb = _event(0, y0, y1, l, beta)
+                ga = edge_event(0, z0, z1, l, beta)
+                gb = edge_event(0, y0, y1, l, beta)
                 if (ga > 0.0) != (gb > 0.0):
-                    hs = _locate(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, beta, spring)
-                    y0, y1, y2, y3 = _rk4(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
+                    hs = locate_event(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, beta, spring)
+                    y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
                     y1 = l
                     H = hs
                     spring = not spring
                     x_star = math.sqrt(u + hs)
                     rho_star = x_star * y0
             if stop_at_beta:
-                ga = _event(1, z0, z1, l, beta)
-                gb = _event(1, y0, y1, l, beta)
+                ga = edge_event(1, z0, z1, l, beta)
+                gb = edge_event(1, y0, y1, l, beta)
                 if (ga > 0.0) != (gb > 0.0):
-                    hs = _locate(1, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, beta, spring)
-                    y0, y1, y2, y3 = _rk4(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
+                    hs = locate_event(1, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, beta, spring)
+                    y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
                     xf = math.sqrt(u + hs)
                     return OK, xf * y0, y1, xf, x_star, rho_star
             z0, z1, z2, z3 = y0, y1, y2, y3

@@ -44,7 +44,7 @@ pressure between two nodes is a side state with unknowns ``(t0, x*, s*)`` on a t
 ``[x_J, x*]`` (:func:`set_trial` writes it into the map's arrays).
 
 (About 420 lines: the map and the shooting through it share their compiled evaluation
-``_lock_eval`` and are one concept, the locked zone.)
+``lock_eval`` and are one concept, the locked zone.)
 """
 from __future__ import annotations
 
@@ -88,7 +88,7 @@ def poly_coefs(xn, sn, npts, xa):
 
 
 @njit(cache=True)
-def _lock_eval(x, h, coef, R, xa, m):
+def lock_eval(x, h, coef, R, xa, m):
     """``(r, r', r'')`` of the locked map at ``x`` using its first ``m`` intervals."""
     i = int(x / h)
     if i >= m:
@@ -173,12 +173,12 @@ class LockedMap:
     def __call__(self, x):
         """``r(x)`` for an array of ``x`` in ``[0, x_end]``."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
-        return np.array([_lock_eval(xx, self.h, self.coef, self.R, self.xa, self.m)[0]
+        return np.array([lock_eval(xx, self.h, self.coef, self.R, self.xa, self.m)[0]
                          for xx in x])
 
     def slope(self, x):
         x = np.atleast_1d(np.asarray(x, dtype=float))
-        return np.array([_lock_eval(xx, self.h, self.coef, self.R, self.xa, self.m)[1]
+        return np.array([lock_eval(xx, self.h, self.coef, self.R, self.xa, self.m)[1]
                          for xx in x])
 
 
@@ -187,7 +187,7 @@ class LockedMap:
 
 
 @njit(cache=True)
-def _theta_from_force(V_over_x, s_plus, lam2, alpha, th_guess):
+def theta_from_force(V_over_x, s_plus, lam2, alpha, th_guess):
     """Solve ``f(th) = W1(s+/cos th, lam2) sin th - V/x = 0`` for the outer slope angle ``th``.
 
     ``f`` increases with ``th`` on ``(-pi/2, pi/2)`` wherever the meridian is in tension
@@ -219,23 +219,23 @@ def _theta_from_force(V_over_x, s_plus, lam2, alpha, th_guess):
 
 
 @njit(cache=True)
-def _lock_angle(x, Y, s, lam2, alpha):
+def lock_angle(x, Y, s, lam2, alpha):
     """Slope angle ``th`` in the locked zone from ``V = x^2 Y``: ``W1(s/cos th, lam2) sin th = x Y``."""
     g = x * Y / dw_dlam1(s, lam2, alpha)
     if g > 1.4:
         g = 1.4
     if g < -1.4:
         g = -1.4
-    return _theta_from_force(x * Y, s, lam2, alpha, g)
+    return theta_from_force(x * Y, s, lam2, alpha, g)
 
 
 @njit(cache=True)
 def _rhs_lock_u(u, eta, Y, p, alpha, k, l, h, coef, R, xa, m):
     """``d(eta, Y, Pi)/du`` in the locked zone, ``Y = V/x^2`` (module docstring)."""
     x = math.sqrt(u)
-    r, s, sp = _lock_eval(x, h, coef, R, xa, m)
+    r, s, sp = lock_eval(x, h, coef, R, xa, m)
     lam2 = r / x
-    th = _lock_angle(x, Y, s, lam2, alpha)
+    th = lock_angle(x, Y, s, lam2, alpha)
     c = math.cos(th)
     lam1 = s / c
     q = p - k * (eta - l)
@@ -248,7 +248,7 @@ def _rhs_lock_u(u, eta, Y, p, alpha, k, l, h, coef, R, xa, m):
 
 
 @njit(cache=True)
-def _rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m):
+def rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m):
     """One RK4 step in ``u`` of the locked-zone state; returns ``(eta, Y, dPi)``."""
     a0, a1, a2 = _rhs_lock_u(u, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
     h2 = 0.5 * H
@@ -271,7 +271,7 @@ def _rhs_free_energy_u(u, z0, z1, z2, z3, p, alpha, k, l):
 
 
 @njit(cache=True)
-def _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l):
+def rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l):
     a0, a1, a2, a3, a4 = _rhs_free_energy_u(u, z0, z1, z2, z3, p, alpha, k, l)
     h2 = 0.5 * H
     b0, b1, b2, b3, b4 = _rhs_free_energy_u(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2,
@@ -307,7 +307,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
     p_outer)``; ``eta_edge`` is before the shift, ``p_outer`` the outer zone's pressure.
     """
     store = out.shape[0] > 0
-    r0, s0, sp0 = _lock_eval(0.0, h, coef, R, xa, m)
+    r0, s0, sp0 = lock_eval(0.0, h, coef, R, xa, m)
     lam0 = s0
     q0 = p - k * (t0 - l)
     w0 = dw_dlam1(lam0, lam0, alpha)
@@ -331,7 +331,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
             H = target - u
             if i == 1 and H > u:
                 H = u
-            eta, T, dpi = _rk4_lock(u, H, eta, T, p, alpha, k, l, h, coef, R, xa, m)
+            eta, T, dpi = rk4_lock(u, H, eta, T, p, alpha, k, l, h, coef, R, xa, m)
             Pi += dpi
             u = u + H
             if abs(u - target) < 1e-14 * target:
@@ -340,8 +340,8 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
                 return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
         if xi <= x_edge * (1.0 + 1e-14):
             if store and i <= n:
-                r, s, sp = _lock_eval(xi, h, coef, R, xa, m)
-                th = _lock_angle(xi, T, s, r / xi, alpha)
+                r, s, sp = lock_eval(xi, h, coef, R, xa, m)
+                th = lock_angle(xi, T, s, r / xi, alpha)
                 out[i, 0] = r
                 out[i, 1] = eta
                 out[i, 2] = s / math.cos(th)
@@ -352,9 +352,9 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
         else:
             break
     # edge
-    r, s, sp = _lock_eval(x_edge, h, coef, R, xa, m)
+    r, s, sp = lock_eval(x_edge, h, coef, R, xa, m)
     lam2 = r / x_edge
-    th_m = _lock_angle(x_edge, T, s, lam2, alpha)
+    th_m = lock_angle(x_edge, T, s, lam2, alpha)
     lam1_m = s / math.cos(th_m)
     V = x_edge * x_edge * T
     if mode == 0:
@@ -362,7 +362,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
         th_p = th_m
     else:
         sp_out = s_plus
-        th_p = _theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
+        th_p = theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
     eta_edge = eta
     if shift:
         p = p + k * (l - eta)
@@ -377,7 +377,7 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
         while u < target:
             x_next = min(xi, 1.1 * math.sqrt(u))
             H = target - u if x_next >= xi else x_next * x_next - u
-            z0, z1, z2, z3, dpi = _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
+            z0, z1, z2, z3, dpi = rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
             Pi += dpi
             u = u + H
             if x_next >= xi:

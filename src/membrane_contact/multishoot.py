@@ -49,9 +49,9 @@ import math
 
 import numpy as np
 
-from .integrator import CONTACT_FRICTIONLESS, _bad, _event, _locate, _rk4
+from .integrator import CONTACT_FRICTIONLESS, bad_state, edge_event, locate_event, rk4_step
 from .jit import njit
-from .locked import (_lock_angle, _lock_eval, _rk4_free, _rk4_lock, _theta_from_force,
+from .locked import (lock_angle, lock_eval, rk4_free, rk4_lock, theta_from_force,
                      set_trial)
 from .physics import dw_dlam1, pole_series, strain_energy
 from .types import BREAKDOWN, NOT_CONVERGED, OK
@@ -277,15 +277,15 @@ def free_segment(z0, z1, z2, z3, ja, jb, lam0, t0, p, alpha, k, l, contact, node
                 H = u
             if msub > 1 and H > u_cell / msub:
                 H = u_cell / msub
-            y0, y1, y2, y3 = _rk4(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
-            if _bad(y0, y1, y2, y3):
+            y0, y1, y2, y3 = rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
+            if bad_state(y0, y1, y2, y3):
                 return BREAKDOWN, z0, z1, z2, z3, x_star, rho_star
             if contact == CONTACT_FRICTIONLESS:
-                ga = _event(0, z0, z1, l, 1.0)
-                gb = _event(0, y0, y1, l, 1.0)
+                ga = edge_event(0, z0, z1, l, 1.0)
+                gb = edge_event(0, y0, y1, l, 1.0)
                 if (ga > 0.0) != (gb > 0.0):
-                    hs = _locate(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, 1.0, spring)
-                    y0, y1, y2, y3 = _rk4(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
+                    hs = locate_event(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, 1.0, spring)
+                    y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
                     y1 = l
                     H = hs
                     spring = not spring
@@ -463,7 +463,7 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
 
 @njit(cache=True)
 def _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0):
-    r0, s0, sp0 = _lock_eval(0.0, h, coef, R, xa, m)
+    r0, s0, sp0 = lock_eval(0.0, h, coef, R, xa, m)
     lam0 = s0
     q0 = p - k * (t0 - l)
     w0 = dw_dlam1(lam0, lam0, alpha)
@@ -504,7 +504,7 @@ def locked_segment(eta, Y, ja, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, m
                 H = u
             if msub > 1 and H > u_cell / msub:
                 H = u_cell / msub
-            eta, Y, dpi = _rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
+            eta, Y, dpi = rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
             Pi += dpi
             u = u + H
             if abs(u - target) < 1e-14 * target:
@@ -513,8 +513,8 @@ def locked_segment(eta, Y, ja, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, m
                 return BREAKDOWN, eta, Y, Pi
         if xi <= x_b * (1.0 + 1e-14):
             if store:
-                r, s, sp = _lock_eval(xi, h, coef, R, xa, m)
-                th = _lock_angle(xi, Y, s, r / xi, alpha)
+                r, s, sp = lock_eval(xi, h, coef, R, xa, m)
+                th = lock_angle(xi, Y, s, r / xi, alpha)
                 out[i, 0] = r
                 out[i, 1] = eta
                 out[i, 2] = s / math.cos(th)
@@ -533,9 +533,9 @@ def locked_tail(eta, Y, x_edge, mode, s_plus, p, alpha, k, l, h, coef, R, xa, m,
     state ``(eta, Y)`` at ``x_edge``. Returns ``(status, rho_f, eta_f, Pi, lam1_m, s, th_m, th_p,
     V)``."""
     store = out.shape[0] > 0
-    r, s, sp = _lock_eval(x_edge, h, coef, R, xa, m)
+    r, s, sp = lock_eval(x_edge, h, coef, R, xa, m)
     lam2 = r / x_edge
-    th_m = _lock_angle(x_edge, Y, s, lam2, alpha)
+    th_m = lock_angle(x_edge, Y, s, lam2, alpha)
     lam1_m = s / math.cos(th_m)
     V = x_edge * x_edge * Y
     if mode == 0:
@@ -543,7 +543,7 @@ def locked_tail(eta, Y, x_edge, mode, s_plus, p, alpha, k, l, h, coef, R, xa, m,
         th_p = th_m
     else:
         sp_out = s_plus
-        th_p = _theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
+        th_p = theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
     z0, z1, z2, z3 = lam2, eta, sp_out / math.cos(th_p), th_p / x_edge
     u = x_edge * x_edge
     i = int(x_edge / h * (1.0 + 1e-14)) + 1
@@ -556,7 +556,7 @@ def locked_tail(eta, Y, x_edge, mode, s_plus, p, alpha, k, l, h, coef, R, xa, m,
         while u < target:
             x_next = min(xi, 1.1 * math.sqrt(u))
             H = target - u if x_next >= xi else x_next * x_next - u
-            z0, z1, z2, z3, dpi = _rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
+            z0, z1, z2, z3, dpi = rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
             Pi += dpi
             u = u + H
             if x_next >= xi:
