@@ -175,12 +175,37 @@ def check(ds: xr.Dataset) -> None:
 def write(ds: xr.Dataset, path) -> Path:
     """Check and write ``ds`` to netCDF (atomically: a failed write leaves no file)."""
     check(ds)
+    return _write_atomic(ds, path)
+
+
+def _write_atomic(ds: xr.Dataset, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".part")
     ds.to_netcdf(tmp, engine="netcdf4")
     tmp.replace(path)
     return path
+
+
+#: per-pressure columns of a peel sweep (after the pressure itself), in row order
+PEEL_PRESSURE_COLUMNS = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
+                         "rho_star_inflation", "G_at_inflation")
+
+
+def peel_columns(rows, prow, point_names) -> tuple[dict, dict]:
+    """``(data, coords)`` of a peel dataset from its rows: ``rows`` one tuple per (pressure,
+    extent) point with the values of ``point_names``; ``prow`` one tuple per pressure,
+    ``(pressure, *PEEL_PRESSURE_COLUMNS)``. Both sorted here (by pressure, then extent)."""
+    rows = sorted(rows, key=lambda r: (r[0], r[1]))
+    prow = sorted(prow)
+    data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(point_names)
+            if nm in PEEL_VARIABLES}
+    for j, nm in enumerate(PEEL_PRESSURE_COLUMNS, start=1):
+        data[nm] = np.array([r[j] for r in prow])
+    for nm in ("has_pulloff", "above_onset"):
+        data[nm] = data[nm].astype(np.int8)
+    coords = {"pressure": np.array([r[0] for r in prow]), "point": np.arange(len(rows))}
+    return data, coords
 
 
 def read(path) -> xr.Dataset:
@@ -229,9 +254,4 @@ def write_study(ds: xr.Dataset, path) -> Path:
                      "git_commit": git_commit(),
                      "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                      **ds.attrs})
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".part")
-    ds.to_netcdf(tmp, engine="netcdf4")
-    tmp.replace(path)
-    return path
+    return _write_atomic(ds, path)

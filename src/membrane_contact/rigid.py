@@ -1361,21 +1361,11 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
             log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
                 f"{x_end:.4f}], min G={G.min():.4g}"
                 + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
-    prow.sort()
-    rows.sort(key=lambda r: (r[0], r[1]))
-    names = ("p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
-             "edge_line_force", "t_min")
-    data = {nm: np.array([r[j] for r in rows]) for j, nm in enumerate(names)}
     from . import datasets
-    if "t_min" not in datasets.PEEL_VARIABLES:  # the smallest principal stress, where declared
-        data.pop("t_min")
-    pnames = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
-              "rho_star_inflation", "G_at_inflation")
-    for j, nm in enumerate(pnames, start=1):
-        data[nm] = np.array([r[j] for r in prow])
-    for nm in ("has_pulloff", "above_onset"):
-        data[nm] = data[nm].astype(np.int8)
-    coords = {"pressure": np.array([r[0] for r in prow]), "point": np.arange(len(rows))}
+
+    data, coords = datasets.peel_columns(rows, prow, (
+        "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
+        "edge_line_force", "t_min"))
     a = inflation.attrs
     from dataclasses import replace
     case = replace(case, name=name or f"{a['run']}_peel")
