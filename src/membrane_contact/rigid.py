@@ -1205,20 +1205,13 @@ def _fixed_step(case, settings, lm, st, kind):
                             (st.rho_star, st.lam1_plus, st.th_plus)))
 
 
-def deflation_run(inflation, settings, pressures, p_start=None, dp_max=0.1, peel_dx=None,
+def deflation_run(inflation, settings, pressures, p_start, dp_max=0.1, peel_dx=None,
                   name=None) -> RigidRun:
-    """Rigid deflation of the fixed locked zone (runs.deflate's arguments and kinds): each state
-    :func:`fixed_zone_state`; with ``peel_dx`` each listed state is followed by its partner
+    """Rigid deflation of the fixed locked zone (runs.deflate's kinds; ``p_start`` the
+    inflation's end pressure and ``pressures`` descending, both checked by runs.deflate): each
+    state :func:`fixed_zone_state`; with ``peel_dx`` each listed state is followed by its partner
     peeled to ``x* - peel_dx`` (``Kind.PEELED``)."""
     case, lm = parent_of(inflation, settings, "deflation", name)
-    p_end = float(inflation.attrs["p_end"])
-    p_start = p_end if p_start is None else p_start
-    if not np.isclose(p_end, p_start, rtol=1e-9, atol=0.0):
-        raise ValueError(f"p_start={p_start} must be the inflation's end pressure {p_end} (its "
-                         f"locked map)")
-    pressures = sorted((float(p) for p in pressures), reverse=True)
-    if pressures and pressures[0] > p_start:
-        raise ValueError(f"deflation pressures must be <= p_start={p_start}")
     stops = [p_start]
     for q in pressures:
         if q < stops[-1]:

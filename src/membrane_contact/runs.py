@@ -330,12 +330,6 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     computed peel pair, Fig. 2). ``name`` names the run (default: the inflation's run).
     """
     tic = time.perf_counter()
-    if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
-        r = rigid.deflation_run(inflation, settings, pressures, p_start, dp_max, peel_dx, name)
-        ds = _steps_dataset(r.case, settings, "deflation", r.steps, r.attrs, r.locked_map, r.extra)
-        _done(log, r.case, "rigid deflation", f"{len(r.steps)} steps", tic)
-        return ds
-    case, lm = parent_of(inflation, settings, "deflation", name)
     p_end = float(inflation.attrs["p_end"])
     p_start = p_end if p_start is None else p_start
     if not np.isclose(p_end, p_start, rtol=1e-9, atol=0.0):
@@ -344,6 +338,12 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     pressures = sorted((float(p) for p in pressures), reverse=True)
     if pressures and pressures[0] > p_start:
         raise ValueError(f"deflation pressures must be <= p_start={p_start}")
+    if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
+        r = rigid.deflation_run(inflation, settings, pressures, p_start, dp_max, peel_dx, name)
+        ds = _steps_dataset(r.case, settings, "deflation", r.steps, r.attrs, r.locked_map, r.extra)
+        _done(log, r.case, "rigid deflation", f"{len(r.steps)} steps", tic)
+        return ds
+    case, lm = parent_of(inflation, settings, "deflation", name)
     solver = AdhesiveSolver(case, settings)
     start = inflation.isel(step=-1)
     lam0 = float(start["lam0"])
