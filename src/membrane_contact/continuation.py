@@ -3,8 +3,12 @@
 The path starts from the flat state ``(lam0, t0, p) = (beta, 0, 0)`` and advances by a secant
 predictor with a step ``ds`` measured in the scaled plane ``(t0 / l, p / p_end)``. Each corrector
 fixes whichever of ``t0`` and ``p`` moves faster along the secant (natural-parameter switching), so
-a pressure maximum, where ``dp/dt0 = 0``, is passed at fixed ``t0``. The paper's method is always
-run at fixed ``t0``, as the paper does.
+a pressure maximum, where ``dp/dt0 = 0``, is passed at fixed ``t0``. Where a corrector fails, the
+other of the two is tried, then the pole stretch ``lam0`` (on a stiff substrate a path can turn
+into the ``lam0`` direction with ``t0`` and ``p`` both stationary: the pole region stretches at a
+fixed load while it sinks in; there the predicted ``lam0`` moves by at most ``ds lam0`` per step),
+and only then is the step halved. The paper's method is always run at fixed ``t0``, as the paper
+does.
 
 Between two accepted states the tracer looks for the first crossing of every listed pressure and
 of the contact onset ``t0 = l`` and solves for that state exactly. The path ends at the first state
@@ -25,6 +29,7 @@ LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passe
 LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
 DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its reason
 FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
+LAM0, T0, P = 0, 1, 2  #: the natural parameters of the corrector (indices of (lam0, t0, p))
 
 
 def min_principal_stress(profile) -> tuple[float, int, str]:
@@ -67,6 +72,7 @@ class PathPoint:
     state: State
     kind: Kind
     target: float | None = None  # the listed pressure this state was solved for
+    profile: object = None  # its Profile, with ``trace_inflation(..., profiles=True)``
 
 
 def cap_guess(beta: float, alpha: float, t0: float) -> tuple[float, float, float]:
@@ -80,7 +86,7 @@ def cap_guess(beta: float, alpha: float, t0: float) -> tuple[float, float, float
 def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = None,
                     ds: float = 0.03, ds_max: float = 0.06, max_points: int = 20000,
                     t0_limit: float = 3.0, progress=None,
-                    stop_at_onset: bool = False) -> list[PathPoint]:
+                    stop_at_onset: bool = False, profiles: bool = False) -> list[PathPoint]:
     """Trace the inflation path of ``solver.case`` up to ``p_end`` (default: max of pressures).
 
     Returns path points in path order, including one exact state per listed pressure (first
@@ -89,6 +95,11 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
 
     With ``stop_at_onset`` the path ends at the contact onset ``t0 = l`` (the start of an adhesive
     run); listed pressures above the onset are then left to the caller.
+
+    With ``profiles`` every point carries its :class:`~membrane_contact.types.Profile`, built
+    when the state is solved: a state solved by multiple shooting keeps its nodal solution only
+    while it is recent (``multishoot.StiffState``), and a single shot through a stiff zone
+    cannot rebuild it.
     """
     case = solver.case
     pressures = sorted(float(p) for p in pressures)
@@ -98,10 +109,12 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     fixed_t0_only = solver.settings.method == "paper"
     tscale, pscale = case.l, p_end
 
-    pts = [PathPoint(State(case.beta, 0.0, 0.0, OK, 0, 0.0), Kind.FLAT)]
+    def point(state: State, kind: Kind, target: float | None = None) -> PathPoint:
+        return PathPoint(state, kind, target, solver.profile(state) if profiles else None)
+
     remaining = [p for p in pressures if p > 0.0]
-    if any(p == 0.0 for p in pressures):
-        pts[0] = PathPoint(pts[0].state, Kind.LISTED)
+    pts = [point(State(case.beta, 0.0, 0.0, OK, 0, 0.0),
+                 Kind.LISTED if any(p == 0.0 for p in pressures) else Kind.FLAT)]
     onset_done = False
 
     t0 = min(0.02, 0.1 * case.l)
@@ -119,13 +132,13 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                 f = (p - a.p) / (b.p - a.p)
                 g = tuple(z(a) + f * (z(b) - z(a)))
                 st = solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
-                found.append((f, PathPoint(st, Kind.LISTED, p)))
+                found.append((f, point(st, Kind.LISTED, p)))
                 remaining.remove(p)
         nonlocal onset_done
         if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
             f = (case.l - a.t0) / (b.t0 - a.t0)
             g = tuple(z(a) + f * (z(b) - z(a)))
-            found.append((f, PathPoint(solver.solve_at_t0(case.l, g), Kind.ONSET)))
+            found.append((f, point(solver.solve_at_t0(case.l, g), Kind.ONSET)))
             onset_done = True
         return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
 
@@ -133,42 +146,55 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         return math.hypot((b.t0 - a.t0) / tscale, (b.p - a.p) / pscale)
 
     pts.extend(crossings(prev, cur))
-    pts.append(PathPoint(cur, Kind.PATH))
+    pts.append(point(cur, Kind.PATH))
     p_max = cur.p
+    lam0_mode = False
     while len(pts) < max_points:
         if cur.p >= p_end and not remaining:
             break
         d_prev = dist(prev, cur)
         step = z(cur) - z(prev)
         dt_hat, dp_hat = step[1] / tscale, step[2] / pscale
-        fix_p = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat)
+        first = P if (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat) else T0
+        # natural parameters in the order tried before a halving: the faster of p and t0, the
+        # other, then lam0 (both stationary: the pole stretch runs at fixed p and t0); a path
+        # that moved on in lam0 keeps it first
+        order = ((T0,) if fixed_t0_only else
+                 (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0))
         new = None
-        switched = False  # the other natural parameter is tried before each halving
+        trial = 0
         while new is None:
-            guess = z(cur) + step * (ds / d_prev)
+            fix = order[trial]
+            f = ds / d_prev
+            if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
+                f = min(f, ds * cur.lam0 / abs(step[0]))
+            guess = z(cur) + step * f
             try:
-                if fix_p:
+                if fix == P:
                     new = solver.solve_at_p(guess[2], tuple(guess))
-                else:
+                elif fix == T0:
                     new = solver.solve_at_t0(guess[1], tuple(guess))
-                if _jumped(new, guess, step, ds / d_prev, tscale, pscale, ds):
+                else:
+                    new = solver.solve_at_lam0(guess[0], tuple(guess))
+                if _jumped(new, guess, step, f, tscale, pscale, ds):
                     new = None
                     raise SolveError(f"{case.describe()}: the corrector left the path at "
                                      f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
             except SolveError as err:
-                if not fixed_t0_only and not switched:  # the other natural parameter first
-                    fix_p, switched = not fix_p, True
+                if trial + 1 < len(order):  # the next natural parameter first
+                    trial += 1
                     continue
-                fix_p, switched = (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat), False
+                trial = 0
                 ds *= 0.5
                 if ds < DS_FLOOR:
                     raise _stopped(solver, cur, p_max, remaining, p_end, len(pts), err) from err
+        lam0_mode = fix == LAM0
         if new.t0 > t0_limit or new.lam0 > LAM_LIMIT:
             break
         pts.extend(crossings(cur, new))
         if stop_at_onset and onset_done:
             return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
-        pts.append(PathPoint(new, Kind.PATH))
+        pts.append(point(new, Kind.PATH))
         prev, cur = cur, new
         p_max = max(p_max, cur.p)
         # step control from the predictor error (method independent)
@@ -189,9 +215,9 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
             break
         if pp.state.p > p_end:
             out.pop()
-            out.append(PathPoint(solver.solve_at_p(p_end, tuple(z(out[-1].state)),
-                                                   t0_bracket=(out[-1].state.t0, pp.state.t0)),
-                                 Kind.PATH))
+            out.append(point(solver.solve_at_p(p_end, tuple(z(out[-1].state)),
+                                               t0_bracket=(out[-1].state.t0, pp.state.t0)),
+                             Kind.PATH))
             break
     return out
 

@@ -309,6 +309,8 @@ def _free_params(y, seg, fix, fv):
     """``(lam0, t0, p)`` carried by segment ``seg``'s start."""
     b = 0 if seg == 0 else 2 + 6 * (seg - 1) + 4
     a0, a1 = y[b], y[b + 1]
+    if fix == 0:
+        return fv, a0, a1
     if fix == 1:
         return a0, fv, a1
     return a0, a1, fv
@@ -419,7 +421,7 @@ def _z_nodes(out, x):
 
 
 def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_iter, jac=None):
-    """Multiple-shooting solve of a free/frictionless state (``fix`` = 1: t0, 2: p fixed) from
+    """Multiple-shooting solve of a free/frictionless state (``fix`` = 0: lam0, 1: t0, 2: p fixed) from
     the scalar guess ``z = (lam0, t0, p)`` and the nodal profile ``prev_out`` of a neighbouring
     state. Returns ``(status, z, iterations, residual, evals, nseg, out, x_star, rho_star)``."""
     alpha, _beta, k, l, contact = case_args
@@ -430,7 +432,8 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
     x = np.concatenate([[0.0], nodes[:n]])
     zn = _z_nodes(prev_out, x)
     fv = z[fix]
-    sc = (z[0], z[2]) if fix == 1 else (z[0], z[1])
+    free = [j for j in range(3) if j != fix]  # the two scalar unknowns
+    sc = (z[free[0]], z[free[1]])
     y = [sc[0], sc[1]]
     for j in joints[1:]:
         y.extend([*zn[j], sc[0], sc[1]])
@@ -451,8 +454,7 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
     out = np.zeros((n + 1, 4))
     _, _, xs, rs = free_ms_residual(y, *args, out)
     zz = np.array(z, dtype=float)
-    zz[0] = y[0]
-    zz[2 if fix == 1 else 1] = y[1]
+    zz[free[0]], zz[free[1]] = y[0], y[1]
     # shots in units of whole-interval integrations
     return st, zz, it, res, evals / max(1, nseg) + it, nseg, out, xs, rs
 

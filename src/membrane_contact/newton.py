@@ -141,13 +141,13 @@ def free_residual(z, alpha, beta, k, l, contact, nodes, n, x0):
 
 
 @njit(cache=True)
-def _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0):
-    """Forward-difference Jacobian of the edge residual in the unknowns ``(z[0], z[j1])`` (a
+def _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0):
+    """Forward-difference Jacobian of the edge residual in the unknowns ``(z[j0], z[j1])`` (a
     backward difference where the forward trial breaks down). Returns ``(ok, J, shots)``."""
     J = np.empty((2, 2))
     shots = 0
     for col in range(2):
-        j = 0 if col == 0 else j1
+        j = j0 if col == 0 else j1
         h = 1e-7 * max(1.0, abs(z[j]))
         zp = z.copy()
         zp[j] += h
@@ -168,7 +168,8 @@ def _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0):
 @njit(cache=True)
 def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_iter, J_in,
                 have_J):
-    """Newton-Broyden on the two unknowns other than ``z[fix]`` (``fix`` = 1: t0, 2: p).
+    """Newton-Broyden on the two unknowns other than ``z[fix]`` (``fix`` = 0: lam0, 1: t0,
+    2: p; the continuation fixes lam0 where both t0 and p are stationary along the path).
 
     The Jacobian ``J_in`` of a neighbouring state (``have_J``) is reused and updated by Broyden's
     rank-one formula after each step; it is rebuilt by forward differences only when a step fails
@@ -177,7 +178,8 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
     ``BREAKDOWN`` (at the start point); ``shots`` = integrations used.
     """
     z = z_in.copy()
-    j1 = 2 if fix == 1 else 1
+    j0 = 1 if fix == 0 else 0  # the unknowns z[j0], z[j1]
+    j1 = 1 if fix == 2 else 2
     st, r0, r1 = free_residual(z, alpha, beta, k, l, contact, nodes, n, x0)
     shots = 1
     J = J_in.copy()
@@ -186,7 +188,7 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
     res = max(abs(r0), abs(r1))
     fresh = False
     if not have_J:
-        ok, J, ns = _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        ok, J, ns = _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0)
         shots += ns
         if not ok:
             return NOT_CONVERGED, z, 0, res, J, shots
@@ -203,7 +205,7 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
         accepted = False
         for _ in range(30 if fresh else 1):
             zt = z.copy()
-            zt[0] += s * d0
+            zt[j0] += s * d0
             zt[j1] += s * d1
             if zt[0] > 0.0:
                 stt, t0_, t1_ = free_residual(zt, alpha, beta, k, l, contact, nodes, n, x0)
@@ -222,14 +224,14 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
             fresh = False
             continue
         if fresh:
-            ok_ = at_roundoff(J, np.array([r0, r1]), np.array([z[0], z[j1]]), res, tol)
+            ok_ = at_roundoff(J, np.array([r0, r1]), np.array([z[j0], z[j1]]), res, tol)
             return (OK if ok_ else NOT_CONVERGED), z, it + 1, res, J, shots
-        ok, J, ns = _free_jacobian(z, r0, r1, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        ok, J, ns = _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0)
         shots += ns
         if not ok:
             return NOT_CONVERGED, z, it + 1, res, J, shots
         fresh = True
-    if res < tol or at_roundoff(J, np.array([r0, r1]), np.array([z[0], z[j1]]), res, tol):
+    if res < tol or at_roundoff(J, np.array([r0, r1]), np.array([z[j0], z[j1]]), res, tol):
         return OK, z, max_iter, res, J, shots
     return NOT_CONVERGED, z, max_iter, res, J, shots
 

@@ -195,9 +195,10 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
             log(f"[{case.name}] step {n}: t0={st.t0:.5f} p={st.p:.5f}")
 
     pts = trace_inflation(solver, pressures, p_end, progress=progress,
-                          ds=min(0.03, settings.path_step), ds_max=settings.path_step)
+                          ds=min(0.03, settings.path_step), ds_max=settings.path_step,
+                          profiles=True)
     steps = [Step(pp.kind, pp.state.p, pp.state.t0, pp.state.lam0, pp.state.iterations,
-                  pp.state.residual, solver.profile(pp.state)) for pp in pts]
+                  pp.state.residual, pp.profile) for pp in pts]
     onset = [pp.state.p for pp in pts if pp.kind == Kind.ONSET]
     attrs = dict(p_onset=onset[0] if onset else -1.0,
                  listed_pressures=list(map(float, pressures)),

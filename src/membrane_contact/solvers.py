@@ -111,6 +111,16 @@ class MembraneSolver:
                        f"{status_message(st)}: residual {res:.3g} after {it} its")
         return State(z[0], z[1], z[2], OK, it, res, shots)
 
+    def solve_at_lam0(self, lam0: float, guess: tuple[float, float, float]) -> State:
+        """Equilibrium with the pole stretch ``lam0`` (fast method only): the continuation's third
+        natural parameter, where ``t0`` and ``p`` are both stationary along the path."""
+        z = np.array([lam0, guess[1], guess[2]], dtype=float)
+        st, z, it, res, shots = self._newton(0, z)
+        if st != OK:
+            self._fail(f"pole stretch lam0={lam0:.6g}", guess,
+                       f"{status_message(st)}: residual {res:.3g} after {it} its")
+        return State(z[0], z[1], z[2], OK, it, res, shots)
+
     def solve_at_p(self, p: float, guess: tuple[float, float, float],
                    t0_bracket: tuple[float, float] | None = None) -> State:
         """Equilibrium at pressure ``p``. The paper method bisects on ``t0`` within ``t0_bracket``."""
