@@ -23,12 +23,14 @@ import numpy as np
 
 from .physics import dw_dlam1
 from .solvers import MembraneSolver
-from .types import AXIS, COMPRESSIVE, OK, PRESSURE_MAXIMUM, Kind, SolveError, State, stop
+from .types import (AXIS, BREAKDOWN, COMPRESSIVE, OK, PRESSURE_MAXIMUM, Kind, SolveError,
+                    State, stop)
 
 LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passes this
 LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
 DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its reason
 FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
+STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
 LAM0, T0, P = 0, 1, 2  #: the natural parameters of the corrector (indices of (lam0, t0, p))
 
 
@@ -107,6 +109,9 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     if p_end <= 0.0:
         raise SolveError(f"{case.describe()}: nothing to trace (p_end = {p_end})")
     fixed_t0_only = solver.settings.method == "paper"
+    # a stiff frictionless substrate: predictors of t0 are bounded by the penetration p/k
+    stiff_cap = case.contact == "frictionless" and not fixed_t0_only and case.k >= STIFF_K
+    ds_limit = math.inf  # below the last step that failed (recovering slowly)
     tscale, pscale = case.l, p_end
 
     def point(state: State, kind: Kind, target: float | None = None) -> PathPoint:
@@ -138,7 +143,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
             f = (case.l - a.t0) / (b.t0 - a.t0)
             g = tuple(z(a) + f * (z(b) - z(a)))
-            found.append((f, point(solver.solve_at_t0(case.l, g), Kind.ONSET)))
+            found.append((f, point(solver.solve_onset(g), Kind.ONSET)))
             onset_done = True
         return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
 
@@ -169,6 +174,12 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
             if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
                 f = min(f, ds * cur.lam0 / abs(step[0]))
             guess = z(cur) + step * f
+            if stiff_cap and trial == 0 and guess[1] > case.l + 2.0 * abs(guess[2]) / case.k:
+                # the secant of the free path runs deep into a stiff substrate: in contact the
+                # spring carries about the pressure at the pole, k (t0 - l) ~ p, so the
+                # penetration stays near p/k; predict that and land on the pressure
+                guess[1] = case.l + abs(guess[2]) / case.k
+                fix = P
             try:
                 if fix == P:
                     new = solver.solve_at_p(guess[2], tuple(guess))
@@ -181,10 +192,13 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                     raise SolveError(f"{case.describe()}: the corrector left the path at "
                                      f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
             except SolveError as err:
-                if trial + 1 < len(order):  # the next natural parameter first
+                # the next natural parameter first, unless the predicted state itself could not
+                # be integrated (every parameter starts from it)
+                if trial + 1 < len(order) and getattr(err, "status", None) != BREAKDOWN:
                     trial += 1
                     continue
                 trial = 0
+                ds_limit = 0.7 * ds
                 ds *= 0.5
                 if ds < DS_FLOOR:
                     raise _stopped(solver, cur, p_max, remaining, p_end, len(pts), err) from err
@@ -200,6 +214,9 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         # step control from the predictor error (method independent)
         err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
         ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+        if ds_limit < math.inf:  # grow back towards a step that failed only slowly
+            ds_limit *= 1.05
+            ds = min(ds, ds_limit)
         if progress is not None:
             progress(len(pts), cur)
     if remaining:

@@ -53,6 +53,7 @@ from .integrator import CONTACT_FRICTIONLESS, bad_state, edge_event, locate_even
 from .jit import njit
 from .locked import (lock_angle, lock_eval, rk4_free, rk4_lock, theta_from_force,
                      set_trial)
+from .newton import PENETRATION_SCALES, ROUNDOFF_CAP
 from .physics import dw_dlam1, pole_series, strain_energy
 from .types import BREAKDOWN, NOT_CONVERGED, OK
 
@@ -62,6 +63,8 @@ SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= 
 DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
+STALLS = 3  # fresh-Jacobian steps in the noise floor after which a state is accepted
+MAX_REBUILDS = 12  # Jacobians per solve; a converging Newton needs ~6 (a failed trial stops early)
 
 
 def growth_rate(k: float, lam: float, alpha: float) -> float:
@@ -149,7 +152,12 @@ def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
 def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     """Newton on ``F(y) = 0`` with the banded Jacobian ``J(y, r)`` (band storage of
     ``solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
-    round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out.
+    round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out, or
+    once ``STALLS`` consecutive steps with a fresh Jacobian fail to halve a residual already
+    below ``ROUNDOFF_CAP tol``: Newton with an exact Jacobian converges quadratically, so such
+    steps are moving in the noise floor (at ``k = 1e6`` the rounding of the pole height, ``~1e-17``
+    in ``t0 ~ l``, reaches the edge residual amplified by the contact zone: ``~1e-10``), where
+    the line search would otherwise spend the remaining iterations.
 
     Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
     same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
@@ -169,6 +177,8 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
         if old is not None and old.shape == (kl + ku + 1, y.shape[0]):
             ab = old
     fresh = False
+    stalls = 0  # consecutive fresh-Jacobian steps that failed to halve a residual below the cap
+    rebuilds = 0
     for it in range(max_iter):
         if res < tol:
             if jac is not None:
@@ -192,6 +202,9 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                         jac["ab"] = ab
                     return OK, y, it, res, evals
         fresh = True
+        rebuilds += 1
+        if rebuilds > MAX_REBUILDS:  # Newton with a fresh Jacobian this often: not converging
+            return NOT_CONVERGED, y, it, res, evals
         ok, ab, ne = J(y, r, kl, ku)
         if DEBUG:
             print("newton_banded", it, res, y[:m])
@@ -216,8 +229,10 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                 if rn < res or rn < tol:
                     slow = rn > 0.5 * res
                     y, r, res = yt, rt, rn
-                    if slow and res >= tol and _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol,
-                                                            steps):
+                    stalls = stalls + 1 if slow and res < ROUNDOFF_CAP * tol else 0
+                    if slow and res >= tol and (
+                            stalls >= STALLS or
+                            _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol, steps)):
                         if jac is not None:
                             jac["ab"] = ab
                         return OK, y, it + 1, res, evals
@@ -360,6 +375,22 @@ def free_ms_residual(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x
 
 
 @njit(cache=True)
+def _free_fd_step(v, seg, jc, fix, t0, p, k, l, contact):
+    """Difference step of column ``jc`` of segment ``seg`` (value ``v``): ``1e-7 max(1, |v|)``,
+    except a height in frictionless contact, the joint ``eta`` or the carried pole height ``t0``:
+    there the residual bends on the scale of the penetration (``newton.fd_step``), which bounds
+    the step (``1e-7 PENETRATION_SCALES max(|v - l|, p/k)``)."""
+    base = max(1.0, abs(v))
+    if contact != 0 and k > 0.0:
+        carried = jc >= 4 or seg == 0  # a carried scalar: which one depends on ``fix``
+        which = (jc - 4 if seg > 0 else jc) if carried else -1
+        is_t0 = carried and ((fix == 0 and which == 0) or (fix == 2 and which == 1))
+        if is_t0 or (not carried and jc == 1):
+            base = min(base, PENETRATION_SCALES * max(abs(v - l), abs(p) / k))
+    return 1e-7 * base
+
+
+@njit(cache=True)
 def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0,
                      msub):
     """Banded forward-difference Jacobian of :func:`free_ms_residual` (module docstring)."""
@@ -376,9 +407,10 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
         if st != OK:
             return False, ab, evals
         row = 6 * seg
+        lam0, t0, p = _free_params(y, seg, fix, fv)
         for jc in range(ncol):
             c = c0 + jc
-            hj = 1e-7 * max(1.0, abs(y[c]))
+            hj = _free_fd_step(y[c], seg, jc, fix, t0, p, k, l, contact)
             yp = y.copy()
             yp[c] += hj
             st, a0, a1, a2, a3, xs, rs = _free_map(yp, seg, fix, fv, joints, nseg, n, alpha, k,
@@ -854,6 +886,8 @@ def solve_free_dispatch(solver, fix, z):
     """``MembraneSolver._newton`` with the selection rule of the module docstring."""
     from .integrator import shoot
     c, s, rec = solver.case, solver.settings, solver._stiff
+    if not (z[0] > 0.0 and dw_dlam1(float(z[0]), float(z[0]), c.alpha) > 0.0):
+        return BREAKDOWN, z, 0, math.inf, 0  # a predictor with a non-tensile pole: no state
     lam = growth_rate(c.k, float(z[0]), c.alpha) if c.contact == "frictionless" else 0.0
     tried_single = False
     if not use_multiple(lam, rec.last_x, c.beta):

@@ -1,8 +1,9 @@
 r"""The compiled Newton-Broyden root finders of every state (the ``fast`` method).
 
 One module for the three kinds of unknowns the solvers meet; each is Newton's method on the edge
-residual with a forward-difference Jacobian (step ``1e-7 max(1, |z_j|)``) and a backtracking line
-search, and shares the pieces below:
+residual with a forward-difference Jacobian (step ``1e-7 max(1, |z_j|)``, the pole height's step
+on a stiff substrate scaled to the penetration, :func:`fd_step`) and a backtracking line search,
+and shares the pieces below:
 
 :func:`newton_free`
     free and frictionless states, two unknowns of ``z = (lam0, t0, p)`` (``t0`` or ``p`` fixed),
@@ -100,8 +101,27 @@ def solve_small(J, b):
 
 
 ROUNDOFF_ULPS = 16.0  # the round-off floor: residual / Newton update within this many ulps
-ROUNDOFF_CAP = 1e3  # ... and below ROUNDOFF_CAP * tol
+ROUNDOFF_CAP = 1e4  # ... and below ROUNDOFF_CAP * tol (k = 1e6: the ulp of t0 times |dr/dt0| ~ 1e9)
 EPS = 2.220446049250313e-16
+
+
+PENETRATION_SCALES = 1e3  # the pole height's difference step spans at most this many penetrations
+
+
+@njit(cache=True)
+def fd_step(j, z, k, l, contact):
+    """Forward-difference step of the unknown ``z[j]`` of ``z = (lam0, t0, p)``: ``1e-7 max(1,
+    |z_j|)``, except the pole height ``t0`` (``j = 1``) in frictionless contact. There the
+    residual bends on the scale of the penetration ``delta ~ max(|t0 - l|, p/k)`` (the spring
+    force ``k (eta - l)`` at the pole is ``~ p``): a step of ``1e-7`` is ``O(1)`` of ``delta``
+    at ``k = 1e6`` and the Jacobian is wrong. The step is ``1e-7 min(max(1, |t0|),
+    PENETRATION_SCALES delta)``: unchanged wherever ``delta >= 1e-3`` (every ``k <= 100`` case of
+    the paper, whose numbers stay bit for bit), ``1e-10`` at ``delta = 1e-6``."""
+    base = max(1.0, abs(z[j]))
+    if j == 1 and contact != 0 and k > 0.0:
+        delta = max(abs(z[1] - l), abs(z[2]) / k)
+        base = min(base, PENETRATION_SCALES * delta)
+    return 1e-7 * base
 
 
 @njit(cache=True)
@@ -148,7 +168,7 @@ def _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0):
     shots = 0
     for col in range(2):
         j = j0 if col == 0 else j1
-        h = 1e-7 * max(1.0, abs(z[j]))
+        h = fd_step(j, z, k, l, contact)
         zp = z.copy()
         zp[j] += h
         stp, a0, a1 = free_residual(zp, alpha, beta, k, l, contact, nodes, n, x0)

@@ -23,7 +23,7 @@ Both return :class:`~membrane_contact.types.State` objects; a failure raises
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -55,6 +55,7 @@ class MembraneSolver:
         self.x0 = s.x0_frac / (self.case.beta * s.n)
         self._jac: dict[int, np.ndarray] = {}  # last converged Jacobian per fixed unknown
         self._stiff = multishoot.StiffState()  # multiple shooting on stiff contact zones
+        self._twin = None  # the same membrane without the substrate (solve_onset)
 
     # -- pieces ---------------------------------------------------------------------------------
     def _args(self):
@@ -67,10 +68,15 @@ class MembraneSolver:
                                    self.settings.n, self.x0)
         return (r0, r1) if st == OK else (math.nan, math.nan)
 
-    def _fail(self, what: str, guess, detail: str):
-        raise SolveError(f"{self.case.describe()}: {what} did not converge with method "
-                         f"{self.settings.method!r} from lam0={guess[0]:.6g}, t0={guess[1]:.6g}, "
-                         f"p={guess[2]:.6g} ({detail})")
+    def _fail(self, what: str, guess, detail: str, status: int | None = None):
+        """A numerical failure of one solve (no physical reason: the continuation halves its
+        step, or names the physical reason of the path, :func:`~.continuation.physical_stop`);
+        ``err.status`` is the kernel's status code (``BREAKDOWN``: at the guess itself)."""
+        err = SolveError(f"{self.case.describe()}: {what}: the {self.settings.method!r} root "
+                         f"finder from lam0={guess[0]:.6g}, t0={guess[1]:.6g}, p={guess[2]:.6g} "
+                         f"found no state ({detail})")
+        err.status = status
+        raise err
 
     # -- solves ---------------------------------------------------------------------------------
     def _newton(self, fix: int, z: np.ndarray):
@@ -108,8 +114,20 @@ class MembraneSolver:
         st, z, it, res, shots = self._newton(1, z)
         if st != OK:
             self._fail(f"pole height t0={t0:.6g}", guess,
-                       f"{status_message(st)}: residual {res:.3g} after {it} its")
+                       f"{status_message(st)}: residual {res:.3g} after {it} its", st)
         return State(z[0], z[1], z[2], OK, it, res, shots)
+
+    def solve_onset(self, guess: tuple[float, float, float]) -> State:
+        """The contact onset ``t0 = l``: the membrane touches the substrate at the pole only, so
+        it is the free membrane of pole height ``l``, solved without the spring. (With it, the
+        residual has a kink at ``t0 = l`` whose stiff side, ``k (eta - l)`` of a rounding
+        error in ``eta``, sets a floor of ``1e-9`` at ``k = 1e6``.) The paper method, which
+        never meets that floor, solves it as any other pole height."""
+        if self.settings.method == "paper" or self.case.contact == "none":
+            return self.solve_at_t0(self.case.l, guess)
+        if self._twin is None:
+            self._twin = MembraneSolver(replace(self.case, contact="none"), self.settings)
+        return self._twin.solve_at_t0(self.case.l, guess)
 
     def solve_at_lam0(self, lam0: float, guess: tuple[float, float, float]) -> State:
         """Equilibrium with the pole stretch ``lam0`` (fast method only): the continuation's third
@@ -118,7 +136,7 @@ class MembraneSolver:
         st, z, it, res, shots = self._newton(0, z)
         if st != OK:
             self._fail(f"pole stretch lam0={lam0:.6g}", guess,
-                       f"{status_message(st)}: residual {res:.3g} after {it} its")
+                       f"{status_message(st)}: residual {res:.3g} after {it} its", st)
         return State(z[0], z[1], z[2], OK, it, res, shots)
 
     def solve_at_p(self, p: float, guess: tuple[float, float, float],
@@ -133,7 +151,7 @@ class MembraneSolver:
         st, z, it, res, shots = self._newton(2, z)
         if st != OK:
             self._fail(f"pressure p={p:.6g}", guess,
-                       f"{status_message(st)}: residual {res:.3g} after {it} its")
+                       f"{status_message(st)}: residual {res:.3g} after {it} its", st)
         return State(z[0], z[1], z[2], OK, it, res, shots)
 
     def _paper_at_p(self, p, guess, bracket):
