@@ -124,9 +124,39 @@ limit of the Winkler edge formula of :mod:`membrane_contact.peel` (``eta'^- -> 0
 energy ``-> 0``), but is checked here directly against energy differences of two rigid
 equilibria (:func:`G_energy`).
 
-Admissibility: membrane theory needs ``t1, t2 > 0`` (else wrinkling: :class:`RigidError` names
-"compressive stress"); a meridian with ``rho' <= 0`` folds ("meridian folding"); a pressure above
-the largest the path reaches is "beyond the path maximum".
+Admissibility and why a run stops
+---------------------------------
+A trial shot is rejected only where the integration breaks down: ``lam1 <= 0``, ``lam2 <= 0``
+or a non-finite state (as :func:`membrane_contact.integrator.bad_state` for Winkler). A free
+meridian past the vertical (``th < -pi/2``, ``rho' < 0`` towards the clamp: a balloon bulging
+beyond a hemisphere, as at ``l = 1``) is a physical state, not a fold: nothing in the free-zone
+equations is singular there (``rho = x lam2 > 0`` still). Every rigid run in the box
+(README, "Robustness") converges or raises :class:`RigidError` with a physical reason code
+(``err.reason``, :data:`membrane_contact.types.REASONS`); one without a code is a numerical
+failure:
+
+* ``pressure_maximum``: a listed pressure above the maximum of the load path. The free path is
+  followed in ``t0`` (displacement control passes its maxima) up to the onset ``t0 = l``; the
+  frictionless contact path by pseudo-arclength in ``(lam0, x*, p)`` past its maxima (``p`` and
+  ``x*`` may both turn back, ``lam0`` grows: at ``alpha = 0``, ``l = 1`` the maximum is near
+  ``lam0 = 2.9``) up to ``lam0 = 25`` (``continuation.LAM_LIMIT``) or the clamp; the adhesive
+  march in ``x*`` up to the clamp (or its last solvable edge step). The message gives the maximum
+  and how far the path was followed.
+* ``compressive_stress``: a principal stress resultant turned negative (``W1 < 0`` or
+  ``W2 < 0``: membrane theory stops, the sheet would wrinkle) at the last converged state where
+  the next one cannot be solved. Compressive converged states are *flagged, not stopped*, as on a
+  Winkler substrate: each state records ``t_min = min(t1, t2)`` (the run datasets' ``t_min``);
+  the locked zone keeps the stresses of the inflation states that locked it.
+* ``meridian_axis``: a principal stretch below ``continuation.LAM_AXIS`` where the next state
+  cannot be solved, or the meridian *folding back at a held contact edge*: on a fixed locked zone
+  (deflation, peeling) the free side leaves the edge at the free angle ``th^+``; when the outer
+  slope ``rho'(x*+) = lam1^+ cos th^+`` reaches 0 the meridian turns back under the contact zone.
+  A deflation or peel run stops there and names the pressure (or extent) of the fold, located by
+  root finding on ``rho'(x*+) = 0`` between the last unfolded and the first folded state. Also
+  here: the free part crossing the substrate plane (``th^+ > 0`` at a held edge, or ``eta > l``
+  anywhere on the free zone of a contact state): it would penetrate the rigid substrate.
+* ``contact_at_edge``: the contact zone reached the clamped edge (within two grid cells,
+  ``x* >= 1/beta - 2/(beta n)``) before the pressure.
 
 Numerics
 --------
@@ -134,7 +164,19 @@ The free zone ``[x_a, 1/beta]`` is integrated by classical RK4 in ``u = x^2`` on
 ``(lam2, eta, lam1, T = th/x)`` (the right-hand side is :func:`physics.rhs_free` with ``k = 0``)
 plus the energy ``Pi``; ``n`` uniform cells in ``x`` whatever ``x_a`` (so the discrete solution is
 smooth in ``x*``, as energy differences need), graded entry (``H <= u``) near the pole. Newton with
-a forward-difference Jacobian and backtracking solves each 2x2 system.
+a forward-difference Jacobian and backtracking solves each system (:func:`_newton`: 2 unknowns,
+3 on the pseudo-arclength path). A state is accepted when the max-norm of its clamp residual
+``(rho(1/beta) - 1, eta(1/beta))`` (both of order one) is below ``residual_tol``, or, when the
+line search can lower it no further, when it sits at its round-off floor
+(:func:`membrane_contact.newton.at_roundoff`, the Winkler code's test: each residual within 16 ulps
+of the unknowns' effect on it, or the Newton update within 16 ulps of every unknown, and below
+``1e3 residual_tol``). Every step of a run that fails is retried at half the distance from the
+last converged state (free path in ``t0``, adhesive march in ``x*``, deflation in ``p``, peel
+extents in ``x*``; the pseudo-arclength step), down to ``STEP_FLOOR`` of the run's scale; only
+there does the run stop, with the physical reason of its last converged state (above) or, if none
+holds, the numerical error. Where nothing fails the steps are the uniform ones and the states are
+those of a plain march. A free state at given ``t0`` whose direct solve from the spherical-cap
+guess fails (a tall cap, ``t0 >= 1``) is reached by continuation in ``t0`` from a small cap.
 
 The Winkler edge layer and the limit of its G
 ---------------------------------------------
@@ -214,9 +256,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .continuation import FOLD_SLOPE, LAM_LIMIT, physical_stop
 from .jit import njit
+from .newton import at_roundoff
 from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
-from .types import Kind, Profile, SolveError
+from .types import (AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, REASONS, Kind, Profile, SolveError,
+                    stop)
 
 __all__ = [
     "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
@@ -225,15 +270,21 @@ __all__ = [
     "edge_G", "G_energy", "winkler_edge_limit", "free_zone_profile", "is_rigid",
 ]
 
-OK, BREAKDOWN, COMPRESSIVE, FOLDING = 0, 1, 2, 3
-_REASON = {BREAKDOWN: "integration broke down (non-finite state or non-positive stretch)",
-           COMPRESSIVE: "compressive stress (a principal stress resultant < 0: wrinkling)",
-           FOLDING: "meridian folding (rho' <= 0)"}
+OK, BREAKDOWN = 0, 1
+_REASON = {BREAKDOWN: "the integration breaks down (lam1 <= 0, lam2 <= 0 or a non-finite state)"}
 
 
 class RigidError(SolveError):
-    """A rigid-substrate state failed; the message names the case and the physical reason (a
-    :class:`~membrane_contact.types.SolveError`, so callers of the API catch one type)."""
+    """A rigid-substrate state failed or a rigid run stopped (a
+    :class:`~membrane_contact.types.SolveError`, so callers of the API catch one type). The
+    message names the case and the load step; ``reason`` is the physical reason code of
+    :data:`membrane_contact.types.REASONS` (module docstring, "Admissibility and why a run
+    stops") or ``None`` for a numerical failure."""
+
+
+def _stop(reason: str, where: str, detail: str) -> RigidError:
+    """:func:`membrane_contact.types.stop` as a :class:`RigidError`."""
+    return RigidError(stop(reason, where, detail).args[0], reason)
 
 
 def is_rigid(case) -> bool:
@@ -282,14 +333,11 @@ def _rk4(u, H, z0, z1, z2, z3, p, alpha):
 
 @njit(cache=True)
 def _check(x, z0, z2, z3, alpha):
-    """Admissibility of a node: status code."""
+    """Status of a node: ``BREAKDOWN`` for ``lam2 <= 0``, ``lam1 <= 0`` or a non-finite state
+    (``th`` itself is free: a meridian past the vertical is a physical state)."""
     if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z0) and math.isfinite(z2)
             and math.isfinite(z3)):
         return BREAKDOWN
-    if math.cos(x * z3) <= 0.0:
-        return FOLDING
-    if dw_dlam1(z2, z0, alpha) < 0.0 or dw_dlam1(z0, z2, alpha) < 0.0:  # W2(l1,l2)=W1(l2,l1)
-        return COMPRESSIVE
     return OK
 
 
@@ -430,7 +478,12 @@ class InflationState(NamedTuple):
 
 
 # ----------------------------------------------------------------------------------------------
-# numerical set-up and the 2x2 Newton
+# numerical set-up, Newton, adaptive steps
+
+
+STEP_FLOOR = 1e-6  #: smallest retried step, relative to the run's scale (as runs.DP_FLOOR)
+PATH_DS_FLOOR = 1e-7  #: smallest pseudo-arclength step (as continuation.DS_FLOOR)
+TH_CROSS = 1e-8  #: th+ above this at a held edge: the free part rises above the plane
 
 
 def _num(settings):
@@ -446,19 +499,37 @@ def _num(settings):
             int(get(("newton_max_iter", "max_iter"), 40)))
 
 
-def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None):
-    """Damped Newton on ``fun(z) -> (status, r[2])`` with a forward-difference Jacobian."""
+def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None, typ=None):
+    """Damped Newton on ``fun(z) -> (status, r)`` (as many residuals as unknowns, 2 or 3).
+
+    Forward-difference Jacobian (step ``1e-7 max(typ_j, |z_j|)``, ``typ`` the unknowns' typical
+    sizes, default 1: a pressure unknown passes ``min(1, |p|)``, so that the pressure ``~1e-7`` of
+    a barely inflated sheet at ``beta = 1`` is not stepped by more than itself; backward where
+    the forward shot breaks down), a backtracking line search on the residual max-norm. Accepted when the
+    max-norm is below ``tol`` or, when the line search can lower it no further or the iterations
+    run out, at the round-off floor of the problem (:func:`membrane_contact.newton.at_roundoff`).
+    Returns ``(z, iterations, residual)``; a :class:`RigidError` without reason (a numerical
+    failure) otherwise.
+    """
     z = np.array(z, dtype=float)
+    m = z.size
+    typ = np.ones(m) if typ is None else np.asarray(typ, dtype=float)
     st, r = fun(z)
+    where = f"{_describe(case)}: {what}"
     if st != OK:
-        raise RigidError(f"{_describe(case)}: {what}: {_REASON[st]} at the initial guess {z}")
+        raise RigidError(f"{where}: the shot from the initial guess {z} fails ({_REASON[st]})")
     res = float(np.max(np.abs(r)))
-    for it in range(1, max_iter + 1):
+    J = None
+    note = "iteration limit"
+    it = 0
+    for it in range(max_iter + 1):
         if res < tol:
-            return z, it - 1, res
-        J = np.empty((2, 2))
-        for j in range(2):
-            dz = 1e-7 * max(1.0, abs(z[j]))
+            return z, it, res
+        if it == max_iter:
+            break
+        J = np.empty((m, m))
+        for j in range(m):
+            dz = 1e-7 * max(typ[j], abs(z[j]))
             zp = z.copy()
             zp[j] += dz
             stp, rp = fun(zp)
@@ -467,14 +538,17 @@ def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None):
                 dz = -dz
                 stp, rp = fun(zp)
                 if stp != OK:
-                    raise RigidError(f"{_describe(case)}: {what}: {_REASON[stp]} near {z}")
+                    raise RigidError(f"{where}: the shots around {z} fail ({_REASON[stp]})")
             J[:, j] = (rp - r) / dz
         try:
             step = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
-            raise RigidError(f"{_describe(case)}: {what}: singular Jacobian at {z} "
-                             "(a fold of the path: the pressure may be beyond the path maximum)")
-        lam, last_st = 1.0, OK
+            note = "singular Jacobian"
+            break
+        if not np.all(np.isfinite(step)):
+            note = "singular Jacobian"
+            break
+        lam = 1.0
         for _ in range(30):
             zt = z + lam * step
             if lower is not None:
@@ -482,19 +556,82 @@ def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None):
             if upper is not None:
                 zt = np.minimum(zt, upper)
             stt, rt = fun(zt)
-            last_st = stt
             if stt == OK and np.max(np.abs(rt)) < (1.0 - 1e-4 * lam) * res + 1e-15:
                 break
             lam *= 0.5
         else:
-            reason = _REASON.get(last_st, "no decrease of the residual")
-            raise RigidError(f"{_describe(case)}: {what}: Newton stalled at {z} (residual "
-                             f"{res:.3g}; last trial: {reason})")
+            if at_roundoff(J, np.ascontiguousarray(r, dtype=float), z, res, tol):
+                return z, it, res
+            note = "the line search finds no decrease"
+            break
         z, r, res = zt, rt, float(np.max(np.abs(rt)))
-    if res < tol:
-        return z, max_iter, res
-    raise RigidError(f"{_describe(case)}: {what}: no convergence in {max_iter} iterations "
-                     f"(residual {res:.3g})")
+    if res < tol or (J is not None and at_roundoff(J, np.ascontiguousarray(r, dtype=float), z,
+                                                     res, tol)):
+        return z, it, res
+    raise RigidError(f"{where}: Newton stopped after {it} iterations at {z} (residual "
+                     f"{res:.3g}: {note})")
+
+
+def _adaptive(solve, guess_at, s_from, s_to, on_sub, floor, why):
+    """Solve at ``s_to`` (a pressure, pole height or contact extent) from the converged state at
+    ``s_from``: ``solve(s, guess)`` returns a solution or raises :class:`RigidError`,
+    ``guess_at(s)`` predicts from the states so far. A numerical failure is retried at half the
+    distance from the last converged state (whose solution goes to ``on_sub(s, sol)``, which
+    extends what ``guess_at`` sees) until the step is below ``floor``; then ``why(s_last,
+    s_failed, err)`` gives the error to raise. A physical stop raised by ``solve`` passes
+    through. With no failure this is exactly one ``solve(s_to, guess_at(s_to))``.
+    """
+    pending, last = [s_to], s_from
+    while True:
+        s = pending[-1]
+        try:
+            sol = solve(s, guess_at(s))
+        except RigidError as err:
+            if err.reason is not None:
+                raise
+            if abs(s - last) <= floor:
+                raise why(last, s, err) from err
+            pending.append(0.5 * (last + s))
+            continue
+        pending.pop()
+        last = s
+        if not pending:
+            return sol
+        on_sub(s, sol)
+
+
+def _typ_p(z, j):
+    """Typical sizes of unknowns ``z`` whose entry ``j`` is a pressure: 1, and ``min(1, |p|)``
+    for the pressure (floored at ``1e-12``)."""
+    typ = np.ones(len(z))
+    typ[j] = max(1e-12, min(1.0, abs(float(z[j]))))
+    return typ
+
+
+def _secant(hist, s):
+    """Linear extrapolation to ``s`` of the history ``[(s_j, z_j), ...]`` (its last two rows)."""
+    if len(hist) < 2:
+        return np.array(hist[-1][1], dtype=float)
+    (s1, z1), (s2, z2) = hist[-2], hist[-1]
+    if s2 == s1:
+        return np.array(z2, dtype=float)
+    return np.asarray(z2) + (np.asarray(z2) - np.asarray(z1)) * ((s - s2) / (s2 - s1))
+
+
+def _stopped(where, profile, step, err, edge_slope=None):
+    """The physical reason a run stops at its last converged state where the next cannot be
+    solved: :func:`membrane_contact.continuation.physical_stop` (compressive stress, stretch at
+    the axis, fold at a held edge with outer slope ``edge_slope``) on ``profile()`` (a callable:
+    the state's grid profile, at the load step ``step``), as a :class:`RigidError`; else the
+    numerical error ``err`` (also where the profile itself cannot be built)."""
+    try:
+        prof = profile()
+    except RigidError as e:
+        if e.reason is not None:
+            return e
+        return err
+    e = physical_stop(where, prof, step, err, edge_slope)
+    return err if e is None else RigidError(str(e), e.reason)
 
 
 _EMPTY = np.zeros((0, 5))
@@ -510,51 +647,171 @@ def _shoot_pole(case, n, x0, lam0, t0, p, out=_EMPTY):
     return shoot_free(x0, rho / x0, eta, lam1, th / x0, p, case.alpha, case.beta, n, out)
 
 
+def _clamp(r):
+    """``(status, residual)`` of a free-zone shot: ``(rho(1/beta) - 1, eta(1/beta))``."""
+    return r[0], np.array([r[1] - 1.0, r[2]])
+
+
+def _illinois(f, a, b, fa, fb, tol, max_iter=80):
+    """Root of ``f`` in the bracket ``[a, b]`` (``fa fb <= 0``) by the Illinois variant of regula
+    falsi; ``f(x) -> (value, payload)``, stops at ``|value| <= tol``. Returns ``(x, payload)``."""
+    x, pay = (a, None) if fa == 0.0 else (b, None)
+    side = 0
+    for _ in range(max_iter):
+        x = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        fx, pay = f(x)
+        if abs(fx) <= tol:
+            return x, pay
+        if (fx > 0) == (fb > 0):
+            b, fb = x, fx
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = x, fx
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return x, pay
+
+
 # ----------------------------------------------------------------------------------------------
 # free states and onset
 
 
 def _cap_guess(case, t0):
-    """Spherical-cap guess ``(lam0, p)`` for a free membrane of pole height ``t0``."""
+    """Spherical-cap guess ``(lam0, p)`` for a free membrane of pole height ``t0``: a cap of
+    radius ``R = (1 + t0^2)/(2 t0)`` through the clamp, half-angle ``phi = acos(1 - t0/R)``
+    (``> pi/2`` past the hemisphere, ``t0 > 1``), uniform stretch ``lam = beta R phi`` and
+    Laplace's ``p = 2 t/R`` with ``t = W1(lam, lam)/lam``."""
     R = (1.0 + t0 * t0) / (2.0 * t0)
-    lam = R * math.asin(min(1.0, 1.0 / R)) * case.beta
+    lam = case.beta * R * math.acos(max(-1.0, min(1.0, 1.0 - t0 / R)))
     return lam, 2.0 * float(dw_dlam1(lam, lam, case.alpha)) / lam / R
 
 
+def _x0(case, settings):
+    n, x0f = _num(settings)[:2]
+    return x0f / (case.beta * n)
+
+
+def _free_solve(case, settings, t0=None, p=None, guess=None):
+    """Newton on a free state at fixed ``t0`` (unknowns ``lam0, p``) or fixed ``p``
+    (``lam0, t0``); returns :class:`FreeState`."""
+    n, _, tol, mi = _num(settings)
+    x0 = _x0(case, settings)
+    if t0 is not None:
+        z, it, res = _newton(lambda z: _clamp(_shoot_pole(case, n, x0, z[0], t0, z[1])), guess,
+                             tol, mi, f"free state t0={t0:.6g}", case, typ=_typ_p(guess, 1))
+        lam0, tt, pp = z[0], t0, z[1]
+    else:
+        z, it, res = _newton(lambda z: _clamp(_shoot_pole(case, n, x0, z[0], z[1], p)), guess,
+                             tol, mi, f"free state p={p:.6g}", case)
+        lam0, tt, pp = z[0], z[1], p
+    r = _shoot_pole(case, n, x0, lam0, tt, pp)
+    return FreeState(float(pp), float(tt), float(lam0), float(r[3]), it, res)
+
+
+def _free_profile(case, settings, fs):
+    return _profile(case, settings, fs.p, fs.t0, lam0=fs.lam0)
+
+
+def _free_march(case, settings, t0_end, p_target=None):
+    """Free states by continuation in ``t0`` from a small cap (``t0 = min(0.05, t0_end/2)``, where
+    the cap guess is good) up to ``t0_end``, steps of at most ``0.05`` halved where a solve fails
+    (:func:`_adaptive`). Returns the states; with ``p_target``, stops at its first crossing and
+    returns the states up to the bracketing one."""
+    t_a = min(0.05, 0.5 * t0_end)
+    states = [_free_solve(case, settings, t0=t_a, guess=_cap_guess(case, t_a))]
+    where = f"{_describe(case)}: free inflation"
+    hist = [(t_a, np.array([states[0].lam0, states[0].p]))]
+
+    def take(t, fs):
+        states.append(fs)
+        hist.append((t, np.array([fs.lam0, fs.p])))
+
+    def why(a, b, err):
+        fs = states[-1]
+        return _stopped(f"{where} from t0={a:.6g} to t0={b:.6g}",
+                        lambda: _free_profile(case, settings, fs),
+                        f"the free state t0={fs.t0:.6g} (p={fs.p:.6g})", err)
+
+    while states[-1].t0 < t0_end and not (
+            p_target is not None and len(states) > 1
+            and (states[-2].p - p_target) * (states[-1].p - p_target) <= 0.0):
+        t_to = min(t0_end, states[-1].t0 + 0.05)
+        fs = _adaptive(lambda t, g: _free_solve(case, settings, t0=t, guess=g),
+                       lambda t: _secant(hist, t), states[-1].t0, t_to, take,
+                       STEP_FLOOR * t0_end, why)
+        take(t_to, fs)
+    return states
+
+
 def free_state(case, settings, p=None, t0=None, guess=None) -> FreeState:
-    """Free equilibrium at fixed ``p`` (unknowns ``lam0, t0``) or fixed ``t0`` (``lam0, p``)."""
-    n, x0f, tol, mi = _num(settings)
-    x0 = x0f / (case.beta * n)
+    """Free equilibrium at fixed ``p`` (unknowns ``lam0, t0``) or fixed ``t0`` (``lam0, p``).
+
+    With no guess: at fixed ``t0`` the spherical-cap guess, and where that solve fails
+    continuation in ``t0`` from a small cap (:func:`_free_march`); at fixed ``p`` the cap whose
+    pressure first reaches ``p``, and where that fails the free path in ``t0`` up to its first
+    crossing of ``p``.
+    """
     if (p is None) == (t0 is None):
         raise ValueError("give exactly one of p, t0")
     if p is not None and p == 0.0:
         return FreeState(0.0, 0.0, case.beta, 0.0, 0, 0.0)
-    if p is not None:
-        if guess is None:
-            # pole height from the cap relation p(t0), by a few secant steps on the cap law
-            ts = np.linspace(1e-3, 2.0, 400)
-            ps = np.array([_cap_guess(case, tt)[1] for tt in ts])
-            i = int(np.argmin(np.abs(ps - p)))
-            guess = (_cap_guess(case, ts[i])[0], ts[i])
+    if t0 is not None:
+        if guess is not None:
+            return _free_solve(case, settings, t0=t0, guess=guess)
+        try:
+            return _free_solve(case, settings, t0=t0, guess=_cap_guess(case, t0))
+        except RigidError as err:
+            if err.reason is not None:
+                raise
+        return _free_march(case, settings, t0)[-1]
+    if guess is not None:
+        return _free_solve(case, settings, p=p, guess=guess)
+    ts = np.linspace(1e-3, 2.0, 400)
+    ps = np.array([_cap_guess(case, tt)[1] for tt in ts])
+    above = np.flatnonzero(ps >= p)
+    i = int(above[0]) if above.size else int(np.argmin(np.abs(ps - p)))
+    try:
+        return _free_solve(case, settings, p=p, guess=(_cap_guess(case, ts[i])[0], ts[i]))
+    except RigidError as err:
+        if err.reason is not None:
+            raise
+    states = _free_march(case, settings, 3.0, p_target=p)
+    a, b = states[-2], states[-1]
+    if (a.p - p) * (b.p - p) > 0.0:
+        raise _stop(PRESSURE_MAXIMUM, _describe(case),
+                    f"p={p:.6g} is not reached on the free path (maximum p="
+                    f"{max(s.p for s in states):.6g} up to t0={b.t0:.4g})")
+    return _free_between(case, settings, a, b, p)
 
-        def fun(z):
-            r = _shoot_pole(case, n, x0, z[0], z[1], p)
-            return r[0], np.array([r[1] - 1.0, r[2]])
 
-        z, it, res = _newton(fun, guess, tol, mi, f"free state p={p:.6g}", case)
-        lam0, tt, pp = z[0], z[1], p
-    else:
-        if guess is None:
-            guess = _cap_guess(case, t0)
+def _free_between(case, settings, a: FreeState, b: FreeState, p) -> FreeState:
+    """The free state at pressure ``p`` between the free states ``a`` and ``b`` of a path (``p``
+    between their pressures): Newton at fixed ``p`` from the interpolated guess, or, where that
+    fails (``p`` near a maximum of ``p(t0)``, where the fixed-``p`` system is singular),
+    Illinois on ``t0`` in ``[a.t0, b.t0]`` with states at fixed ``t0``."""
+    f = (p - a.p) / (b.p - a.p) if b.p != a.p else 0.5
+    try:
+        return _free_solve(case, settings, p=p, guess=(a.lam0 + f * (b.lam0 - a.lam0),
+                                                       a.t0 + f * (b.t0 - a.t0)))
+    except RigidError as err:
+        if err.reason is not None:
+            raise
+    tol = _num(settings)[2]
+    g = {"z": (a.lam0 + f * (b.lam0 - a.lam0), a.p + f * (b.p - a.p))}
 
-        def fun(z):
-            r = _shoot_pole(case, n, x0, z[0], t0, z[1])
-            return r[0], np.array([r[1] - 1.0, r[2]])
+    def gap(t):
+        fs = _free_solve(case, settings, t0=t, guess=g["z"])
+        g["z"] = (fs.lam0, fs.p)
+        return fs.p - p, fs
 
-        z, it, res = _newton(fun, guess, tol, mi, f"free state t0={t0:.6g}", case)
-        lam0, tt, pp = z[0], t0, z[1]
-    r = _shoot_pole(case, n, x0, lam0, tt, pp)
-    return FreeState(float(pp), float(tt), float(lam0), float(r[3]), it, res)
+    t, fs = _illinois(gap, a.t0, b.t0, a.p - p, b.p - p, 1e-13 * max(1.0, abs(p)))
+    if fs is None or abs(fs.p - p) > 1e-13 * max(1.0, abs(p)) + tol:
+        raise RigidError(f"{_describe(case)}: free state p={p:.6g}: no root of p(t0) = p found "
+                         f"in t0 in [{a.t0:.6g}, {b.t0:.6g}]")
+    return FreeState(float(p), fs.t0, fs.lam0, fs.Pi, fs.iterations, fs.residual)
 
 
 def onset_state(case, settings) -> FreeState:
@@ -566,60 +823,216 @@ def onset_state(case, settings) -> FreeState:
 # frictionless
 
 
-def _frictionless_fun(case, n, p):
-    def fun(z):
-        lam0, xs = z
-        r = _shoot_from(case, n, xs, lam0 * xs, lam0, 0.0, p)
-        return r[0], np.array([r[1] - 1.0, r[2]])
-    return fun
+def _fric_shot(case, n, lam0, xs, p, out=_EMPTY):
+    """The free zone of a frictionless state: it leaves the flat zone ``rho = lam0 x`` at ``x*``
+    tangentially (``th^+ = 0``, ``lam1`` continuous)."""
+    return _shoot_from(case, n, xs, lam0 * xs, lam0, 0.0, p, out)
 
 
-def _frictionless_at_x(case, n, xs, guess, tol, mi):
-    """Frictionless state with the edge at ``xs``: unknowns ``(lam0, p)``."""
+def _fric_state(case, settings, lam0, xs, p, it, res) -> FrictionlessState:
+    n = _num(settings)[0]
+    r = _fric_shot(case, n, lam0, xs, p)
+    Pi = strain_energy(lam0, lam0, case.alpha) * 0.5 * xs * xs + r[3]
+    return FrictionlessState(float(p), float(lam0), float(xs), float(lam0 * xs), case.l,
+                             -float(p), float(Pi), it, res)
+
+
+def _fric_at_p(case, settings, p, guess) -> FrictionlessState:
+    """Frictionless state at pressure ``p``: unknowns ``(lam0, x*)``, ``guess`` of them."""
+    n, _, tol, mi = _num(settings)
+    xb = 1.0 / case.beta
+    z, it, res = _newton(lambda z: _clamp(_fric_shot(case, n, z[0], z[1], p)), guess, tol, mi,
+                         f"frictionless state p={p:.6g}", case,
+                         lower=np.array([1e-6, 1e-9 * xb]), upper=np.array([np.inf, xb * 0.999]))
+    return _fric_state(case, settings, z[0], z[1], p, it, res)
+
+
+def _fric_at_x(case, settings, xs, guess):
+    """Frictionless state with the edge at ``x*``: unknowns ``(lam0, p)``."""
+    n, _, tol, mi = _num(settings)
+    z, it, res = _newton(lambda z: _clamp(_fric_shot(case, n, z[0], xs, z[1])), guess, tol, mi,
+                         f"frictionless state x*={xs:.6g}", case, typ=_typ_p(guess, 1))
+    return _fric_state(case, settings, z[0], xs, z[1], it, res)
+
+
+def _fric_arc(case, settings, y_pred, tangent, scale):
+    """Pseudo-arclength corrector: ``(lam0, x*, p)`` on the hyperplane through the scaled
+    predictor ``y_pred`` normal to the unit ``tangent`` (scaled by ``scale``)."""
+    n, _, tol, mi = _num(settings)
+
     def fun(z):
-        r = _shoot_from(case, n, xs, z[0] * xs, z[0], 0.0, z[1])
-        return r[0], np.array([r[1] - 1.0, r[2]])
-    return _newton(fun, guess, tol, mi, f"frictionless state x*={xs:.6g}", case)[0]
+        if not z[1] > 0.0:
+            return BREAKDOWN, np.zeros(3)
+        st, r = _clamp(_fric_shot(case, n, z[0], z[1], z[2]))
+        return st, np.array([r[0], r[1], float(np.dot(tangent, z / scale - y_pred))])
+
+    z, it, res = _newton(fun, y_pred * scale, tol, mi,
+                         f"frictionless path near x*={y_pred[1] * scale[1]:.6g}", case,
+                         typ=_typ_p(y_pred * scale, 2))
+    return _fric_state(case, settings, z[0], z[1], z[2], it, res)
+
+
+def _fric_between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
+    """The frictionless state at ``p`` between the path states ``a`` and ``b``: Newton at fixed
+    ``p`` from the interpolated guess or, where that fails (near a maximum of the path), Illinois
+    on ``x*`` with states at fixed ``x*``."""
+    f = (p - a.p) / (b.p - a.p) if b.p != a.p else 0.5
+    try:
+        return _fric_at_p(case, settings, p, (a.lam0 + f * (b.lam0 - a.lam0),
+                                              a.x_star + f * (b.x_star - a.x_star)))
+    except RigidError as err:
+        if err.reason is not None:
+            raise
+    g = {"z": (a.lam0 + f * (b.lam0 - a.lam0), a.p + f * (b.p - a.p))}
+
+    def gap(xs):
+        fs = _fric_at_x(case, settings, xs, g["z"])
+        g["z"] = (fs.lam0, fs.p)
+        return fs.p - p, fs
+
+    xs, fs = _illinois(gap, a.x_star, b.x_star, a.p - p, b.p - p, 1e-13 * max(1.0, abs(p)))
+    if fs is None or abs(fs.p - p) > 1e-12 * max(1.0, abs(p)):
+        raise RigidError(f"{_describe(case)}: frictionless state p={p:.6g}: no root of "
+                         f"p(x*) = p found in x* in [{a.x_star:.6g}, {b.x_star:.6g}]")
+    return fs._replace(p=float(p), contact_stress=-float(p))
+
+
+def _fric_profile(case, settings, fs):
+    lam0 = fs.lam0
+    return _profile(case, settings, fs.p, case.l, fs.x_star,
+                    lambda x: (lam0 * x, np.full_like(x, lam0)), (fs.rho_star, lam0, 0.0))
+
+
+def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_step=0.02):
+    """The rigid frictionless contact path from the onset to ``p_end``: ``[(state, kind)]`` in
+    path order (``Kind.PATH`` steps, ``Kind.LISTED`` at the first crossing of each listed
+    pressure above the onset; the last entry is the state at ``p_end``).
+
+    The first step is at fixed ``x* = path_step / beta`` (unknowns ``lam0, p``; the onset is
+    ``x* = 0``), then pseudo-arclength continuation in the scaled unknowns ``(lam0/lam0_onset,
+    x* beta, p/p_end)`` (a 3x3 Newton, secant tangent, steps ``<= path_step`` adapted to the
+    predictor error and halved where a corrector fails), which passes maxima of ``p`` and turning
+    points of ``x*``. Stops (module docstring): ``pressure_maximum`` once ``lam0`` passes
+    ``LAM_LIMIT`` or the path, past its maximum, cannot be followed further;
+    ``contact_at_edge`` at ``x* >= 1/beta - 2/(beta n)``; else the reason of the last state.
+    """
+    n = _num(settings)[0]
+    xb = 1.0 / case.beta
+    where = f"{_describe(case)}: frictionless inflation"
+    todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
+    listed = {float(q) for q in pressures}
+    scale = np.array([onset.lam0, xb, max(float(p_end), onset.p)])
+    on = FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, onset.Pi,
+                           onset.iterations, onset.residual)
+    path = [on]
+    out = []
+    hist = [(0.0, np.array([onset.lam0, onset.p]))]
+
+    def step_of(fs):
+        return f"path step {len(path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, lam0={fs.lam0:.6g})"
+
+    def profile_of(fs):
+        return _free_profile(case, settings, onset) if fs.x_star == 0.0 else \
+            _fric_profile(case, settings, fs)
+
+    def maximum_stop(fs, what):
+        p_max = max(s.p for s in path)
+        how = (f"followed beyond it to {what}" if fs.p < p_max else
+               f"the highest pressure of the path followed up to {what}")
+        return _stop(PRESSURE_MAXIMUM, where,
+                     f"p={todo[0]:.6g} is not reached on the frictionless contact path (maximum "
+                     f"p={p_max:.6g}; {how} at p={fs.p:.6g}, x*={fs.x_star:.6g}, "
+                     f"lam0={fs.lam0:.6g}); lower it below the maximum")
+
+    def accept(fs):
+        """Record ``fs`` after the crossings since the last state; True at ``p_end``."""
+        a = path[-1]
+        found = []
+        for q in list(todo):
+            if (a.p - q) * (fs.p - q) <= 0.0 and a.p != fs.p:
+                found.append(((q - a.p) / (fs.p - a.p), q, _fric_between(case, settings, a, fs, q)))
+        for _, q, st in sorted(found):
+            todo.remove(q)
+            out.append((st, Kind.LISTED if q in listed else Kind.PATH))
+            if q == p_end:
+                return True
+        path.append(fs)
+        out.append((fs, Kind.PATH))
+        if fs.x_star >= xb - 2.0 * xb / n:
+            p_max = max(s.p for s in path)
+            if todo[0] > p_max and fs.p < (1.0 - 1e-3) * p_max:
+                raise maximum_stop(fs, "the clamp")
+            raise _stop(CLAMPED_EDGE, where, f"x*={fs.x_star:.6g} (rho*={fs.rho_star:.6g}) at "
+                                             f"p={fs.p:.6g}, before p={todo[0]:.6g}")
+        if fs.lam0 > LAM_LIMIT:
+            raise maximum_stop(fs, f"lam0 > {LAM_LIMIT:g}")
+        return False
+
+    # first step: fixed x*
+    x1 = path_step * xb
+
+    def why_first(a, b, err):
+        return _stopped(f"{where} from x*={a:.6g} to x*={b:.6g}", lambda: profile_of(path[-1]),
+                        step_of(path[-1]), err)
+
+    def take_first(xs, fs):
+        hist.append((xs, np.array([fs.lam0, fs.p])))
+        if accept(fs):
+            raise StopIteration
+
+    try:
+        fs = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g), lambda xs: _secant(hist, xs),
+                       0.0, x1, take_first, STEP_FLOOR * xb, why_first)
+        if accept(fs):
+            return out
+    except StopIteration:
+        return out
+    # pseudo-arclength
+    ds_max = path_step
+    ds = ds_max
+    while True:
+        a, b = path[-2], path[-1]
+        ya = np.array([a.lam0, a.x_star, a.p]) / scale
+        yb = np.array([b.lam0, b.x_star, b.p]) / scale
+        tangent = (yb - ya) / np.linalg.norm(yb - ya)
+        new = None
+        while new is None:
+            y_pred = yb + ds * tangent
+            try:
+                new = _fric_arc(case, settings, y_pred, tangent, scale)
+                y_new = np.array([new.lam0, new.x_star, new.p]) / scale
+                if np.linalg.norm(y_new - y_pred) > ds:
+                    new = None
+                    raise RigidError(f"{where}: the corrector left the path near "
+                                     f"x*={y_pred[1] * xb:.6g} (branch jump)")
+            except RigidError as err:
+                if err.reason is not None:
+                    raise
+                ds *= 0.5
+                if ds < PATH_DS_FLOOR:
+                    p_max = max(s.p for s in path)
+                    if todo[0] > p_max and b.p < (1.0 - 1e-3) * p_max:
+                        raise maximum_stop(b, "its last solvable state") from err
+                    raise _stopped(where, lambda: profile_of(b), step_of(b), err) from err
+        if accept(new):
+            return out
+        err = float(np.linalg.norm(y_new - y_pred))
+        ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
 
 
 def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | FreeState:
     """Rigid frictionless equilibrium at pressure ``p``; ``guess = (lam0, x*)``.
 
     Below the onset pressure the membrane does not touch: a :class:`FreeState` is returned. With
-    no guess the path is followed in ``x*`` from the onset until ``p`` is bracketed (a
-    :class:`RigidError` if the pressure falls first: beyond the path maximum).
+    no guess the contact path is followed from the onset to the first crossing of ``p``
+    (:func:`frictionless_path`; a :class:`RigidError` with its reason where it stops first).
     """
-    n, _, tol, mi = _num(settings)
-    xb = 1.0 / case.beta
-    if guess is None:
-        on = onset_state(case, settings)
-        if p <= on.p:
-            return free_state(case, settings, p=p)
-        z = np.array([on.lam0, on.p])
-        x_prev, z_prev = 0.0, z
-        xs = 0.0
-        dx = xb / 40
-        while True:
-            xs += dx
-            if xs >= xb:
-                raise RigidError(f"{_describe(case)}: frictionless p={p:.6g}: the contact zone "
-                                 "reached the clamp before the pressure")
-            z = _frictionless_at_x(case, n, xs, z, tol, mi)
-            if z[1] >= p:
-                f = (p - z_prev[1]) / (z[1] - z_prev[1])
-                guess = (z_prev[0] + f * (z[0] - z_prev[0]), x_prev + f * (xs - x_prev))
-                break
-            if z[1] < z_prev[1]:
-                raise RigidError(f"{_describe(case)}: frictionless p={p:.6g} is beyond the path "
-                                 f"maximum (p <= {z_prev[1]:.6g})")
-            x_prev, z_prev = xs, z
-    z, it, res = _newton(_frictionless_fun(case, n, p), guess, tol, mi,
-                         f"frictionless state p={p:.6g}", case,
-                         lower=np.array([1e-6, 1e-9 * xb]), upper=np.array([np.inf, xb * 0.999]))
-    lam0, xs = float(z[0]), float(z[1])
-    r = _shoot_from(case, n, xs, lam0 * xs, lam0, 0.0, p)
-    Pi = strain_energy(lam0, lam0, case.alpha) * 0.5 * xs * xs + r[3]
-    return FrictionlessState(float(p), lam0, xs, lam0 * xs, case.l, -float(p), float(Pi), it, res)
+    if guess is not None:
+        return _fric_at_p(case, settings, p, guess)
+    on = onset_state(case, settings)
+    if p <= on.p:
+        return free_state(case, settings, p=p)
+    return frictionless_path(case, settings, on, [p], p)[-1][0]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -699,15 +1112,15 @@ class RigidLockedMap:
         return tot
 
     def check_admissible(self):
-        """Raise if the locked zone has a compressive principal stress or folds."""
-        alpha = float(self.case.alpha)
+        """Raise (``meridian_axis``) if the locked map folds (``r' <= 0``). Its stresses are those
+        of the inflation states that locked it (tensile or flagged there, ``t_min``): not
+        checked here."""
         xx = np.linspace(0, self.x_end, 4 * len(self.x) + 1)[1:]
-        rr, ss = self._eval(xx)
+        ss = self._eval(xx)[1]
         if np.any(ss <= 0):
-            raise RigidError(f"{_describe(self.case)}: locked zone: meridian folding (r' <= 0)")
-        lam2 = rr / xx
-        if any(dw_dlam1(a, b, alpha) < 0 or dw_dlam1(b, a, alpha) < 0 for a, b in zip(ss, lam2)):
-            raise RigidError(f"{_describe(self.case)}: locked zone: compressive stress")
+            i = int(np.argmin(ss))
+            raise _stop(AXIS, f"{_describe(self.case)}: locked zone",
+                        f"r' = {ss[i]:.3g} <= 0 at x={xx[i]:.4g}")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -743,27 +1156,51 @@ def inflation_slope(case, settings, x_star, r_star, guess):
     """``(s, p) = S(x*, r)``: the adhesive inflation state with the edge at ``x*`` (``th^+ = 0``,
     ``rho'`` continuous) and ``rho(x*) = r``; ``guess = (s, p)``."""
     n, _, tol, mi = _num(settings)
-
-    def fun(z):
-        r = _shoot_from(case, n, x_star, r_star, z[0], 0.0, z[1])
-        return r[0], np.array([r[1] - 1.0, r[2]])
-
-    z, it, res = _newton(fun, guess, tol, mi, f"adhesive inflation state x*={x_star:.6g}", case)
+    z, it, res = _newton(lambda z: _clamp(_shoot_from(case, n, x_star, r_star, z[0], 0.0, z[1])),
+                         guess, tol, mi, f"adhesive inflation state x*={x_star:.6g}", case)
     return float(z[0]), float(z[1])
 
 
-def _hermite(x0, r0, s0, x1, r1, s1, x):
-    h = x1 - x0
-    t = (x - x0) / h
-    return ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
-            + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
+    """The adhesive-inflation edge where the path first reaches ``p``: ``(x*, s)``.
+
+    ``x_path``, ``p_path``: the edge march in march order (increasing ``x*``; ``p_path`` need not
+    be monotonic, the first bracketing interval is taken). Illinois on ``x*`` in that interval,
+    each value ``p(x*)`` the state :func:`inflation_slope` at ``(x*, r(x*))`` on the locked map
+    (the cubic Hermite of the march nodes), to ``|p(x*) - p| <= 1e-13 max(1, |p|)``.
+    """
+    x_path, p_path = np.asarray(x_path, dtype=float), np.asarray(p_path, dtype=float)
+    d = p_path - p
+    js = np.flatnonzero(d[:-1] * d[1:] <= 0.0)
+    if js.size == 0:
+        raise ValueError(f"p={p} is not reached on the inflation path")
+    j = int(js[0])
+    if d[j + 1] == 0.0:
+        return float(x_path[j + 1]), float(lm.slope(x_path[j + 1])[0])
+    if d[j] == 0.0:
+        return float(x_path[j]), float(lm.slope(x_path[j])[0])
+    g = {"z": np.array([float(lm.slope(x_path[j + 1])[0]), p_path[j + 1]])}
+
+    def gap(x):
+        s_, p_ = inflation_slope(lm.case, lm.settings, x, float(lm(x)[0]), g["z"])
+        g["z"] = np.array([s_, p_])
+        return p_ - p, s_
+
+    x, s = _illinois(gap, float(x_path[j]), float(x_path[j + 1]), float(d[j]), float(d[j + 1]),
+                     1e-13 * max(1.0, abs(p)))
+    return float(x), float(s)
 
 
 def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) -> AdhesiveInflation:
     """Rigid adhesive inflation through the listed ``pressures`` up to ``p_end``.
 
     The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
-    ``settings.n``); the locked map ends exactly at the state of pressure ``p_end``.
+    ``settings.n``; a step whose stage solves fail is retried at half the length, the extra node
+    kept in the locked map); the locked map ends exactly at the state of pressure ``p_end`` (its
+    first crossing). Past a maximum of ``p(x*)`` the march goes on (the path may rise again); it
+    stops with ``pressure_maximum`` where it cannot (the clamp, or no solvable step) and the
+    pressure has fallen, ``contact_at_edge`` at the clamp otherwise, or the reason of the last
+    state (module docstring).
     """
     n, _, tol, mi = _num(settings)
     pressures = sorted(float(p) for p in pressures)
@@ -781,6 +1218,7 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) ->
     if p_end <= on.p:
         raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
                          f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
+    where = f"{_describe(case)}: adhesive inflation"
     X, R, S, P = [0.0], [0.0], [on.lam0], [on.p]
     g = np.array([on.lam0, on.p])
 
@@ -790,49 +1228,66 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) ->
         g = np.array([s, p])
         return s, p
 
+    def rk4(x1, _guess):
+        """One RK4 step of ``dr/dx* = s`` from the last node to ``x1``: ``(r1, s1, p1)``."""
+        nonlocal g
+        x, r, k1 = X[-1], R[-1], S[-1]
+        h = x1 - x
+        g_in = g.copy()
+        try:
+            k2, _ = slope(x + 0.5 * h, r + 0.5 * h * k1)
+            k3, _ = slope(x + 0.5 * h, r + 0.5 * h * k2)
+            k4, _ = slope(x + h, r + h * k3)
+            r1 = r + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            s1, p1 = slope(x + h, r1)
+        except RigidError:
+            g = g_in
+            raise
+        return r1, s1, p1
+
+    def take(x1, sol):
+        X.append(x1)
+        R.append(sol[0])
+        S.append(sol[1])
+        P.append(sol[2])
+
+    def falling():
+        return p_end > max(P) and P[-1] < max(P)
+
+    def maximum_stop(what):
+        return _stop(PRESSURE_MAXIMUM, where,
+                     f"p={p_end:.6g} is not reached on the adhesive inflation path (maximum "
+                     f"p={max(P):.6g}; followed beyond it to {what}, p={P[-1]:.6g} at "
+                     f"x*={X[-1]:.6g}); lower it below the maximum")
+
+    def why(a, b, err):
+        if falling():
+            return maximum_stop("its last solvable edge step")
+        def prof():
+            if len(X) == 1:
+                return _free_profile(case, settings, on)
+            lm_ = RigidLockedMap(case, settings, X, R, S)
+            return _profile(case, settings, P[-1], case.l, X[-1], _locked_flat(lm_),
+                            (R[-1], S[-1], 0.0))
+
+        return _stopped(f"{where} from x*={a:.6g} to x*={b:.6g}", prof,
+                        f"edge step {len(X) - 1} (p={P[-1]:.6g}, x*={X[-1]:.6g})", err)
+
     while P[-1] < p_end:
-        x, r, s = X[-1], R[-1], S[-1]
-        if x + hx >= xb:
-            raise RigidError(f"{_describe(case)}: adhesive inflation: the contact zone reached "
-                             f"the clamp before p={p_end:.6g}")
-        k1 = s
-        k2, _ = slope(x + 0.5 * hx, r + 0.5 * hx * k1)
-        k3, _ = slope(x + 0.5 * hx, r + 0.5 * hx * k2)
-        k4, _ = slope(x + hx, r + hx * k3)
-        r1 = r + hx / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        s1, p1 = slope(x + hx, r1)
-        if p1 < P[-1]:
-            raise RigidError(f"{_describe(case)}: adhesive inflation: p={p_end:.6g} is beyond "
-                             f"the path maximum (the pressure falls after p={P[-1]:.6g})")
-        X.append(x + hx)
-        R.append(r1)
-        S.append(s1)
-        P.append(p1)
+        on_grid = abs(X[-1] / hx - round(X[-1] / hx)) < 1e-9
+        x1 = X[-1] + hx if on_grid else math.ceil(X[-1] / hx) * hx
+        if x1 >= xb * (1.0 - 1e-12):
+            if falling():
+                raise maximum_stop("the clamp")
+            raise _stop(CLAMPED_EDGE, where, f"x*={X[-1]:.6g} at p={P[-1]:.6g}, before "
+                                             f"p={p_end:.6g}")
+        take(x1, _adaptive(rk4, lambda x: None, X[-1], x1, take, STEP_FLOOR * xb, why))
     X, R, S, P = map(np.array, (X, R, S, P))
+    lm_all = RigidLockedMap(case, settings, X, R, S)
 
     def state_at(p):
-        """Root of p(x*) = p inside the bracketing step, along the Hermite interpolant."""
-        j = int(np.searchsorted(P, p) - 1)
-        j = min(max(j, 0), len(P) - 2)
-        if P[j + 1] == p:
-            return X[j + 1], R[j + 1], S[j + 1]
-        if P[j] == p:
-            return X[j], R[j], S[j]
-        ga = np.array([S[j], P[j]])
-        lo, hi, plo, phi = X[j], X[j + 1], P[j], P[j + 1]
-        xs = lo + (p - plo) / (phi - plo) * (hi - lo)
-        for _ in range(60):  # secant safeguarded by the bracket
-            rs = _hermite(X[j], R[j], S[j], X[j + 1], R[j + 1], S[j + 1], xs)
-            s_, p_ = inflation_slope(case, settings, xs, rs, ga) if xs > 0 else (on.lam0, on.p)
-            ga = np.array([s_, p_])
-            if abs(p_ - p) <= 1e-13 * max(1.0, abs(p)):
-                break
-            if p_ < p:
-                lo, plo = xs, p_
-            else:
-                hi, phi = xs, p_
-            xs = lo + (p - plo) / (phi - plo) * (hi - lo)
-        return xs, rs, s_
+        xs, ss = edge_at_pressure(lm_all, p, X, P)
+        return xs, float(lm_all(xs)[0]) if xs > 0 else 0.0, ss
 
     for p in pressures:
         if p >= on.p:
@@ -887,17 +1342,15 @@ def winkler_edge_limit(alpha, edge: EdgeState, G: float):
 
 def _fixed_fun(lm, n, xe, re, p):
     case = lm.case
-
-    def fun(z):
-        r = _shoot_from(case, n, xe, re, z[0], z[1], p)
-        return r[0], np.array([r[1] - 1.0, r[2]])
-    return fun
+    return lambda z: _clamp(_shoot_from(case, n, xe, re, z[0], z[1], p))
 
 
 def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> FixedZoneState:
     """Equilibrium at pressure ``p`` with the locked zone ``[0, x_edge]`` (default: all of it).
 
-    ``guess = (lam1^+, th^+)`` (the end of inflation: ``(s_end, 0)``).
+    ``guess = (lam1^+, th^+)`` (the end of inflation: ``(s_end, 0)``). ``th^+`` is free in
+    ``[-pi, pi]``: a solution may be folded (``rho'(x*+) = lam1^+ cos th^+ <= 0``) or rise above
+    the plane (``th^+ > 0``); the runs stop there (:class:`_FixedPath`).
     """
     lm = locked_map
     case = lm.case
@@ -908,8 +1361,7 @@ def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> Fixed
     re, sm = float(lm(xe)[0]), float(lm.slope(xe)[0])
     z, it, res = _newton(_fixed_fun(lm, n, xe, re, p), guess, tol, mi,
                          f"fixed-zone state p={p:.6g} x*={xe:.6g}", case,
-                         lower=np.array([1e-6, -0.5 * math.pi + 1e-9]),
-                         upper=np.array([np.inf, 0.5 * math.pi - 1e-9]))
+                         lower=np.array([1e-6, -math.pi]), upper=np.array([np.inf, math.pi]))
     lam1p, thp = float(z[0]), float(z[1])
     r = _shoot_from(case, n, xe, re, lam1p, thp, p)
     Pi = lm.energy(0.0, xe) + r[3]
@@ -918,12 +1370,113 @@ def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> Fixed
                           res)
 
 
-def _pi_free(lm, xe, p, guess):
-    n, _, tol, mi = _num(lm.settings)
-    re = float(lm(xe)[0])
-    z, _, _ = _newton(_fixed_fun(lm, n, xe, re, p), guess, tol, mi,
-                      f"peel state p={p:.6g} x*={xe:.6g}", lm.case)
-    return _shoot_from(lm.case, n, xe, re, z[0], z[1], p)[3], z
+def _z(st: FixedZoneState):
+    return np.array([st.lam1_plus, st.th_plus])
+
+
+def edge_slope(st: FixedZoneState) -> float:
+    """``rho'(x*+) = lam1^+ cos th^+``: the outer slope at a held edge (``<= 0``: folded)."""
+    return st.lam1_plus * math.cos(st.th_plus)
+
+
+def _fixed_profile(lm, st):
+    return _profile(lm.case, lm.settings, st.p, lm.case.l, st.x_star, _locked_flat(lm),
+                    (st.rho_star, st.lam1_plus, st.th_plus))
+
+
+class _FixedPath:
+    """States of a fixed locked zone along one parameter: the pressure at a fixed extent
+    (``param = "p"``: deflation) or the extent at a fixed pressure (``"x"``: peeling).
+
+    :meth:`to` solves at a new value from the last accepted state (secant predictor from the
+    last two), halving a failed step (:func:`_adaptive`, down to ``floor``); where it can go no
+    further the run stops with the reason of the last state (:func:`_stopped`, with its outer
+    slope for the fold test). Every new state is checked: folded at the held edge
+    (``rho'(x*+) <= 0``) or rising above the plane (``th^+ > TH_CROSS``) stops the run with
+    ``meridian_axis`` at the parameter where ``rho'(x*+)`` (or ``th^+``) crosses 0, located by
+    Illinois between the last good and the new state. ``guard=False`` leaves that check out
+    (:func:`G_energy`: the energy differences at an inflation edge probe the other side, where
+    the free part rises above the plane, as a derivative of ``Pi(x*)``, not as states of a run).
+    """
+
+    def __init__(self, lm, start: FixedZoneState, param: str, where: str, floor: float, label,
+                 guard=True):
+        self.lm, self.param, self.where, self.floor, self.label = lm, param, where, floor, label
+        self.guard = guard
+        self.last = start
+        self.hist = [(self.s_of(start), _z(start))]
+
+    def s_of(self, st):
+        return st.p if self.param == "p" else st.x_star
+
+    def _solve(self, s, guess):
+        if self.param == "p":
+            return fixed_zone_state(self.lm, s, guess, x_edge=self.last.x_star)
+        return fixed_zone_state(self.lm, self.last.p, guess, x_edge=s)
+
+    def _take(self, s, st):
+        self.hist.append((s, _z(st)))
+        self.last = st
+
+    def to(self, s_to, on_sub=None) -> FixedZoneState:
+        """The state at ``s_to``; intermediate (retried) states go to ``on_sub(state)``."""
+        if s_to == self.s_of(self.last):
+            return self.last
+
+        def solve(s, g):
+            st = self._solve(s, g)
+            if self.guard:
+                self._guard(st)
+            return st
+
+        def sub(s, st):
+            self._take(s, st)
+            if on_sub is not None:
+                on_sub(st)
+
+        def why(a, b, err):
+            name = "p" if self.param == "p" else "x*"
+            return _stopped(f"{self.where} from {name}={a:.6g} to {name}={b:.6g}",
+                            lambda: _fixed_profile(self.lm, self.last), self.label(self.last), err,
+                            edge_slope(self.last))
+
+        st = _adaptive(solve, lambda s: _secant(self.hist, s), self.s_of(self.last), s_to, sub,
+                       self.floor, why)
+        self._take(s_to, st)
+        return st
+
+    def _guard(self, st):
+        folded, crossing = edge_slope(st) <= 0.0, st.th_plus > TH_CROSS
+        if not (folded or crossing):
+            return
+        a, b = self.last, st
+        value = edge_slope if folded else (lambda q: TH_CROSS - q.th_plus)
+        sa, sb = self.s_of(a), self.s_of(b)
+        g = {"z": _z(a)}
+
+        def f(s):
+            q = self._solve(s, g["z"])
+            g["z"] = _z(q)
+            return value(q), q
+
+        try:
+            s_c, _ = _illinois(f, sa, sb, value(a), value(b), 1e-10, max_iter=40)
+        except RigidError:
+            s_c = None
+        if s_c is None:
+            at = f"{'p' if self.param == 'p' else 'x*'} between {sa:.6g} and {sb:.6g}"
+        elif self.param == "p":
+            at = f"x*={b.x_star:.6g} at p={s_c:.6g}"
+        else:
+            at = f"x*={s_c:.6g} at p={b.p:.6g}"
+        if folded:
+            raise _stop(AXIS, self.where,
+                        f"the meridian folds back at the held contact edge, {at} (d rho/dx at "
+                        f"x*+ = lam1+ cos th+ -> 0: th+ -> -pi/2), after {self.label(a)}")
+        raise _stop(AXIS, self.where,
+                    f"the free part crosses the substrate plane at the held contact edge, {at} "
+                    f"(th+ -> 0+: it would penetrate the rigid substrate), after "
+                    f"{self.label(a)}")
 
 
 def G_energy(locked_map: RigidLockedMap, state: FixedZoneState, d=None, levels=3):
@@ -931,17 +1484,21 @@ def G_energy(locked_map: RigidLockedMap, state: FixedZoneState, d=None, levels=3
     halvings), one-sided quotients ``(Pi(x*) - Pi(x* - dx)) / (rho* lam1^- dx)``, Richardson in
     powers of ``dx``. Returns ``(G, raw quotients)``."""
     lm = locked_map
+    case = lm.case
+    n = _num(lm.settings)[0]
     xe, p = state.x_star, state.p
     if d is None:
-        d = 0.25 / (lm.case.beta * _num(lm.settings)[0])
-    _, _, _, Pi_free_e = _shoot_from(lm.case, _num(lm.settings)[0], xe, state.rho_star,
-                                     state.lam1_plus, state.th_plus, p)[:4]
+        d = 0.25 / (case.beta * n)
+    Pi_free_e = _shoot_from(case, n, xe, state.rho_star, state.lam1_plus, state.th_plus, p)[3]
     rho, lam1m = state.rho_star, state.edge.lam1_minus
     raw = []
-    guess = np.array([state.lam1_plus, state.th_plus])
     for j in range(levels):
         dx = d / 2**j
-        Pf, _ = _pi_free(lm, xe - dx, p, guess)
+        path = _FixedPath(lm, state, "x", f"{_describe(case)}: G by energy differences at "
+                                          f"p={p:.6g}", STEP_FLOOR * xe,
+                          lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}", guard=False)
+        st = path.to(xe - dx)
+        Pf = _shoot_from(case, n, st.x_star, st.rho_star, st.lam1_plus, st.th_plus, p)[3]
         dPi = lm.energy(xe - dx, xe) + Pi_free_e - Pf
         raw.append(dPi / (rho * lam1m * dx))
     table = list(raw)
@@ -951,23 +1508,34 @@ def G_energy(locked_map: RigidLockedMap, state: FixedZoneState, d=None, levels=3
     return float(table[0]), raw
 
 
+def _substeps(p_from, p_to, dp_max):
+    """Pressures from ``p_from`` (excluded) to ``p_to`` (included), steps of at most ``dp_max``."""
+    nsub = max(1, int(math.ceil((p_from - p_to) / dp_max - 1e-12)))
+    return np.linspace(p_from, p_to, nsub + 1)[1:]
+
+
+def _start_state(inflation_or_lm, p_start):
+    """The fixed-zone state at the inflation's end pressure: the inflation's end state."""
+    lm = inflation_or_lm
+    return fixed_zone_state(lm, p_start, (float(lm.s[-1]), 0.0))
+
+
 def adhesive_deflation(inflation: AdhesiveInflation, pressures, dp_max=0.1, x_edge=None):
     """Deflation without peeling (or with the zone peeled to ``x_edge``) from the end state of a
     rigid adhesive inflation through ``pressures`` (decreasing): a list of FixedZoneState."""
     lm = inflation.locked_map
-    guess = np.array([float(lm.s[-1]), 0.0])
-    p_cur = inflation.p_end
+    where = f"{_describe(lm.case)}: deflation"
+    path = _FixedPath(lm, _start_state(lm, inflation.p_end), "p", where,
+                      STEP_FLOOR * inflation.p_end, lambda q: f"the state p={q.p:.6g}")
     out = []
     for p in sorted((float(q) for q in pressures), reverse=True):
         if p > inflation.p_end:
             raise ValueError("deflation pressures must be <= the inflation's end pressure")
-        nsub = max(1, int(math.ceil((p_cur - p) / dp_max - 1e-12)))
-        for pp in np.linspace(p_cur, p, nsub + 1)[1:]:
-            st = fixed_zone_state(lm, pp, guess)
-            guess = np.array([st.lam1_plus, st.th_plus])
-        p_cur = p
+        for pp in _substeps(path.last.p, p, dp_max) if p < path.last.p else [p]:
+            st = path.to(pp)
         if x_edge is not None:
-            st = fixed_zone_state(lm, p, guess, x_edge=x_edge)
+            st = _FixedPath(lm, st, "x", where, STEP_FLOOR * lm.x_end,
+                            lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}").to(x_edge)
         out.append(st)
     return out
 
@@ -980,7 +1548,6 @@ def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
     if r[0] != OK:
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[r[0]]}")
     return out
-
 
 
 # ----------------------------------------------------------------------------------------------
@@ -1017,6 +1584,9 @@ class RigidRun(NamedTuple):
     extra: dict         # further per-step variables (edge_line_force)
 
 
+ETA_CROSS = 1e-9  #: eta above l + this on the free zone of a contact state: it crosses the plane
+
+
 def _grid(case, settings) -> np.ndarray:
     n = _num(settings)[0]
     return np.arange(n + 1, dtype=float) / (case.beta * n)
@@ -1049,6 +1619,12 @@ def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None)
     st = shoot_nodes(xa, x[above], *start, p, case.alpha, out)[0]
     if st != OK:
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[st]}")
+    if x_star > 0.0 and above.size and np.max(out[1:, 2]) > case.l + ETA_CROSS:
+        i = int(np.argmax(out[1:, 2]))
+        raise _stop(AXIS, f"{_describe(case)}: the state p={p:.6g}, x*={x_star:.6g}",
+                    f"the free part crosses the substrate plane (eta = {out[1 + i, 2]:.6g} > "
+                    f"l = {case.l:g} at x={out[1 + i, 0]:.4g}: it would penetrate the rigid "
+                    f"substrate)")
     rho[above], eta[above], lam1[above], th[above] = out[1:, 1], out[1:, 2], out[1:, 3], \
         out[1:, 4]
     lam2 = np.empty_like(x)
@@ -1076,9 +1652,13 @@ def _locked_flat(lm):
     return flat
 
 
+
+
 def _free_path(case, settings, pressures, p_end, path_step):
-    """Free states from the flat start, in pole height ``t0`` up to ``l`` (the onset), through
-    the listed pressures below the onset; stops at ``p_end`` if the path reaches it first.
+    """Free states from the flat start, in pole height ``t0`` up to ``l`` (the onset; uniform
+    steps ``l / ceil(1/path_step)``, a failed one retried at half the distance), through the
+    listed pressures below the onset (first crossing, :func:`_free_between`); stops at ``p_end``
+    if the path reaches it first.
 
     Returns ``(steps, onset FreeState or None)``."""
     flat = free_state(case, settings, p=0.0)
@@ -1086,38 +1666,64 @@ def _free_path(case, settings, pressures, p_end, path_step):
                      _profile(case, settings, 0.0, 0.0, lam0=flat.lam0))]
     todo = sorted(q for q in pressures if q > 0.0)
     m = max(2, int(math.ceil(1.0 / path_step)))
-    prev = flat
-    for j in range(1, m + 1):
-        t0 = case.l * j / m
-        cur = free_state(case, settings, t0=t0, guess=None if j == 1 else (prev.lam0, prev.p))
+    where = f"{_describe(case)}: free inflation"
+    path = [flat]
+    hist = [(0.0, np.array([flat.lam0, 0.0]))]
+
+    def step(kind, fs, q=None):
+        steps.append(RunStep(kind, fs.p, fs.t0, fs.lam0, fs.iterations, fs.residual,
+                             _free_profile(case, settings, fs)))
+
+    def accept(cur, kind=Kind.PATH):
+        """Record ``cur`` after the crossings since the last state; True at ``p_end``."""
+        prev = path[-1]
         for q in [q for q in todo + [p_end] if prev.p < q <= cur.p]:
-            f = (q - prev.p) / (cur.p - prev.p)
-            fs = free_state(case, settings, p=q, guess=(prev.lam0 + f * (cur.lam0 - prev.lam0),
-                                                        prev.t0 + f * (cur.t0 - prev.t0)))
+            fs = _free_between(case, settings, prev, cur, q)
             listed = q in todo
-            steps.append(RunStep(Kind.LISTED if listed else Kind.PATH, q, fs.t0, fs.lam0,
-                                 fs.iterations, fs.residual,
-                                 _profile(case, settings, q, fs.t0, lam0=fs.lam0)))
+            step(Kind.LISTED if listed else Kind.PATH, fs)
             if listed:
                 todo.remove(q)
             if q == p_end:
-                return steps, None
-        steps.append(RunStep(Kind.ONSET if j == m else Kind.PATH, cur.p, cur.t0, cur.lam0,
-                             cur.iterations, cur.residual,
-                             _profile(case, settings, cur.p, cur.t0, lam0=cur.lam0)))
-        prev = cur
-    return steps, prev
+                return True
+        step(kind, cur)
+        path.append(cur)
+        hist.append((cur.t0, np.array([cur.lam0, cur.p])))
+        return False
+
+    def why(a, b, err):
+        fs = path[-1]
+        return _stopped(f"{where} from t0={a:.6g} to t0={b:.6g}",
+                        lambda: _free_profile(case, settings, fs),
+                        f"load step {len(steps) - 1} (p={fs.p:.6g}, t0={fs.t0:.6g})", err)
+
+    class _Done(Exception):
+        pass
+
+    def sub(t, fs):
+        if accept(fs):
+            raise _Done
+
+    for j in range(1, m + 1):
+        t0 = case.l * j / m
+        try:
+            cur = _adaptive(lambda t, g: free_state(case, settings, t0=t, guess=g),
+                            lambda t: None if len(hist) < 2 else tuple(_secant(hist, t)),
+                            path[-1].t0, t0, sub, STEP_FLOOR * case.l, why)
+        except _Done:
+            return steps, None
+        if accept(cur, Kind.ONSET if j == m else Kind.PATH):
+            return steps, None
+    return steps, path[-1]
 
 
 def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
     """Rigid inflation (``contact`` frictionless or adhesive): the free path to the onset, then
-    the contact path in the edge ``x*`` (frictionless: :func:`frictionless_state`; adhesive: the
-    history march of :func:`adhesive_inflation`, whose nodes are the path states)."""
+    the contact path (frictionless: :func:`frictionless_path`, pseudo-arclength from the onset;
+    adhesive: the history march of :func:`adhesive_inflation`, whose nodes are the path states).
+    Stops with a reason code where the path does (module docstring)."""
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
     path_step = float(getattr(settings, "path_step", 0.02))
-    n, _, tol, mi = _num(settings)
-    xb = 1.0 / case.beta
     steps, on = _free_path(case, settings, pressures, p_end, path_step)
     attrs = dict(p_onset=on.p if on else -1.0, listed_pressures=pressures, p_end=p_end,
                  substrate="rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge "
@@ -1142,48 +1748,11 @@ def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
                                  _residual(case, settings, p, xs, rs, ss, 0.0),
                                  _profile(case, settings, p, case.l, xs, flat, (rs, ss, 0.0))))
     elif on is not None:
-        todo = [q for q in pressures if q > on.p]
-        prev = (on.lam0, on.p, 0.0)  # (lam0, p, x*)
-        dx = path_step * xb
-        j = 0
-        while True:
-            j += 1
-            xs = j * dx
-            if xs >= xb:
-                raise RigidError(f"{_describe(case)}: frictionless: the contact zone reached the "
-                                 f"clamp before p={p_end:.6g}")
-            z, it, res = _newton(lambda z: _fric_at(case, n, xs, z), prev[:2], tol, mi,
-                                 f"frictionless state x*={xs:.6g}", case)
-            cur = (float(z[0]), float(z[1]), xs)
-            done = False
-            for q in [q for q in todo + [p_end] if prev[1] < q <= cur[1]]:
-                f = (q - prev[1]) / (cur[1] - prev[1])
-                fs = frictionless_state(case, settings, q, guess=(
-                    prev[0] + f * (cur[0] - prev[0]), prev[2] + f * (cur[2] - prev[2])))
-                listed = q in todo
-                steps.append(_fric_step(case, settings, fs, Kind.LISTED if listed else Kind.PATH))
-                if listed:
-                    todo.remove(q)
-                done = done or q == p_end
-            if done:
-                break
-            steps.append(_fric_step(case, settings, FrictionlessState(
-                cur[1], cur[0], xs, cur[0] * xs, case.l, -cur[1], 0.0, it, res), Kind.PATH))
-            prev = cur
+        for fs, kind in frictionless_path(case, settings, on, pressures, p_end, path_step):
+            steps.append(RunStep(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual,
+                                 _fric_profile(case, settings, fs)))
     extra = {"edge_line_force": np.zeros(len(steps))}
     return RigidRun(case, steps, attrs, lm, extra)
-
-
-def _fric_at(case, n, xs, z):
-    r = _shoot_from(case, n, xs, z[0] * xs, z[0], 0.0, z[1])
-    return r[0], np.array([r[1] - 1.0, r[2]])
-
-
-def _fric_step(case, settings, fs, kind):
-    lam0 = fs.lam0
-    prof = _profile(case, settings, fs.p, case.l, fs.x_star,
-                    lambda x: (lam0 * x, np.full_like(x, lam0)), (fs.rho_star, lam0, 0.0))
-    return RunStep(kind, fs.p, case.l, lam0, fs.iterations, fs.residual, prof)
 
 
 def parent_of(inflation, settings, stage, name=None):
@@ -1201,39 +1770,44 @@ def parent_of(inflation, settings, stage, name=None):
 
 def _fixed_step(case, settings, lm, st, kind):
     return RunStep(kind, st.p, case.l, float(lm.s[0]), st.iterations, st.residual,
-                   _profile(case, settings, st.p, case.l, st.x_star, _locked_flat(lm),
-                            (st.rho_star, st.lam1_plus, st.th_plus)))
+                   _fixed_profile(lm, st))
 
 
 def deflation_run(inflation, settings, pressures, p_start, dp_max=0.1, peel_dx=None,
                   name=None) -> RigidRun:
     """Rigid deflation of the fixed locked zone (runs.deflate's kinds; ``p_start`` the
     inflation's end pressure and ``pressures`` descending, both checked by runs.deflate): each
-    state :func:`fixed_zone_state`; with ``peel_dx`` each listed state is followed by its partner
-    peeled to ``x* - peel_dx`` (``Kind.PEELED``)."""
+    state :func:`fixed_zone_state`, a failed pressure step retried at half the size (the extra
+    states are path steps; :class:`_FixedPath`, which also stops at a fold of the held edge);
+    with ``peel_dx`` each listed state is followed by its partner peeled to ``x* - peel_dx``
+    (``Kind.PEELED``)."""
     case, lm = parent_of(inflation, settings, "deflation", name)
     stops = [p_start]
     for q in pressures:
         if q < stops[-1]:
-            nsub = max(1, int(math.ceil((stops[-1] - q) / dp_max - 1e-12)))
-            stops.extend(np.linspace(stops[-1], q, nsub + 1)[1:].tolist())
+            stops.extend(_substeps(stops[-1], q, dp_max).tolist())
     listed = set(pressures)
-    guess = np.array([float(lm.s[-1]), 0.0])
     steps, force = [], []
-    for i, p in enumerate(stops):
-        st = fixed_zone_state(lm, p, guess)
-        guess = np.array([st.lam1_plus, st.th_plus])
-        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
-            else Kind.PATH
+    where = f"{_describe(case)}: deflation"
+
+    def record(kind, st):
         steps.append(_fixed_step(case, settings, lm, st, kind))
         force.append(st.edge.line_force)
+
+    path = _FixedPath(lm, _start_state(lm, p_start), "p", where, STEP_FLOOR * p_start,
+                      lambda q: f"load step {len(steps) - 1} (p={q.p:.6g})")
+    for i, p in enumerate(stops):
+        st = path.last if i == 0 else path.to(p, lambda q: record(Kind.PATH, q))
+        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
+            else Kind.PATH
+        record(kind, st)
         if peel_dx and kind == Kind.LISTED:
             xp = lm.x_end - peel_dx
             if xp <= 0.0:
                 raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
-            sp = fixed_zone_state(lm, p, guess, x_edge=xp)
-            steps.append(_fixed_step(case, settings, lm, sp, Kind.PEELED))
-            force.append(sp.edge.line_force)
+            sp = _FixedPath(lm, st, "x", f"{where}, peeled partner", STEP_FLOOR * lm.x_end,
+                            lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}").to(xp)
+            record(Kind.PEELED, sp)
     t0 = case.l
     attrs = dict(p_onset=float(inflation.attrs["p_onset"]), listed_pressures=pressures,
                  p_start=p_start, parent_run=str(inflation.attrs["run"]),
@@ -1245,44 +1819,30 @@ def deflation_run(inflation, settings, pressures, p_start, dp_max=0.1, peel_dx=N
 
 
 def inflation_extent(lm, p, p_onset, x_path, p_path):
-    """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset):
-    the root of ``p(x*)`` of :func:`inflation_slope` along the locked map, from the run's path."""
+    """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset,
+    ``x_end`` above the path's end): its first crossing of ``p`` along the path ``(x_path,
+    p_path)`` in march order (:func:`edge_at_pressure`)."""
     if p <= p_onset:
         return 0.0
-    if p >= p_path[-1]:
+    if p >= p_path[-1] and np.all(np.asarray(p_path) <= p_path[-1]):
         return lm.x_end
-    j = int(np.searchsorted(p_path, p))
-    lo, hi = x_path[j - 1], x_path[j]
-    plo, phi = p_path[j - 1], p_path[j]
-    g = np.array([float(lm.slope(hi)[0]), phi])
-    xs = lo + (p - plo) / (phi - plo) * (hi - lo)
-    for _ in range(60):  # regula falsi (Illinois) on the bracket of the path
-        s_, p_ = inflation_slope(lm.case, lm.settings, xs, float(lm(xs)[0]), g)
-        g = np.array([s_, p_])
-        if abs(p_ - p) <= 1e-13 * max(1.0, abs(p)):
-            break
-        if p_ < p:
-            lo, plo = xs, p_
-        else:
-            hi, phi = xs, p_
-        xs = lo + (p - plo) / (phi - plo) * (hi - lo)
-    return float(xs)
+    return edge_at_pressure(lm, p, x_path, p_path)[0]
 
 
-def _pull_off(lm, p, xs, states, G):
+def _pull_off(lm, p, xs, states, G, where):
     """Interior minimum of ``G`` over the extents (bounded scalar minimisation between the
-    neighbours of the discrete minimum): ``(x*, G)`` or None."""
+    neighbours of the discrete minimum, each state from the nearest curve state): ``(x*, G)`` or
+    None."""
     from scipy.optimize import minimize_scalar
 
     i = int(np.argmin(G))
     if not 0 < i < len(xs) - 1:
         return None
-    z = {"g": (states[i].lam1_plus, states[i].th_plus)}
+    label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
 
     def g_of(xe):
-        st = fixed_zone_state(lm, p, z["g"], x_edge=xe)
-        z["g"] = (st.lam1_plus, st.th_plus)
-        return st.G
+        j = int(np.argmin(np.abs(np.asarray(xs) - xe)))
+        return _FixedPath(lm, states[j], "x", where, STEP_FLOOR * lm.x_end, label).to(xe).G
 
     lo, hi = sorted((xs[i - 1], xs[i + 1]))
     opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
@@ -1304,7 +1864,14 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
     """Rigid peel sweeps (runs.peel_sweep's arguments): ``G`` by the closed form
     :func:`edge_G` (eq. 25 per deformed contact length ``lam1^- dx*``) and ``G_fd`` by energy
     differences (:func:`G_energy`), the pull-off points. Returns ``(case, data, coords, attrs)``
-    for ``runs._dataset`` with ``datasets.PEEL_VARIABLES``."""
+    for ``runs._dataset`` with ``datasets.PEEL_VARIABLES``.
+
+    As on a Winkler substrate (peel.py) the full zone is deflated to each pressure and the
+    extents are swept from the end extent down, each from the last converged one; a failed
+    pressure or extent step is retried at half the distance (:class:`_FixedPath`), and the
+    sweep stops with a physical reason (a fold of the held edge, a compressive stress) where it
+    can go no further.
+    """
     case, lm = parent_of(inflation, settings, "peeling", name)
     p_onset, p_inflate = float(inflation.attrs["p_onset"]), float(inflation.attrs["p_end"])
     pressures = sorted(float(p) for p in pressures)
@@ -1313,42 +1880,40 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
     adh = inflation["x_star"].values > 0.0
     p_path = np.concatenate([[p_onset], inflation["p"].values[adh]])
     x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
-    order = np.argsort(p_path, kind="stable")
+    order = np.argsort(x_path, kind="stable")  # march order
     p_path, x_path = p_path[order], x_path[order]
     x_end = lm.x_end
-    guess = np.array([float(lm.s[-1]), 0.0])
-    p_cur = p_inflate
+    where = f"{_describe(case)}: peel"
+    full = _FixedPath(lm, _start_state(lm, p_inflate), "p", f"{where}, full-zone deflation",
+                      STEP_FLOOR * p_inflate, lambda q: f"the full-zone state at p={q.p:.6g}")
+    label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
     rows, prow = [], []
     for p in sorted(pressures, reverse=True):
-        nsub = max(1, int(math.ceil((p_cur - p) / dp_max - 1e-12)))
-        for pp in np.linspace(p_cur, p, nsub + 1)[1:]:
-            st = fixed_zone_state(lm, pp, guess)
-            guess = np.array([st.lam1_plus, st.th_plus])
-        p_cur = p
+        st = full.last
+        for pp in (_substeps(full.last.p, p, dp_max) if p < full.last.p else []):
+            st = full.to(pp)
         x_inf = inflation_extent(lm, p, p_onset, x_path, p_path)
         x_lo = max(x_inf, x_min_frac * x_end)
-        g = guess.copy()
+        sweep = _FixedPath(lm, st, "x", f"{where} at p={p:.6g}", STEP_FLOOR * x_end, label)
         curve = []
         for xe in np.linspace(x_end, x_lo, n_extent):
-            st = fixed_zone_state(lm, p, g, x_edge=xe)
-            g = np.array([st.lam1_plus, st.th_plus])
-            curve.append((float(xe), st, G_energy(lm, st, d=fd_step(lm, xe))[0]))
+            sx = sweep.to(float(xe))
+            curve.append((float(xe), sx, G_energy(lm, sx, d=fd_step(lm, xe))[0]))
         G = np.array([c[1].G for c in curve])
-        q = _pull_off(lm, p, [c[0] for c in curve], [c[1] for c in curve], G)
+        q = _pull_off(lm, p, [c[0] for c in curve], [c[1] for c in curve], G, f"{where} at "
+                                                                               f"p={p:.6g}")
         has_q = q is not None
         qx, qG = q if has_q else (0.0, 0.0)
         qrho = float(lm(qx)[0]) if has_q else 0.0
         G_inf = rho_inf = 0.0
         if x_inf > 0.0:
-            si = fixed_zone_state(lm, p, (curve[-1][1].lam1_plus, curve[-1][1].th_plus),
-                                  x_edge=x_inf)
+            si = sweep.to(x_inf)
             G_inf, rho_inf = si.G, si.rho_star
         prow.append((p, qx, qrho, qG, int(has_q), int(p > p_onset), rho_inf, G_inf))
-        for xe, st, G_fd in reversed(curve):
-            prof = _profile(case, settings, p, case.l, xe, _locked_flat(lm),
-                            (st.rho_star, st.lam1_plus, st.th_plus))
-            rows.append((p, xe, st.rho_star, st.t0, st.lam1_plus * math.cos(st.th_plus),
-                         st.edge.lam1_minus, st.Pi, st.G, G_fd, st.edge.line_force,
+        for xe, sx, G_fd in reversed(curve):
+            prof = _fixed_profile(lm, sx)
+            rows.append((p, xe, sx.rho_star, sx.t0, edge_slope(sx), sx.edge.lam1_minus, sx.Pi,
+                         sx.G, G_fd, sx.edge.line_force,
                          float(min(prof.t1.min(), prof.t2.min()))))
         if log is not None:
             log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
