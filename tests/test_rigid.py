@@ -66,10 +66,13 @@ def free_rhs(x, y, p):
     return np.array([drho, deta, W2(lam1, lam2) + p * rho * deta, -p * rho * drho])
 
 
-def free_zone_bvp(xa, bc_extra, guess_y, p_guess=None, n=80, tol=1e-9):
-    """Free zone on [xa, 1/beta] mapped to s in [0, 1]; ``bc_extra(ya, yb, params)``."""
-    xb = 1 / BETA
-    s = np.linspace(0, 1, n)
+def free_zone_bvp(xa, bc_extra, guess_y, p_guess=None, n=80, tol=1e-9, beta=BETA, graded=False):
+    """Free zone on [xa, 1/beta] mapped to s in [0, 1]; ``bc_extra(ya, yb, params)``.
+    ``graded``: initial mesh geometric towards the edge ``xa`` (a small contact zone, where the
+    free zone varies on the scale ``xa``)."""
+    xb = 1 / beta
+    s = np.concatenate([[0.0], np.geomspace(1e-4 * xa, 1.0, n - 1)]) if graded else \
+        np.linspace(0, 1, n)
 
     def fun(s, y, *par):
         p = par[0][0] if par else P_FIXED[0]
@@ -86,17 +89,42 @@ def free_zone_bvp(xa, bc_extra, guess_y, p_guess=None, n=80, tol=1e-9):
 P_FIXED = [0.0]  # the pressure of a fixed-p free-zone solve (solve_bvp's fun has no closure arg)
 
 
-def crude_guess(xa, ra, th_guess=-0.8):
-    xb = 1 / BETA
+def crude_guess(xa, ra, th_guess=-0.8, beta=BETA, l=L):
+    xb = 1 / beta
 
     def g(s):
         x = xa + (xb - xa) * s
         rho = ra + (1 - ra) * s
-        eta = L * (1 - s)
+        eta = l * (1 - s)
         lam = 1.2
         th = th_guess
         return np.vstack([rho, eta, x * W1(lam, lam) * math.cos(th) + 0 * s,
                           x * W1(lam, lam) * math.sin(th) + 0 * s])
+    return g
+
+
+def arc_guess(xa, ra, beta=BETA, l=L, th0=0.0):
+    """A circular meridian from ``(ra, l)`` (leaving at the angle ``th0``) to the clamp
+    ``(1, 0)``, uniformly stretched: a geometric initial guess for tall shapes that bulge past
+    the vertical (``l = 1``), where the straight-line guess above is too crude."""
+    xb = 1 / beta
+    # circle through (ra, l) with tangent angle th0 there and through (1, 0)
+    tx, ty = math.cos(th0), math.sin(th0)  # tangent; normal (inwards, below) = (ty, -tx)
+    dx, dy = 1 - ra, -l
+    R = (dx * dx + dy * dy) / (2 * (dx * ty - dy * tx))
+    cx, cy = ra + R * ty, l - R * tx
+    a0 = math.atan2(l - cy, ra - cx)
+    a1 = math.atan2(0 - cy, 1 - cx)
+    while a1 > a0:
+        a1 -= 2 * math.pi
+    lam = R * (a0 - a1) / (xb - xa)
+
+    def g(s):
+        x = xa + (xb - xa) * s
+        a = a0 + (a1 - a0) * s
+        rho, eta, th = cx + R * np.cos(a), cy + R * np.sin(a), a - 0.5 * math.pi
+        T = x * W1(lam, rho / x)
+        return np.vstack([rho, eta, T * np.cos(th), T * np.sin(th)])
     return g
 
 
@@ -154,12 +182,15 @@ def deflated(inflation):
 # frictionless
 
 
-def test_frictionless_by_collocation(case, settings):
-    st = rigid.frictionless_state(case, settings, P_FRIC)
-    eps = 1e-3
-    xb = 1 / BETA
+def _colloc_frictionless(p, lam_g, xs_g, beta=BETA, l=L, guess=None):
+    """Rigid frictionless state at ``p`` by collocation: ``(lam0, x*, solution, eps)``.
 
-    # y = (rho_a, H_a, rho, eta, H, V): flat zone [eps, x*] and free zone [x*, 1/beta], both on s
+    y = (rho_a, H_a, rho, eta, H, V): the flat zone [eps, x*] as its own ODE ``H' = W2`` (not the
+    uniform-stretch result) and the free zone [x*, 1/beta], both on s in [0, 1]; the edge
+    conditions as force conditions (``H`` continuous, ``V = 0``)."""
+    eps = 1e-3
+    xb = 1 / beta
+
     def fun(s, y, par):
         lam0, xs = par
         xa = eps + (xs - eps) * s
@@ -167,23 +198,27 @@ def test_frictionless_by_collocation(case, settings):
         la = inv_W1(y[1] / xa, lam2a)
         flat = (xs - eps) * np.array([la, W2(la, lam2a)])
         x = xs + (xb - xs) * s
-        free = (xb - xs) * free_rhs(x, y[2:], P_FRIC)
+        free = (xb - xs) * free_rhs(x, y[2:], p)
         return np.vstack([flat, free])
 
     def bc(ya, yb, par):
         lam0, xs = par
         return np.array([ya[0] - lam0 * eps, ya[1] - eps * W1(lam0, lam0),
-                         ya[2] - yb[0], ya[4] - yb[1], ya[3] - L, ya[5],
+                         ya[2] - yb[0], ya[4] - yb[1], ya[3] - l, ya[5],
                          yb[2] - 1.0, yb[3]])
 
     s = np.linspace(0, 1, 60)
-    lam_g, xs_g = 1.2, 0.25  # crude guesses, not the rigid solution
-    g = crude_guess(xs_g, lam_g * xs_g, th_guess=-0.6)(s)
+    g = (guess or crude_guess(xs_g, lam_g * xs_g, -0.6, beta, l))(s)
     xa = eps + (xs_g - eps) * s
     y0 = np.vstack([lam_g * xa, xa * W1(lam_g, lam_g), g])
     sol = solve_bvp(fun, bc, s, y0, p=[lam_g, xs_g], tol=1e-9, max_nodes=20000)
     assert sol.success, sol.message
-    lam0_c, xs_c = sol.p
+    return sol.p[0], sol.p[1], sol, eps
+
+
+def test_frictionless_by_collocation(case, settings):
+    st = rigid.frictionless_state(case, settings, P_FRIC)
+    lam0_c, xs_c, sol, eps = _colloc_frictionless(P_FRIC, 1.2, 0.25)  # crude guesses
     assert abs(st.lam0 - lam0_c) < 1e-6
     assert abs(st.x_star - xs_c) < 1e-6
     # the flat zone came out uniformly stretched (derived, not imposed in the collocation)
@@ -214,28 +249,27 @@ def test_frictionless_below_onset_is_free(case, settings):
 # adhesive inflation: the history by an independent march
 
 
-def _colloc_slope(xs, r, guess_sol, p_guess):
+def _colloc_slope(xs, r, guess_sol, p_guess, beta=BETA, l=L, guess=None):
     """S(x*, r) by collocation: (s, p, solution)."""
     def bc(ya, yb, par):
-        return np.array([ya[0] - r, ya[1] - L, ya[3], yb[0] - 1.0, yb[1]])
+        return np.array([ya[0] - r, ya[1] - l, ya[3], yb[0] - 1.0, yb[1]])
 
-    xb = 1 / BETA
+    xb = 1 / beta
 
     def fun(s, y, par):
         x = xs + (xb - xs) * s
         return (xb - xs) * free_rhs(x, y, par[0])
 
     s = np.linspace(0, 1, 60) if guess_sol is None else guess_sol.x
-    y0 = crude_guess(xs, r, -0.7)(s) if guess_sol is None else guess_sol.y
+    y0 = (guess or crude_guess(xs, r, -0.7, beta, l))(s) if guess_sol is None else guess_sol.y
     sol = solve_bvp(fun, bc, s, y0, p=[p_guess], tol=1e-9, max_nodes=20000)
     assert sol.success, sol.message
     rho, _, H, _ = sol.sol(0.0)
     return float(inv_W1(H / xs, rho / xs)), float(sol.p[0]), sol
 
 
-def _colloc_onset():
-    eps = 1e-3
-    xb = 1 / BETA
+def _colloc_onset(beta=BETA, l=L, guess=None, par=(1.2, 1.5), eps=1e-3):
+    xb = 1 / beta
 
     def fun(s, y, par):
         x = eps + (xb - eps) * s
@@ -244,13 +278,13 @@ def _colloc_onset():
     def bc(ya, yb, par):
         lam0, p = par
         w0 = W1(lam0, lam0)
-        return np.array([ya[0] - lam0 * eps, ya[1] - (L - p * lam0**3 / (4 * w0) * eps**2),
+        return np.array([ya[0] - lam0 * eps, ya[1] - (l - p * lam0**3 / (4 * w0) * eps**2),
                          ya[2] - eps * w0, ya[3] + 0.5 * p * lam0**2 * eps**2,
                          yb[0] - 1.0, yb[1]])
 
     s = np.linspace(0, 1, 60)
-    g = crude_guess(eps, 1.2 * eps, -0.5)(s)
-    sol = solve_bvp(fun, bc, s, g, p=[1.2, 1.5], tol=1e-9, max_nodes=20000)
+    g = (guess or crude_guess(eps, 1.2 * eps, -0.5, beta, l))(s)
+    sol = solve_bvp(fun, bc, s, g, p=list(par), tol=1e-9, max_nodes=20000)
     assert sol.success, sol.message
     return sol.p
 
@@ -294,13 +328,14 @@ def test_adhesive_inflation_history_converges(case, settings):
 # fixed locked zone: deflation and peeling
 
 
-def _colloc_fixed(xe, re, p, th_guess=-0.6):
+def _colloc_fixed(xe, re, p, th_guess=-0.6, beta=BETA, l=L, guess=None, graded=False):
     P_FIXED[0] = p
 
     def bc(ya, yb):
-        return np.array([ya[0] - re, ya[1] - L, yb[0] - 1.0, yb[1]])
+        return np.array([ya[0] - re, ya[1] - l, yb[0] - 1.0, yb[1]])
 
-    return free_zone_bvp(xe, bc, crude_guess(xe, re, th_guess))
+    return free_zone_bvp(xe, bc, guess or crude_guess(xe, re, th_guess, beta, l), beta=beta,
+                         graded=graded)
 
 
 def test_deflated_state_by_collocation_and_force_balance(case, settings, inflation, deflated):
@@ -369,10 +404,240 @@ def test_G_vanishes_at_the_inflation_edge(inflation):
 
 
 def test_errors_name_the_physical_reason(case, settings):
-    with pytest.raises(rigid.RigidError, match="rigid-test"):
+    from membrane_contact import types
+
+    with pytest.raises(rigid.RigidError, match="rigid-test") as ei:
         rigid.frictionless_state(case, settings, 1e4)
+    assert ei.value.reason == types.PRESSURE_MAXIMUM and "maximum p=" in str(ei.value)
     with pytest.raises(rigid.RigidError, match="before the contact onset"):
         rigid.adhesive_inflation(case, settings, [], 0.5)
+
+
+# ----------------------------------------------------------------------------------------------
+# robustness over the box (issue 12): tall gaps, strong pre-stretch, small peeled zones, stops
+
+
+def _case(beta, l, alpha=ALPHA, contact="adhesive", name="rigid-box"):
+    from membrane_contact import Case
+
+    return Case(alpha, beta, math.inf, l, contact, name)
+
+
+def _settings(n=120, **kw):
+    from membrane_contact import Settings
+
+    return Settings(n=n, **kw)
+
+
+def _vertical_balance(case, settings, xs, rs, lam1p, thp, p):
+    """Vertical force balance of the free zone of a contact state (per radian):
+    ``p (1 - rho*^2)/2 = V+ - V_clamp`` with ``V = x W1 sin th`` (the law written here)."""
+    x, rho, eta, lam1, th = rigid.free_zone_profile(case, settings, xs, rs, lam1p, thp, p)[-1]
+    V_clamp = x * W1(lam1, rho / x) * math.sin(th)
+    V_plus = xs * W1(lam1p, rs / xs) * math.sin(thp)
+    return 0.5 * p * (1 - rs**2) - (V_plus - V_clamp)
+
+
+def test_tall_gap_onset_and_frictionless_by_collocation():
+    """l = 1: the free membrane reaches the plane as a cap beyond the hemisphere (the meridian
+    passes the vertical, rho' < 0 towards the clamp), which the rigid solver used to reject as
+    a fold; onset and a frictionless state against collocation, and the force balance."""
+    from membrane_contact import datasets, inflate
+
+    c, s = _case(BETA, 1.0, contact="frictionless"), _settings()
+    on = rigid.onset_state(c, s)
+    eps = 1e-4  # the collocated pole conditions are truncated at O(eps^2)
+    lam0_c, p_c = _colloc_onset(BETA, 1.0, arc_guess(eps, 1.2 * eps, BETA, 1.0), (1.6, 3.0), eps)
+    assert abs(on.lam0 - lam0_c) < 1e-7 and abs(on.p - p_c) < 1e-7 * on.p
+    p = 1.5 * on.p
+    ds = inflate(c, s, [p])
+    onset = ds.isel(step=int(np.flatnonzero(ds.kind.values == 2)[0]))
+    # past the vertical (rho' < 0 towards the clamp, rho > 1 inside): a physical free state
+    assert float(onset.rho.max()) > 1.0 and np.any(np.diff(onset.rho.values) < 0)
+    st = datasets.at_pressure(ds, p)
+    lam0, xs = float(st.lam0), float(st.x_star)
+    lam0_c, xs_c, _, _ = _colloc_frictionless(p, 1.05 * lam0, 0.9 * xs, BETA, 1.0,
+                                              arc_guess(0.9 * xs, lam0 * xs, BETA, 1.0))
+    assert abs(lam0 - lam0_c) < 1e-6 and abs(xs - xs_c) < 1e-6
+    assert float(st.rho.max()) > 1.0
+    assert abs(_vertical_balance(c, s, xs, lam0 * xs, lam0, 0.0, p)) < 1e-7
+
+
+@pytest.mark.parametrize("beta, l, factor", [(BETA, 1.0, 1.5), (3.0, 0.5, 2.0)])
+def test_adhesive_inflation_tall_gap_and_strong_prestretch(beta, l, factor):
+    """The adhesive march at l = 1 and at beta = 3 (the pull-off study's case, inflated to
+    2 p_onset, which stalled where trial shots passed the vertical): the end state is an
+    inflation state (S(x*, r(x*)) by collocation gives its slope and pressure) in vertical
+    balance, and the public run ends there."""
+    from membrane_contact import inflate
+
+    c, s = _case(beta, l), _settings()
+    p_end = factor * rigid.onset_state(c, s).p
+    inf = rigid.adhesive_inflation(c, s, [], p_end)
+    e = inf.end
+    s_c, p_c, _ = _colloc_slope(e.x_star, e.rho_star, None, 1.02 * p_end, beta=beta, l=l,
+                                guess=arc_guess(e.x_star, e.rho_star, beta, l))
+    assert abs(s_c - e.s) < 1e-6 and abs(p_c - p_end) < 1e-7 * p_end
+    assert abs(_vertical_balance(c, s, e.x_star, e.rho_star, e.s, 0.0, p_end)) < 1e-7
+    th = rigid.free_zone_profile(c, s, e.x_star, e.rho_star, e.s, 0.0, p_end)[:, 4]
+    assert th.min() < -1.5  # the free meridian at (or past) the vertical
+    ds = inflate(c, s, [p_end])  # the public run, through the same march
+    assert abs(float(ds.x_star[-1]) - e.x_star) < 1e-12
+    assert float(ds.t_min[1:].min()) > 0  # tensile (the flat start at beta = 1 is stress-free)
+
+
+def _colloc_chain(lm, p, xs_list, beta=BETA, l=L, guess=None):
+    """Fixed-zone states by collocation, continued along ``xs_list`` (extents at pressure
+    ``p``; or ``(x*, p)`` pairs), each solve from the previous solution on a mesh graded towards
+    the edge (the first from ``guess`` or the crude guess): ``[(x*, lam1+, th+)]``."""
+    sol, out = None, []
+    xb = 1 / beta
+    for item in xs_list:
+        x, pp = item if isinstance(item, tuple) else (item, p)
+        re_ = float(lm(x)[0])
+
+        def fun(sv, y, x=x, pp=pp):
+            return (xb - x) * free_rhs(x + (xb - x) * sv, y, pp)
+
+        def bc(ya, yb, re_=re_):
+            return np.array([ya[0] - re_, ya[1] - l, yb[0] - 1.0, yb[1]])
+
+        if sol is None:
+            sv = np.linspace(0, 1, 80)
+            y0 = (guess or crude_guess(x, re_, -0.8, beta, l))(sv)
+        else:
+            sv = np.concatenate([[0.0], np.geomspace(1e-3 * x, 1, 120)])
+            y0 = sol.sol(sv)
+            y0[0, 0] = re_
+        sol = solve_bvp(fun, bc, sv, y0, tol=1e-9, max_nodes=100000)
+        assert sol.success, (x, pp, sol.message)
+        out.append((x, *edge_of(sol, x)))
+    return out
+
+
+@pytest.fixture(scope="module")
+def peel_cases():
+    """Adhesive inflations to 1.5 p_onset at l = 0.3 and 0.5 (the box's stage)."""
+    from membrane_contact import contact_onset, inflate
+
+    s = _settings(100)
+    out = {}
+    for l in (0.3, 0.5):
+        c = _case(BETA, l, name=f"peel-l{l}")
+        p_on = contact_onset(c, s)
+        out[l] = (c, s, p_on, inflate(c, s, [1.5 * p_on]))
+    return out
+
+
+def test_peel_refines_to_the_smallest_extent(peel_cases):
+    """The box's peel sweep at 0.3 p_onset down to 0.02 x*_end (it failed there: the last extent
+    step was too long for Newton from the previous state; extents are now halved where a solve
+    fails). The smallest state (lam1+ ~ 2, a free zone varying on the scale x*) against
+    collocation, and G against energy differences."""
+    from membrane_contact import peel_sweep
+
+    c, s, p_on, a = peel_cases[0.3]
+    pk = peel_sweep(a, s, [0.3 * p_on], n_extent=10)
+    lm = rigid.RigidLockedMap.from_dataset(a, c, s)
+    i = int(np.argmin(pk.x_star.values))
+    xs, rs = float(pk.x_star[i]), float(pk.rho_star[i])
+    assert abs(xs - 0.02 * lm.x_end) < 1e-12
+    chain = _colloc_chain(lm, 0.3 * p_on, np.geomspace(lm.x_end, xs, 10), l=0.3)
+    _, l1, th = chain[-1]
+    assert l1 > 1.8 and th < -1.0  # a steep, strongly stretched edge
+    assert abs(l1 * math.cos(th) - float(pk.s_plus[i])) < 1e-5
+    assert abs(-W1(l1, rs / xs) / (rs / xs) * math.sin(th) - float(pk.edge_line_force[i])) < 1e-4
+    assert abs(float(pk.G_fd[i]) - float(pk.G[i])) < 1e-4 * float(pk.G[i])
+
+
+def test_peel_stops_where_the_meridian_folds_at_the_edge(peel_cases):
+    """l = 0.5 at 0.3 p_onset: peeled towards the pole, the free side of the held edge turns
+    past the vertical (rho'(x*+) -> 0, th+ -> -pi/2; the hoop tension of the small, strongly
+    stretched zone pulls it in). The sweep stops with meridian_axis at the fold, which
+    collocation confirms: th+ = -pi/2 at the named extent, not above it."""
+    import re
+
+    from membrane_contact import peel_sweep, types
+
+    c, s, p_on, a = peel_cases[0.5]
+    with pytest.raises(rigid.RigidError) as ei:
+        peel_sweep(a, s, [0.3 * p_on], n_extent=10)
+    err = ei.value
+    assert err.reason == types.AXIS and "folds back at the held contact edge" in str(err)
+    m = re.search(r"edge, x\*=([0-9.e+-]+) at p=([0-9.e+-]+)", str(err))
+    x_f, p_f = float(m.group(1)), float(m.group(2))
+    assert abs(p_f - 0.3 * p_on) < 1e-5 * p_on
+    lm = rigid.RigidLockedMap.from_dataset(a, c, s)
+    chain = _colloc_chain(lm, 0.3 * p_on, list(np.geomspace(0.1, 1.1 * x_f, 12)) + [x_f])
+    assert chain[-2][2] + 0.5 * math.pi > 0.02  # at 1.1 x_f: still leaving outwards
+    assert abs(chain[-1][2] + 0.5 * math.pi) < 1e-4  # at x_f: vertical
+
+
+def test_deflation_stops_at_the_fold_of_the_held_edge():
+    """l = 1: deflating the held zone pulls the free side past the vertical at the edge. The
+    run stops with meridian_axis at the pressure where rho'(x*+) = 0, which collocation of the
+    fixed-zone state at that pressure confirms (th+ = -pi/2); the deflation down to just above
+    it runs, and stores the tensile edge line force."""
+    import re
+
+    from membrane_contact import deflate, inflate, types
+
+    c, s = _case(BETA, 1.0), _settings(100)
+    p_on = rigid.onset_state(c, s).p
+    a = inflate(c, s, [1.5 * p_on])
+    with pytest.raises(rigid.RigidError) as ei:
+        deflate(a, s, [0.05 * p_on])
+    err = ei.value
+    assert err.reason == types.AXIS and "after load step" in str(err)
+    p_f = float(re.search(r"at p=([0-9.e+-]+) \(d rho", str(err)).group(1))
+    assert 0.05 * p_on < p_f < 1.5 * p_on
+    lm = rigid.RigidLockedMap.from_dataset(a, c, s)
+    x_e, r_e = lm.x_end, float(lm.r[-1])
+    ps = list(np.linspace(1.5 * p_on, 1.05 * p_f, 12)) + [p_f]
+    chain = _colloc_chain(lm, None, [(x_e, q) for q in ps], l=1.0,
+                          guess=arc_guess(x_e, r_e, BETA, 1.0))
+    assert abs(chain[0][2]) < 1e-6  # the end of inflation: the free side leaves tangentially
+    assert chain[-2][2] + 0.5 * math.pi > 1e-3  # at 1.05 p_f: still outwards
+    assert abs(chain[-1][2] + 0.5 * math.pi) < 1e-5  # at p_f: vertical
+    d = deflate(a, s, [1.01 * p_f])
+    assert float(d.edge_line_force[-1]) > 0 and float(d.p[-1]) == 1.01 * p_f
+
+
+def test_frictionless_path_passes_its_maximum_and_names_it():
+    """Neo-Hookean, l = 1: the frictionless contact path has a pressure maximum (at a pole
+    stretch ~2.9; both p and x* turn back there, lam0 grows), followed by pseudo-arclength. A
+    pressure above it stops with pressure_maximum naming the maximum; just below it the run
+    reaches the state."""
+    import re
+
+    from membrane_contact import inflate, types
+
+    c, s = _case(BETA, 1.0, alpha=0.0, contact="frictionless", name="nh"), _settings(60)
+    p_on = rigid.onset_state(c, s).p
+    with pytest.raises(rigid.RigidError) as ei:
+        inflate(c, s, [2.0 * p_on])
+    err = ei.value
+    assert err.reason == types.PRESSURE_MAXIMUM
+    p_max = float(re.search(r"maximum p=([0-9.e+-]+)", str(err)).group(1))
+    assert p_on < p_max < 2.0 * p_on
+    ds = inflate(c, s, [0.999 * p_max])
+    assert abs(float(ds.p[-1]) - 0.999 * p_max) < 1e-12 and float(ds.x_star[-1]) > 0
+    with pytest.raises(rigid.RigidError) as ei:
+        inflate(c, s, [1.001 * p_max])
+    assert ei.value.reason == types.PRESSURE_MAXIMUM
+
+
+def test_states_at_the_roundoff_floor_are_accepted(case):
+    """A residual tolerance below the round-off floor (1e-16): states are accepted where the
+    Newton update reaches round-off (newton.at_roundoff) and equal those at 1e-12."""
+    tight, loose = _settings(120, residual_tol=1e-16), _settings(120)
+    for st in (tight, loose):
+        assert rigid.onset_state(case, st).residual < 1e-13
+    a, b = rigid.onset_state(case, tight), rigid.onset_state(case, loose)
+    assert abs(a.lam0 - b.lam0) < 1e-12 and abs(a.p - b.p) < 1e-12
+    fa = rigid.frictionless_state(case, tight, P_FRIC, guess=(1.3, 0.3))
+    fb = rigid.frictionless_state(case, loose, P_FRIC, guess=(1.3, 0.3))
+    assert abs(fa.x_star - fb.x_star) < 1e-12 and abs(fa.lam0 - fb.lam0) < 1e-12
 
 
 # ----------------------------------------------------------------------------------------------

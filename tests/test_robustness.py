@@ -43,11 +43,11 @@ STIFF = 1e3  # k >= STIFF and k = inf: multiple shooting / the rigid model are b
 
 def _param(case):
     mark = ()
-    if case[2] >= STIFF:
+    if STIFF <= case[2] < math.inf:
         # known open (issue 12): multiple shooting covers k = 1e3-1e4 but not every case up to
-        # 1e6, and the rigid solver's numerical failures carry no reason code yet
-        mark = pytest.mark.xfail(reason="stiff (k >= 1e3) or rigid substrate: not yet robust over "
-                                        "the whole box (issue 12 open)", strict=False)
+        # 1e6; the rigid substrate (k = inf) is robust over the box (rigid.py) and not marked
+        mark = pytest.mark.xfail(reason="stiff (k >= 1e3): not yet robust over the whole box "
+                                        "(issue 12 open)", strict=False)
     return pytest.param(case, marks=mark, id="a{}_b{}_k{:g}_l{}".format(*case))
 
 

@@ -163,7 +163,13 @@ Numerics
 The free zone ``[x_a, 1/beta]`` is integrated by classical RK4 in ``u = x^2`` on the state
 ``(lam2, eta, lam1, T = th/x)`` (the right-hand side is :func:`physics.rhs_free` with ``k = 0``)
 plus the energy ``Pi``; ``n`` uniform cells in ``x`` whatever ``x_a`` (so the discrete solution is
-smooth in ``x*``, as energy differences need), graded entry (``H <= u``) near the pole. Newton with
+smooth in ``x*``, as energy differences need), with a graded entry: steps ``H <= u`` from the pole
+series (the solution is a power series in ``u`` there) and ``H <= EDGE_GRADE u`` (0.1, steps of
+~5 % in ``x``) from a contact edge, where the free zone of a small zone varies on the scale ``x*``
+itself (``lam1^+ -> inf`` as ``x* -> 0`` under a finite line force): with ``H <= u`` the error
+of ``G`` (= 3.12) at ``x* = 0.0046`` (alpha = 0.1, beta = 1, l = 0.3, p = 0.3 p_onset) is 8e-2
+whatever ``n``, with 0.1 it is 2.6e-5 at ``n = 100`` (falling as about ``EDGE_GRADE^4``); zones
+wider than ``20/(beta n)`` are not affected. Newton with
 a forward-difference Jacobian and backtracking solves each system (:func:`_newton`: 2 unknowns,
 3 on the pseudo-arclength path). A state is accepted when the max-norm of its clamp residual
 ``(rho(1/beta) - 1, eta(1/beta))`` (both of order one) is below ``residual_tol``, or, when the
@@ -220,8 +226,9 @@ inflation as its Hermite nodes (``lock_x``, ``rho_lock``, ``lock_s``; rebuilt ex
 :meth:`RigidLockedMap.from_dataset`), the inflation path as the free path in ``t0`` up to the
 onset and then the contact path in ``x*`` (adhesive: the nodes of the edge march).
 Near the pole (``x*`` of a few grid cells) the free zone of a contact state varies on the scale
-``x*``, finer than its ``n`` uniform cells: ``G`` and ``G_fd`` there carry a grid error (at
-``n = 60`` ~1e-4 at ``x* = 0.09``, ~1e-3 at ``x* = 0.06``, falling as about ``h^4``).
+``x*``, finer than its ``n`` uniform cells; the graded entry (``EDGE_GRADE``, "Numerics") keeps
+its error small (same case: at ``x* = 0.09``, ``n = 60``, 6e-7 in ``G``, against 4e-5 with
+steps ``H <= u``).
 
 The approach ``k -> inf`` (measured, tests/test_rigid.py; MR alpha = 0.1, beta = 1, l = 0.5)
 ----------------------------------------------------------------------------------------------
@@ -342,7 +349,7 @@ def _check(x, z0, z2, z3, alpha):
 
 
 @njit(cache=True)
-def shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out):
+def shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out, grade=1.0):
     """Integrate the free zone from ``x = xa`` with state ``(lam2, eta, lam1, T)`` through the
     increasing ``nodes`` (all ``> xa``; the last is the end).
 
@@ -369,8 +376,8 @@ def shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out):
             if u >= ue:
                 break
             H = ue - u
-            if H > u:
-                H = u
+            if H > grade * u:
+                H = grade * u
             y0, y1, y2, y3, dpi = _rk4(u, H, z0, z1, z2, z3, p, alpha)
             if not (y0 > 0.0 and y2 > 0.0 and math.isfinite(y1) and math.isfinite(y3)):
                 return BREAKDOWN, 0.0, 0.0, 0.0, math.sqrt(u)
@@ -392,7 +399,7 @@ def shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out):
 
 
 @njit(cache=True)
-def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
+def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out, grade=1.0):
     """Integrate the free zone from ``x = xa`` with state ``(lam2, eta, lam1, T)`` to ``1/beta``.
 
     ``n`` uniform cells in ``x`` (:func:`shoot_nodes`); ``out`` is ``(n + 1, 5)`` (filled with
@@ -404,7 +411,7 @@ def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out):
     nodes = np.empty(n)
     for i in range(1, n + 1):
         nodes[i - 1] = xb if i == n else xa + i * hx
-    return shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out)
+    return shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out, grade)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -635,11 +642,13 @@ def _stopped(where, profile, step, err, edge_slope=None):
 
 
 _EMPTY = np.zeros((0, 5))
+EDGE_GRADE = 0.1  #: graded entry from a contact edge: RK4 steps H <= EDGE_GRADE u (module docstring)
 
 
 def _shoot_from(case, n, xa, rho_a, lam1_a, th_a, p, out=_EMPTY):
     """Free zone from ``x_a`` at height ``l`` with ``(rho, lam1, th)``; returns shoot_free's tuple."""
-    return shoot_free(xa, rho_a / xa, case.l, lam1_a, th_a / xa, p, case.alpha, case.beta, n, out)
+    return shoot_free(xa, rho_a / xa, case.l, lam1_a, th_a / xa, p, case.alpha, case.beta, n, out,
+                      EDGE_GRADE)
 
 
 def _shoot_pole(case, n, x0, lam0, t0, p, out=_EMPTY):
@@ -904,9 +913,11 @@ def _fric_profile(case, settings, fs):
 
 
 def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_step=0.02):
-    """The rigid frictionless contact path from the onset to ``p_end``: ``[(state, kind)]`` in
-    path order (``Kind.PATH`` steps, ``Kind.LISTED`` at the first crossing of each listed
-    pressure above the onset; the last entry is the state at ``p_end``).
+    """The rigid frictionless contact path from the onset to ``p_end``: ``[(state, kind,
+    profile)]`` in path order (``Kind.PATH`` steps, ``Kind.LISTED`` at the first crossing of each
+    listed pressure above the onset; the last entry is the state at ``p_end``; ``profile`` on the
+    material grid, built as each state is accepted, which stops the path where the free part
+    would cross the substrate plane).
 
     The first step is at fixed ``x* = path_step / beta`` (unknowns ``lam0, p``; the onset is
     ``x* = 0``), then pseudo-arclength continuation in the scaled unknowns ``(lam0/lam0_onset,
@@ -953,11 +964,12 @@ def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_s
                 found.append(((q - a.p) / (fs.p - a.p), q, _fric_between(case, settings, a, fs, q)))
         for _, q, st in sorted(found):
             todo.remove(q)
-            out.append((st, Kind.LISTED if q in listed else Kind.PATH))
+            out.append((st, Kind.LISTED if q in listed else Kind.PATH,
+                        _fric_profile(case, settings, st)))
             if q == p_end:
                 return True
+        out.append((fs, Kind.PATH, _fric_profile(case, settings, fs)))
         path.append(fs)
-        out.append((fs, Kind.PATH))
         if fs.x_star >= xb - 2.0 * xb / n:
             p_max = max(s.p for s in path)
             if todo[0] > p_max and fs.p < (1.0 - 1e-3) * p_max:
@@ -1748,9 +1760,8 @@ def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
                                  _residual(case, settings, p, xs, rs, ss, 0.0),
                                  _profile(case, settings, p, case.l, xs, flat, (rs, ss, 0.0))))
     elif on is not None:
-        for fs, kind in frictionless_path(case, settings, on, pressures, p_end, path_step):
-            steps.append(RunStep(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual,
-                                 _fric_profile(case, settings, fs)))
+        for fs, kind, prof in frictionless_path(case, settings, on, pressures, p_end, path_step):
+            steps.append(RunStep(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual, prof))
     extra = {"edge_line_force": np.zeros(len(steps))}
     return RigidRun(case, steps, attrs, lm, extra)
 
