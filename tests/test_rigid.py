@@ -627,6 +627,28 @@ def test_frictionless_path_passes_its_maximum_and_names_it():
     assert ei.value.reason == types.PRESSURE_MAXIMUM
 
 
+def test_a_held_zone_shorter_than_the_inflation_edge_would_penetrate(inflation):
+    """At the inflation's end pressure, a held zone shorter than the one the inflation reached
+    leaves the free side rising (th+ > 0: above the plane, into the rigid substrate; collocation
+    agrees). A run does not accept that state: it stops with meridian_axis where th+ crosses 0,
+    which is the inflation edge itself."""
+    from membrane_contact import types
+
+    lm = inflation.locked_map
+    end = rigid.fixed_zone_state(lm, P_END, (float(lm.s[-1]), 0.0))
+    x_in = 0.98 * lm.x_end
+    st = rigid.fixed_zone_state(lm, P_END, (end.lam1_plus, end.th_plus), x_edge=x_in)
+    sol = _colloc_fixed(x_in, float(lm(x_in)[0]), P_END, th_guess=0.0)
+    l1, th = edge_of(sol, x_in)
+    assert th > 1e-3 and abs(th - st.th_plus) < 1e-6 and abs(l1 - st.lam1_plus) < 1e-6
+    path = rigid._FixedPath(lm, end, "x", "rigid-test: peel", 1e-9, lambda q: "the end state")
+    with pytest.raises(rigid.RigidError, match="crosses the substrate plane") as ei:
+        path.to(x_in)
+    assert ei.value.reason == types.AXIS
+    x_c = float(str(ei.value).split("edge, x*=")[1].split(" ")[0])
+    assert abs(x_c - lm.x_end) < 1e-6 * lm.x_end
+
+
 def test_states_at_the_roundoff_floor_are_accepted(case):
     """A residual tolerance below the round-off floor (1e-16): states are accepted where the
     Newton update reaches round-off (newton.at_roundoff) and equal those at 1e-12."""

@@ -796,31 +796,43 @@ def free_state(case, settings, p=None, t0=None, guess=None) -> FreeState:
     return _free_between(case, settings, a, b, p)
 
 
-def _free_between(case, settings, a: FreeState, b: FreeState, p) -> FreeState:
-    """The free state at pressure ``p`` between the free states ``a`` and ``b`` of a path (``p``
-    between their pressures): Newton at fixed ``p`` from the interpolated guess, or, where that
-    fails (``p`` near a maximum of ``p(t0)``, where the fixed-``p`` system is singular),
-    Illinois on ``t0`` in ``[a.t0, b.t0]`` with states at fixed ``t0``."""
+def _at_pressure_between(a, b, p, s_name, solve_p, solve_s, where):
+    """The state at pressure ``p`` between the states ``a`` and ``b`` of a path (``p`` between
+    their pressures; the path parameter ``s`` is the field ``s_name``: ``t0`` of a free path,
+    ``x_star`` of a frictionless one; the other unknown is ``lam0``). Newton at fixed ``p``
+    (``solve_p(guess of (lam0, s))``) from the interpolated guess, or, where that fails (``p``
+    near a maximum of the path, where the fixed-``p`` system is singular), Illinois on ``s``
+    in its bracket with states at fixed ``s`` (``solve_s(s, guess of (lam0, p))``), to
+    ``|p(s) - p| <= 1e-13 max(1, |p|)``. The state returned carries ``p`` exactly."""
     f = (p - a.p) / (b.p - a.p) if b.p != a.p else 0.5
+    sa, sb = getattr(a, s_name), getattr(b, s_name)
     try:
-        return _free_solve(case, settings, p=p, guess=(a.lam0 + f * (b.lam0 - a.lam0),
-                                                       a.t0 + f * (b.t0 - a.t0)))
+        return solve_p((a.lam0 + f * (b.lam0 - a.lam0), sa + f * (sb - sa)))
     except RigidError as err:
         if err.reason is not None:
             raise
-    tol = _num(settings)[2]
     g = {"z": (a.lam0 + f * (b.lam0 - a.lam0), a.p + f * (b.p - a.p))}
 
-    def gap(t):
-        fs = _free_solve(case, settings, t0=t, guess=g["z"])
-        g["z"] = (fs.lam0, fs.p)
-        return fs.p - p, fs
+    def gap(sv):
+        st = solve_s(sv, g["z"])
+        g["z"] = (st.lam0, st.p)
+        return st.p - p, st
 
-    t, fs = _illinois(gap, a.t0, b.t0, a.p - p, b.p - p, 1e-13 * max(1.0, abs(p)))
-    if fs is None or abs(fs.p - p) > 1e-13 * max(1.0, abs(p)) + tol:
-        raise RigidError(f"{_describe(case)}: free state p={p:.6g}: no root of p(t0) = p found "
-                         f"in t0 in [{a.t0:.6g}, {b.t0:.6g}]")
-    return FreeState(float(p), fs.t0, fs.lam0, fs.Pi, fs.iterations, fs.residual)
+    tol = 1e-13 * max(1.0, abs(p))
+    _, st = _illinois(gap, sa, sb, a.p - p, b.p - p, tol)
+    if st is None or abs(st.p - p) > 10.0 * tol:
+        raise RigidError(f"{where}: no root of p({s_name}) = {p:.6g} found in {s_name} in "
+                         f"[{sa:.6g}, {sb:.6g}]")
+    return st._replace(p=float(p))
+
+
+def _free_between(case, settings, a: FreeState, b: FreeState, p) -> FreeState:
+    """The free state at pressure ``p`` between the free states ``a`` and ``b`` of a path
+    (:func:`_at_pressure_between` in ``t0``)."""
+    return _at_pressure_between(
+        a, b, p, "t0", lambda g: _free_solve(case, settings, p=p, guess=g),
+        lambda t, g: _free_solve(case, settings, t0=t, guess=g),
+        f"{_describe(case)}: free state p={p:.6g}")
 
 
 def onset_state(case, settings) -> FreeState:
@@ -882,28 +894,13 @@ def _fric_arc(case, settings, y_pred, tangent, scale):
 
 
 def _fric_between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
-    """The frictionless state at ``p`` between the path states ``a`` and ``b``: Newton at fixed
-    ``p`` from the interpolated guess or, where that fails (near a maximum of the path), Illinois
-    on ``x*`` with states at fixed ``x*``."""
-    f = (p - a.p) / (b.p - a.p) if b.p != a.p else 0.5
-    try:
-        return _fric_at_p(case, settings, p, (a.lam0 + f * (b.lam0 - a.lam0),
-                                              a.x_star + f * (b.x_star - a.x_star)))
-    except RigidError as err:
-        if err.reason is not None:
-            raise
-    g = {"z": (a.lam0 + f * (b.lam0 - a.lam0), a.p + f * (b.p - a.p))}
-
-    def gap(xs):
-        fs = _fric_at_x(case, settings, xs, g["z"])
-        g["z"] = (fs.lam0, fs.p)
-        return fs.p - p, fs
-
-    xs, fs = _illinois(gap, a.x_star, b.x_star, a.p - p, b.p - p, 1e-13 * max(1.0, abs(p)))
-    if fs is None or abs(fs.p - p) > 1e-12 * max(1.0, abs(p)):
-        raise RigidError(f"{_describe(case)}: frictionless state p={p:.6g}: no root of "
-                         f"p(x*) = p found in x* in [{a.x_star:.6g}, {b.x_star:.6g}]")
-    return fs._replace(p=float(p), contact_stress=-float(p))
+    """The frictionless state at ``p`` between the path states ``a`` and ``b``
+    (:func:`_at_pressure_between` in ``x*``)."""
+    st = _at_pressure_between(
+        a, b, p, "x_star", lambda g: _fric_at_p(case, settings, p, g),
+        lambda xs, g: _fric_at_x(case, settings, xs, g),
+        f"{_describe(case)}: frictionless state p={p:.6g}")
+    return st._replace(contact_stress=-float(p))
 
 
 def _fric_profile(case, settings, fs):
@@ -1628,7 +1625,8 @@ def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None)
         rs, l1, tp = edge
         xa, start = x_star, (rs / x_star, case.l, l1, tp / x_star)
     out = np.zeros((len(above) + 1, 5))
-    st = shoot_nodes(xa, x[above], *start, p, case.alpha, out)[0]
+    st = shoot_nodes(xa, x[above], *start, p, case.alpha, out,
+                     EDGE_GRADE if x_star > 0.0 else 1.0)[0]
     if st != OK:
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[st]}")
     if x_star > 0.0 and above.size and np.max(out[1:, 2]) > case.l + ETA_CROSS:
