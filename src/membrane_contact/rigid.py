@@ -93,9 +93,11 @@ the locked zone only through ``r(x*)``, the history is a *scalar* ODE::
     dr/dx* = S_1(x*, r),   r(0) = 0,   S(0, 0) = (lam0_onset, p_onset)
 
 (the onset: the free membrane with ``t0 = l``). It is marched by classical RK4 in ``x*`` (steps
-``1/(beta n)``, each stage one 2x2 Newton solve); the locked map is the cubic Hermite interpolant
-of the nodes ``(x_j, r_j, s_j)`` (fourth order, ``C^1``). A listed pressure is reached by root
-finding on ``x*`` along the Hermite interpolant inside its step.
+``1/(beta n)``, each stage one 2x2 Newton solve; a step whose stages fail is halved, the extra
+node kept); the locked map is the cubic Hermite interpolant of the nodes ``(x_j, r_j, s_j)``
+(fourth order, ``C^1``). A listed pressure is reached by root finding on ``x*`` along the Hermite
+interpolant inside the step of its first crossing (:func:`edge_at_pressure`; ``p(x*)`` may pass a
+maximum, the march goes on past it).
 
 Energy release rate at the edge (rigid, no slip)
 ------------------------------------------------
@@ -224,7 +226,8 @@ outside), ``edge_line_force`` (declared variable: ``-t1^+ sin th^+`` per unit de
 length, tensile > 0; 0 during inflation and frictionless contact), the locked map of an adhesive
 inflation as its Hermite nodes (``lock_x``, ``rho_lock``, ``lock_s``; rebuilt exactly by
 :meth:`RigidLockedMap.from_dataset`), the inflation path as the free path in ``t0`` up to the
-onset and then the contact path in ``x*`` (adhesive: the nodes of the edge march).
+onset and then the contact path (frictionless: the pseudo-arclength states of
+:func:`frictionless_path`; adhesive: the nodes of the edge march).
 Near the pole (``x*`` of a few grid cells) the free zone of a contact state varies on the scale
 ``x*``, finer than its ``n`` uniform cells; the graded entry (``EDGE_GRADE``, "Numerics") keeps
 its error small (same case: at ``x* = 0.09``, ``n = 60``, 6e-7 in ``G``, against 4e-5 with
@@ -263,18 +266,18 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .continuation import FOLD_SLOPE, LAM_LIMIT, physical_stop
+from .continuation import LAM_LIMIT, physical_stop
 from .jit import njit
 from .newton import at_roundoff
 from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
-from .types import (AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, REASONS, Kind, Profile, SolveError,
-                    stop)
+from .types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, Kind, Profile, SolveError, stop
 
 __all__ = [
     "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
     "InflationState", "RigidLockedMap", "AdhesiveInflation", "free_state", "onset_state",
     "frictionless_state", "adhesive_inflation", "fixed_zone_state", "adhesive_deflation",
     "edge_G", "G_energy", "winkler_edge_limit", "free_zone_profile", "is_rigid",
+    "frictionless_path", "edge_at_pressure", "edge_slope", "STEP_FLOOR", "EDGE_GRADE",
 ]
 
 OK, BREAKDOWN = 0, 1
@@ -1523,9 +1526,9 @@ def _substeps(p_from, p_to, dp_max):
     return np.linspace(p_from, p_to, nsub + 1)[1:]
 
 
-def _start_state(inflation_or_lm, p_start):
-    """The fixed-zone state at the inflation's end pressure: the inflation's end state."""
-    lm = inflation_or_lm
+def _start_state(lm, p_start):
+    """The fixed-zone state at the inflation's end pressure ``p_start``: the inflation's end
+    state (``th^+ = 0``, ``lam1^+ = r'(x*_end)``)."""
     return fixed_zone_state(lm, p_start, (float(lm.s[-1]), 0.0))
 
 
