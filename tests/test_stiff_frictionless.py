@@ -1,0 +1,96 @@
+"""Frictionless inflation on stiff Winkler substrates, k = 1e3 ... 1e6 (issue 12, items 1-3, 6).
+
+What is checked, each by a route that shares no code with the shooting solvers:
+- at k = 1e6 a state solved by multiple shooting agrees with scipy collocation
+  (``collocation.free_state``: x-form equations, its own mesh and root finder) to <= 1e-6;
+- on a tall gap (neo-Hookean, l = 1, k = 1e3) the path turns into the pole-stretch direction at
+  fixed t0 and p (the continuation's third natural parameter, ``solve_at_lam0``); the states it
+  finds there are equilibria (collocation again) and the run stops at the path's pressure
+  maximum with that reason and its value;
+- the contact onset is the free membrane of pole height l (solved without the spring);
+- the pole height's difference step follows the penetration at k = 1e6 and is the old
+  ``1e-7 max(1, |t0|)`` for the paper's substrates (k <= 100), whose numbers do not change.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from membrane_contact import Case, Settings, SolveError, collocation, contact_onset
+from membrane_contact import types
+from membrane_contact.continuation import trace_inflation
+from membrane_contact.integrator import CONTACT_FRICTIONLESS
+from membrane_contact.newton import fd_step
+from membrane_contact.solvers import MembraneSolver
+from membrane_contact.types import Kind
+
+
+def _listed(solver, p):
+    pts = trace_inflation(solver, [p], profiles=True)
+    return next(pp for pp in pts if pp.kind == Kind.LISTED)
+
+
+def test_k_1e6_state_agrees_with_collocation():
+    c = Case(0.3, 3.0, 1e6, 0.3, "frictionless", "k1e6")
+    s = Settings()
+    p = 2.0 * contact_onset(c, s)
+    sv = MembraneSolver(c, s)
+    pp = _listed(sv, p)
+    st, pr = pp.state, pp.profile
+    assert sv._stiff.max_segments > 1  # multiple shooting was chosen
+    # penetration of the order p/k, contact zone of many decay lengths sqrt(T/k) ~ 1e-3
+    assert 0.0 < st.t0 - c.l < 2.0 * p / c.k and pr.x_star > 0.1
+    col = collocation.free_state(c, p, pr, tol=1e-9)
+    assert abs(col["t0"] - st.t0) <= 1e-6 * st.t0
+    assert abs(col["lam0"] - st.lam0) <= 1e-6 * st.lam0
+    assert abs(col["x_star"] - pr.x_star) <= 1e-6 * pr.x_star
+
+
+def test_tall_gap_path_turns_into_the_pole_stretch_and_stops_at_its_maximum():
+    c = Case(0.0, 1.0, 1e3, 1.0, "frictionless", "tall")
+    s = Settings()
+    sv = MembraneSolver(c, s)
+    states = []
+    with pytest.raises(SolveError) as ei:
+        trace_inflation(sv, [7.0], progress=lambda n, st: states.append(st))
+    assert ei.value.reason == types.PRESSURE_MAXIMUM
+    p_max = max(st.p for st in states)
+    assert f"maximum p={p_max:.6g}" in str(ei.value)
+    # beyond the onset the pole stretch runs from ~2 to the path's end while t0 stays within
+    # 1e-2 of l: t0 and p are both stationary there, only lam0 parametrises the path
+    contact = [st for st in states if st.t0 > c.l]
+    lam = np.array([st.lam0 for st in contact])
+    assert lam.max() > 10.0 and np.ptp([st.t0 for st in contact]) < 1e-2
+    # a state of that branch is an equilibrium: collocation from its profile lands on it
+    st = min(contact, key=lambda q: abs(q.lam0 - 5.0))
+    pr = sv.profile(st)
+    col = collocation.free_state(c, st.p, pr, tol=1e-9)
+    assert abs(col["lam0"] - st.lam0) <= 1e-6 * st.lam0
+    assert abs(col["t0"] - st.t0) <= 1e-8
+
+
+def test_onset_is_the_free_membrane_at_t0_equal_l():
+    c = Case(0.1, 1.0, 1e6, 0.5, "frictionless", "onset")
+    s = Settings(n=60)
+    pts = trace_inflation(MembraneSolver(c, s), [], p_end=contact_onset(c, s) * 1.001,
+                          stop_at_onset=True)
+    on = pts[-1].state
+    assert pts[-1].kind == Kind.ONSET and on.t0 == c.l
+    free = MembraneSolver(Case(0.1, 1.0, 1e6, 0.5, "none"), s)
+    ref = free.solve_at_t0(c.l, (on.lam0, c.l, on.p))
+    assert abs(ref.p - on.p) <= 1e-12 * on.p and abs(ref.lam0 - on.lam0) <= 1e-12
+
+
+@pytest.mark.parametrize("k,p,t0,expect", [
+    (50.0, 5.0, 0.55, 1e-7),           # paper substrate: unchanged
+    (1e3, 5.0, 1.0, 1e-7),             # delta = p/k = 5e-3: unchanged
+    (1e6, 0.8, 0.1 + 8e-7, 1e-7 * 1e3 * 8e-7),  # scaled to the penetration
+])
+def test_pole_height_difference_step(k, p, t0, expect):
+    l = 0.5 if k == 50.0 else (1.0 if k == 1e3 else 0.1)
+    z = np.array([1.2, t0, p])
+    h = fd_step(1, z, k, l, CONTACT_FRICTIONLESS)
+    assert h == pytest.approx(expect, rel=1e-12)
+    assert fd_step(1, z, k, l, 0) == pytest.approx(1e-7 * max(1.0, t0))  # no contact: unchanged
+    assert fd_step(2, z, k, l, CONTACT_FRICTIONLESS) == pytest.approx(1e-7 * max(1.0, p))
+
