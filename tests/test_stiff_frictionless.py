@@ -84,7 +84,7 @@ def test_onset_is_the_free_membrane_at_t0_equal_l():
 @pytest.mark.parametrize("k,p,t0,expect", [
     (50.0, 5.0, 0.55, 1e-7),           # paper substrate: unchanged
     (1e3, 5.0, 1.0, 1e-7),             # delta = p/k = 5e-3: unchanged
-    (1e6, 0.8, 0.1 + 8e-7, 1e-7 * 1e3 * 8e-7),  # scaled to the penetration
+    (1e6, 0.8, 0.1 + 8e-7, 1e-7 * 1e4 * 8e-7),  # scaled to the penetration
 ])
 def test_pole_height_difference_step(k, p, t0, expect):
     l = 0.5 if k == 50.0 else (1.0 if k == 1e3 else 0.1)

@@ -31,6 +31,7 @@ LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the
 DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its reason
 FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
 STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
+PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
 LAM0, T0, P = 0, 1, 2  #: the natural parameters of the corrector (indices of (lam0, t0, p))
 
 
@@ -174,10 +175,12 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
             if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
                 f = min(f, ds * cur.lam0 / abs(step[0]))
             guess = z(cur) + step * f
-            if stiff_cap and trial == 0 and guess[1] > case.l + 2.0 * abs(guess[2]) / case.k:
+            if (stiff_cap and trial == 0
+                    and guess[1] > case.l + PENETRATION_BOUND * abs(guess[2]) / case.k):
                 # the secant of the free path runs deep into a stiff substrate: in contact the
-                # spring carries about the pressure at the pole, k (t0 - l) ~ p, so the
-                # penetration stays near p/k; predict that and land on the pressure
+                # spring carries the pressure at the pole plus the membrane's push, k (t0 - l)
+                # = p + O(T curvature), a penetration of order p/k (1-2 p/k measured), not the
+                # free path's slope; predict p/k and land on the pressure
                 guess[1] = case.l + abs(guess[2]) / case.k
                 fix = P
             try:

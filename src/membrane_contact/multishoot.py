@@ -53,7 +53,7 @@ from .integrator import CONTACT_FRICTIONLESS, bad_state, edge_event, locate_even
 from .jit import njit
 from .locked import (lock_angle, lock_eval, rk4_free, rk4_lock, theta_from_force,
                      set_trial)
-from .newton import PENETRATION_SCALES, ROUNDOFF_CAP
+from .newton import PENETRATION_SCALES
 from .physics import dw_dlam1, pole_series, strain_energy
 from .types import BREAKDOWN, NOT_CONVERGED, OK
 
@@ -63,6 +63,8 @@ SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= 
 DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
+MS_ROUNDOFF_CAP = 1e3  # round-off acceptance only below this many tol (the floor test with
+# ``steps`` RK4 steps per segment is loose: a larger cap accepts states the chord could still improve)
 STALLS = 3  # fresh-Jacobian steps in the noise floor after which a state is accepted
 MAX_REBUILDS = 12  # Jacobians per solve; a converging Newton needs ~6 (a failed trial stops early)
 
@@ -117,10 +119,10 @@ def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
     """The round-off acceptance of :mod:`~.newton` (``at_roundoff``) for the banded system: the
     residual within ``ROUNDOFF_ULPS`` ulps of the unknowns' effect on it, ``|r_i| <= ULPS eps
     sum_j |J_ij| |y_j|``, or the Newton update within ``ULPS`` ulps of every unknown; either only
-    below ``ROUNDOFF_CAP tol``. The rounding of a segment's ``steps`` RK4 steps adds up: the
+    below ``MS_ROUNDOFF_CAP tol``. The rounding of a segment's ``steps`` RK4 steps adds up: the
     floor is ``steps`` times that of one evaluation."""
-    from .newton import EPS, ROUNDOFF_CAP, ROUNDOFF_ULPS
-    if not res < ROUNDOFF_CAP * tol:
+    from .newton import EPS, ROUNDOFF_ULPS
+    if not res < MS_ROUNDOFF_CAP * tol:
         return False
     M = y.shape[0]
     scale = np.zeros(M)
@@ -154,7 +156,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     ``solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
     round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out, or
     once ``STALLS`` consecutive steps with a fresh Jacobian fail to halve a residual already
-    below ``ROUNDOFF_CAP tol``: Newton with an exact Jacobian converges quadratically, so such
+    below ``MS_ROUNDOFF_CAP tol``: Newton with an exact Jacobian converges quadratically, so such
     steps are moving in the noise floor (at ``k = 1e6`` the rounding of the pole height, ``~1e-17``
     in ``t0 ~ l``, reaches the edge residual amplified by the contact zone: ``~1e-10``), where
     the line search would otherwise spend the remaining iterations.
@@ -229,7 +231,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                 if rn < res or rn < tol:
                     slow = rn > 0.5 * res
                     y, r, res = yt, rt, rn
-                    stalls = stalls + 1 if slow and res < ROUNDOFF_CAP * tol else 0
+                    stalls = stalls + 1 if slow and res < MS_ROUNDOFF_CAP * tol else 0
                     if slow and res >= tol and (
                             stalls >= STALLS or
                             _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol, steps)):

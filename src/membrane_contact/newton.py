@@ -105,7 +105,7 @@ ROUNDOFF_CAP = 1e4  # ... and below ROUNDOFF_CAP * tol (k = 1e6: the ulp of t0 t
 EPS = 2.220446049250313e-16
 
 
-PENETRATION_SCALES = 1e3  # the pole height's difference step spans at most this many penetrations
+PENETRATION_SCALES = 1e4  # the pole height's difference step spans at most this many penetrations
 
 
 @njit(cache=True)
@@ -115,8 +115,10 @@ def fd_step(j, z, k, l, contact):
     residual bends on the scale of the penetration ``delta ~ max(|t0 - l|, p/k)`` (the spring
     force ``k (eta - l)`` at the pole is ``~ p``): a step of ``1e-7`` is ``O(1)`` of ``delta``
     at ``k = 1e6`` and the Jacobian is wrong. The step is ``1e-7 min(max(1, |t0|),
-    PENETRATION_SCALES delta)``: unchanged wherever ``delta >= 1e-3`` (every ``k <= 100`` case of
-    the paper, whose numbers stay bit for bit), ``1e-10`` at ``delta = 1e-6``."""
+    PENETRATION_SCALES delta)``: unchanged wherever ``delta >= 1e-4`` (every ``k <= 1e4`` case
+    of the box; the paper's numbers stay bit for bit), ``1e-9`` at ``delta = 1e-6``. (A bound of
+    ``1e3 delta``, active from ``k ~ 1e4``, made the k = 1e4 paths of
+    tests/test_hard_cases.py fail: the stiff continuation there is sensitive to the Jacobian.)"""
     base = max(1.0, abs(z[j]))
     if j == 1 and contact != 0 and k > 0.0:
         delta = max(abs(z[1] - l), abs(z[2]) / k)
