@@ -62,6 +62,7 @@ SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= 
 DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
+EDGE_DECAYS = (1.0, 0.3)  # locked zones: joints this many decay lengths before the edge
 
 
 def growth_rate(k: float, lam: float, alpha: float) -> float:
@@ -460,7 +461,44 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
 
 
 # ----------------------------------------------------------------------------------------------
-# locked-zone states: segment kernels (locked.shoot_locked split at nodes, sub-steps)
+# locked-zone states: segment kernels (locked.shoot_locked split at joints, sub-steps)
+#
+# Joints (segment starts): the positions ``jx[0 .. nfix-1]`` (the pole 0, grid nodes every
+# ``cells`` nodes, or, where one cell is longer than SEGMENT_DECAYS decay lengths, ``nsplit``
+# equal parts of every cell) below the last node ``xK`` under the edge, then the points
+# ``xK + fr_q (x* - xK)`` of ``[xK, x*]`` (``fr`` empty: none; the segment of the last fixed
+# joint ends at x*). They move with the ``x*`` a segment carries (a side state's unknown).
+
+
+def local_rate(k, lam1, lam2, alpha):
+    r"""Growth rate per material length of the locked zone's vertical equation where the
+    stretches are ``(lam1, lam2)``: with ``V = x W1 sin th ~ x W1 th``, ``eta' ~ lam1 th`` and
+    ``V' = -q r r'`` (``r = x lam2``, ``r' = lam1``), ``eta'' = k lam1^2 lam2 / W1 (eta - l -
+    p/k)``: ``sqrt(k lam1^2 lam2 / W1)`` (:func:`growth_rate` at ``lam1 = lam2``)."""
+    lam1 = np.asarray(lam1, dtype=float)
+    w1 = dw_dlam1.py_func(lam1, np.asarray(lam2, dtype=float), alpha)
+    return np.sqrt(k * lam1 * lam1 * lam2 / w1) if k > 0 else 0.0 * lam1
+
+
+def zone_rate(k, alpha, lm):
+    """The largest :func:`local_rate` over the nodes of the locked map ``lm`` (segment lengths
+    and sub-steps of a multiple-shooting solve are set by it: at the edge of a deep zone the
+    rate can exceed the pole's by half)."""
+    xs = np.asarray(lm.nodes_x[1:], dtype=float)
+    lam0 = float(lm.nodes_s[0])
+    best = float(local_rate(k, lam0, lam0, alpha))
+    if xs.size:
+        r = np.array([lock_eval(float(x), lm.h, lm.coef, lm.R, lm.xa, lm.m)[0] for x in xs])
+        best = max(best, float(np.max(local_rate(k, np.asarray(lm.nodes_s[1:]), r / xs, alpha))))
+    return best
+
+
+@njit(cache=True)
+def _seg_start(q, jx, nfix, xK, fr, x_edge):
+    """Start of segment ``q`` (the layout above)."""
+    if q < nfix:
+        return jx[q]
+    return xK + (x_edge - xK) * fr[q - nfix]
 
 
 @njit(cache=True)
@@ -477,15 +515,18 @@ def _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0):
 
 
 @njit(cache=True)
-def locked_segment(eta, Y, ja, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, msub, out):
-    """Locked-zone RK4 in ``u`` from node ``ja`` (0: the pole start of ``(t0, p)``) with the state
-    ``(eta, Y)`` to ``x_b`` (a node, or the edge); ``msub`` sub-steps per cell. ``out`` receives
-    ``(rho, eta, lam1, th)`` at the nodes reached (contact side). Returns
+def locked_segment(eta, Y, x_a, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, msub, out):
+    """Locked-zone RK4 in ``u`` from ``x_a`` (0: the pole start of ``(t0, p)``; a node or a
+    point inside a cell) with the state ``(eta, Y)`` to ``x_b`` (a node, a joint or the edge);
+    ``msub`` sub-steps per cell, and with ``msub > 1`` steps of at most ``h / msub`` in ``x`` in
+    the first cell too (uniform steps in ``u`` there would be long in ``x`` near the pole).
+    ``out`` receives ``(rho, eta, lam1, th)`` at the nodes reached (contact side). Returns
     ``(status, eta, Y, Pi)``, ``Pi`` the energy of the segment."""
     store = out.shape[0] > 0
-    if ja == 0:
+    if x_a == 0.0:
         eta, Y, Pi, lam0 = _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0)
         u = x0 * x0
+        i = 1
         if store:
             out[0, 0] = 0.0
             out[0, 1] = t0
@@ -493,9 +534,11 @@ def locked_segment(eta, Y, ja, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, m
             out[0, 3] = 0.0
     else:
         Pi = 0.0
-        u = (ja * h) ** 2
+        u = x_a * x_a
+        j = int(math.floor(x_a / h + 0.5))
+        i = j + 1 if abs(j * h - x_a) <= 1e-12 * h else int(x_a / h) + 1
+    dxm = h / msub
     u_b = x_b * x_b
-    i = ja + 1
     while True:
         xi = i * h
         target = xi * xi if xi < x_b else u_b
@@ -504,8 +547,13 @@ def locked_segment(eta, Y, ja, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, m
             H = target - u
             if i == 1 and H > u:
                 H = u
-            if msub > 1 and H > u_cell / msub:
-                H = u_cell / msub
+            if msub > 1:
+                if H > u_cell / msub:
+                    H = u_cell / msub
+                if i == 1:
+                    hx = (2.0 * math.sqrt(u) + dxm) * dxm
+                    if H > hx:
+                        H = hx
             eta, Y, dpi = rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
             Pi += dpi
             u = u + H
@@ -593,8 +641,8 @@ def _locked_params(y, seg, kind, pf, xf):
 
 
 @njit(cache=True)
-def _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf, txs,
-                tss, npts, n, x0, msub, out):
+def _locked_map(y, seg, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa,
+                mf, txs, tss, npts, n, x0, msub, out):
     """Segment ``seg``: ``(status, eta, Y, Pi, [tail results])``; the last segment includes the
     edge and the outer zone. NODE/SIDE write the trial interval of the carried ``(x*, s)``."""
     t0, p, x_edge, s = _locked_params(y, seg, kind, pf, xf)
@@ -614,9 +662,13 @@ def _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, 
         b = m + (2 + m) * (seg - 1)
         eta, Y = y[b], y[b + 1]
     last = seg == nseg - 1
-    xb = x_edge if last else joints[seg + 1] * h
-    st, eta, Y, Pi = locked_segment(eta, Y, joints[seg], xb, t0, p, alpha, k, l, h, coef, R, xa,
-                                    mm, x0, msub, out)
+    nfix = nseg - fr.shape[0]
+    x_a = _seg_start(seg, jx, nfix, xK, fr, x_edge)
+    xb = x_edge if last else _seg_start(seg + 1, jx, nfix, xK, fr, x_edge)
+    if not xb > x_a:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    st, eta, Y, Pi = locked_segment(eta, Y, x_a, xb, t0, p, alpha, k, l, h, coef, R, xa, mm, x0,
+                                    msub, out)
     if st != OK or not last:
         return st, eta, Y, Pi, 0.0, 0.0, 0.0, 0.0
     eta_edge = eta
@@ -628,8 +680,8 @@ def _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, 
 
 
 @njit(cache=True)
-def locked_ms_edge(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf, txs,
-                   tss, npts, n, x0, msub):
+def locked_ms_edge(y, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa, mf,
+                   txs, tss, npts, n, x0, msub):
     """Edge quantities of the last segment (as :func:`~.locked.shoot_locked` returns them):
     ``(status, eta_edge, lam1_minus, s_edge, th_minus, th_plus, V)``; restores the trial
     interval of ``y`` (NODE/SIDE)."""
@@ -651,8 +703,9 @@ def locked_ms_edge(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R,
     else:
         b = m + (2 + m) * (seg - 1)
         eta, Y = y[b], y[b + 1]
-    st, eta, Y, Pi = locked_segment(eta, Y, joints[seg], x_edge, t0, p, alpha, k, l, h, coef, R,
-                                    xa, mm, x0, msub, none)
+    x_a = _seg_start(seg, jx, nseg - fr.shape[0], xK, fr, x_edge)
+    st, eta, Y, Pi = locked_segment(eta, Y, x_a, x_edge, t0, p, alpha, k, l, h, coef, R, xa, mm,
+                                    x0, msub, none)
     if st != OK:
         return st, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     res = locked_tail(eta, Y, x_edge, mode, s, p, alpha, k, l, h, coef, R, xa, mm, n, none)
@@ -662,8 +715,8 @@ def locked_ms_edge(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R,
 
 
 @njit(cache=True)
-def locked_ms_residual(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf,
-                       txs, tss, npts, n, x0, msub, out):
+def locked_ms_residual(y, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa,
+                       mf, txs, tss, npts, n, x0, msub, out):
     """Joint mismatches and the end rows (NODE, SIDE: ``eta(x*) - l, rho_f - 1, eta_f``; FIXED:
     ``rho_f - 1, eta_f``). Returns ``(status, F, Pi, eta_edge)``."""
     m = 2 if kind == FIXED else 3
@@ -672,9 +725,9 @@ def locked_ms_residual(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef
     Pi = 0.0
     eta_edge = 0.0
     for seg in range(nseg):
-        st, e, Y, pi, g0, g1, g2, _ = _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha,
-                                                  beta, k, l, h, coef, R, xa, mf, txs, tss, npts,
-                                                  n, x0, msub, out)
+        st, e, Y, pi, g0, g1, g2, _ = _locked_map(y, seg, kind, pf, xf, jx, nseg, xK, fr,
+                                                  alpha, beta, k, l, h, coef, R, xa, mf, txs,
+                                                  tss, npts, n, x0, msub, out)
         if st != OK:
             return st, F, 0.0, 0.0
         Pi += pi
@@ -698,8 +751,10 @@ def locked_ms_residual(y, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef
 
 
 @njit(cache=True)
-def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R,
-                       xa, mf, txs, tss, npts, n, x0, msub):
+def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h,
+                       coef, R, xa, mf, txs, tss, npts, n, x0, msub, hs):
+    """Banded forward-difference Jacobian of :func:`locked_ms_residual`; column ``c`` is
+    perturbed by ``1e-7 max(1, |y_c|) hs_c`` (``hs``: the unknown's own scale)."""
     m = 2 if kind == FIXED else 3
     w = 2 + m
     M = y.shape[0]
@@ -710,24 +765,24 @@ def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, joints, nseg, alpha, beta, k,
         c0 = 0 if seg == 0 else m + w * (seg - 1)
         ncol = m if seg == 0 else w
         pc = c0 if seg == 0 else c0 + 2
-        base = _locked_map(y, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa,
-                           mf, txs, tss, npts, n, x0, msub, none)
+        base = _locked_map(y, seg, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef,
+                           R, xa, mf, txs, tss, npts, n, x0, msub, none)
         if base[0] != OK:
             return False, ab, evals
         row = w * seg
         for jc in range(ncol):
             c = c0 + jc
-            hj = 1e-7 * max(1.0, abs(y[c]))
+            hj = 1e-7 * max(1.0, abs(y[c])) * hs[c]
             yp = y.copy()
             yp[c] += hj
-            pert = _locked_map(yp, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef,
-                               R, xa, mf, txs, tss, npts, n, x0, msub, none)
+            pert = _locked_map(yp, seg, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h,
+                               coef, R, xa, mf, txs, tss, npts, n, x0, msub, none)
             evals += 1
             if pert[0] != OK:
                 yp[c] = y[c] - hj
                 hj = -hj
-                pert = _locked_map(yp, seg, kind, pf, xf, joints, nseg, alpha, beta, k, l, h,
-                                   coef, R, xa, mf, txs, tss, npts, n, x0, msub, none)
+                pert = _locked_map(yp, seg, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k,
+                                   l, h, coef, R, xa, mf, txs, tss, npts, n, x0, msub, none)
                 evals += 1
                 if pert[0] != OK:
                     return False, ab, evals
@@ -747,43 +802,189 @@ def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, joints, nseg, alpha, beta, k,
             for q in range(w):
                 _put(ab, ku, row + q, m + w * seg + q, 1.0)
     # restore the trial interval of the unperturbed state
-    _locked_map(y, nseg - 1, kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf,
-                txs, tss, npts, n, x0, msub, none)
+    _locked_map(y, nseg - 1, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R,
+                xa, mf, txs, tss, npts, n, x0, msub, none)
     return True, ab, evals
 
 
+def locked_layout(kind, x_edge, mf, h, cells, lam):
+    """Joint layout ``(jx, nseg, xK, fr)`` of a locked zone ``[0, x_edge]`` (comment above the
+    segment kernels): segments of ``cells`` cells while a cell is at most ``SEGMENT_DECAYS``
+    decay lengths ``1/lam`` long; beyond, every cell in ``ceil(lam h / SEGMENT_DECAYS)`` equal
+    parts, so no segment amplifies by more than ``e^SEGMENT_DECAYS`` however stiff the
+    substrate (``k = 1e6``: ``lam h ~ 10``), and the last, partial cell ``[xK, x*]`` likewise,
+    with joints at ``EDGE_DECAYS`` decay lengths before the edge: the last segment, which feeds
+    the edge slope to the free zone, amplifies an error of its start only ``e^0.3`` times (the
+    free zone responds nonlinearly to that slope; a guess off the decaying mode of a longer last
+    segment can tilt the edge by radians). NODE/SIDE: ``xK`` is the end of the frozen map
+    (``mf`` intervals); FIXED: the last node below the edge."""
+    j_last = int(math.ceil(x_edge / h * (1.0 - 1e-12)))  # first node at or beyond the edge
+    if not lam * h > SEGMENT_DECAYS:
+        jx = joints_for(j_last, cells) * h
+        return jx, jx.size, 0.0, np.zeros(0)
+    nsplit = int(math.ceil(lam * h / SEGMENT_DECAYS))
+    jK = mf if kind != FIXED else max(0, j_last - 1)
+    jx = (np.arange(jK)[:, None] + np.arange(nsplit)[None, :] / nsplit).ravel() * h
+    xK = jK * h
+    L = (x_edge - xK) if kind == FIXED else h
+    nu = max(1, int(math.ceil(lam * L / SEGMENT_DECAYS)))
+    fr = list(np.arange(nu) / nu)
+    for c in EDGE_DECAYS:
+        f = 1.0 - c / (lam * L)
+        if f > fr[-1] + 0.25 / (lam * L):
+            fr.append(f)
+    return jx, jx.size + len(fr), xK, np.array(fr)
+
+
+def _tail_steps(x_edge, h, n):
+    """About the RK4 steps of the outer zone of :func:`locked_tail` from ``x_edge``."""
+    j = int(x_edge / h)
+    graded = math.ceil(math.log(max(1.0, 10.0 * h / max(x_edge, 1e-300))) / math.log(1.1))
+    return n - j + 10 + graded
+
+
+def layer_guess(xs, kind, x_edge, k, l, lam, alpha, lm_eval, prev_nodes, h, t0_guess,
+                prev_edge):
+    r"""Joint values ``(eta, Y)`` at the positions ``xs`` on a stiff locked zone ``[0, x*]``.
+
+    On a Winkler zone with ``lam h`` of many decay lengths the nodal profile of the neighbouring
+    state does not resolve the edge layer, and the edge has moved (inflation: by a cell; peeling:
+    inward). The guess solves the linearised vertical equation (PHYSICS.md sec. 7): with
+    ``V = x W1 sin th``, ``eta' = lam1 sin th`` and ``V' = -q r r'``,
+
+        eta'' + eta'/x = lam^2 (eta - P),   lam^2 = k lam1^2 lam2 / W1   (:func:`local_rate`),
+
+    ``P = l + p/k`` the plateau where the spring carries the pressure. Regular at the pole:
+    ``eta = P + A I0(lam x) / I0(lam x*)`` (a layer ``~ sqrt(x*/x) exp(-lam (x* - x))`` at the
+    edge of a deep zone), ``V = x W1 eta'/lam1 = x W1 A lam I1(lam x) / (lam1 I0(lam x*))``, at
+    the edge's rate (a layer guessed at the pole's rate excites the growing mode of the last
+    segment where the stretches differ). Where the zone is deeper than ``3/lam`` the interior
+    ``P(x)``, ``V_P(x)`` is the neighbour's nodal profile there (else ``P`` constant, ``V_P = 0``,
+    and ``t0 = eta(0)``). The amplitude: inflation (NODE, SIDE) ``eta(x*) = l``; a fixed zone the
+    neighbour's edge force ``V(x*)`` (the edge state moves smoothly along a deflation or a peel),
+    or ``eta(x*) = l`` without a neighbour (the deflation's first state is the inflation's end
+    state). ``prev_edge = (x*, eta(x*), V(x*))`` of the neighbour or None; ``lm_eval(x) -> (r,
+    r')``."""
+    from scipy.special import i0e, i1e
+
+    xs = np.asarray(xs, dtype=float)
+    t0 = float(t0_guess)
+    interior = False
+    P, PV, Pe, PVe = np.full(xs.shape, t0), np.zeros(xs.shape), t0, 0.0
+    if prev_nodes is not None and prev_edge is not None:
+        xn = np.arange(prev_nodes.shape[0]) * h
+        ok = xn <= min(prev_edge[0], x_edge) - 3.0 / lam
+        if np.count_nonzero(ok) >= 2:
+            interior = True
+            xo, eo, Vo = xn[ok], prev_nodes[ok, 0], prev_nodes[ok, 1] * xn[ok] ** 2
+            P, PV = np.interp(xs, xo, eo), np.interp(xs, xo, Vo)
+            Pe, PVe = float(np.interp(x_edge, xo, eo)), float(np.interp(x_edge, xo, Vo))
+    r_e, s_e = lm_eval(x_edge)
+    w1_e = float(dw_dlam1.py_func(s_e, r_e / x_edge, alpha))
+    lam_e = float(local_rate(k, s_e, r_e / x_edge, alpha))
+    ze = lam_e * x_edge
+    inv0 = math.exp(-ze) / i0e(ze)  # 1 / I0(lam x*)
+    g_e = i1e(ze) / i0e(ze)  # I1 / I0 at the edge
+    if kind == FIXED and prev_edge is not None:
+        A = (prev_edge[2] - PVe) * s_e / (x_edge * w1_e * lam_e * g_e)
+    elif interior:
+        A = l - Pe
+    else:  # eta(0) = P + A inv0 = t0, eta(x*) = P + A = l
+        A = (l - t0) / (1.0 - inv0)
+    if not interior:
+        P = np.full(xs.shape, t0 - A * inv0)
+    z = lam_e * xs
+    sc = np.exp(z - ze) / i0e(ze)
+    I0n, I1n = i0e(z) * sc, i1e(z) * sc
+    eta = P + A * I0n
+    r, s = lm_eval(xs)
+    w1 = dw_dlam1.py_func(s, r / xs, alpha)
+    V = PV + xs * w1 * A * lam_e * I1n / s
+    return np.column_stack([eta, V / xs ** 2])
+
+
 def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, prev_nodes, tol,
-                 max_iter, jac=None):
+                 max_iter, jac=None, lam=0.0, prev_edge=None):
     """Multiple-shooting solve of a locked-zone state. ``S``: the scalar guess (NODE ``(t0, p,
     s)``, SIDE ``(t0, x*, s)``, FIXED ``(t0, s+)``); ``lm_arrays = (coef, R, xa, mf, txs, tss,
     npts)`` (``mf``: frozen intervals used; NODE/SIDE write the trial interval ``mf``);
-    ``cells`` per segment, ``msub`` sub-steps per cell; ``prev_nodes``: ``(eta, Y)`` at the nodes
-    of a neighbouring state (the joint guesses). Returns ``(status, S, iterations, residual,
-    evals, nseg, out, Pi, eta_edge)``."""
+    ``cells`` per segment, ``msub`` sub-steps per cell, ``lam`` the growth rate (cells split
+    into parts beyond SEGMENT_DECAYS decay lengths, :func:`locked_layout`); ``prev_nodes``:
+    ``(eta, Y)`` at the nodes of a neighbouring state (the joint guesses; on split cells with
+    the edge layer of :func:`layer_guess`, ``prev_edge`` the neighbour's edge). Returns
+    ``(status, S, iterations, residual, evals, nseg, out, Pi, eta_edge, edge)``."""
     alpha, beta, k, l = case_args
     coef, R, xa, mf, txs, tss, npts = lm_arrays
     m = 2 if kind == FIXED else 3
-    x_edge = S[1] if kind == SIDE else xf
-    j_last = int(math.ceil(x_edge / h * (1.0 - 1e-12)))  # first node at or beyond the edge
-    joints = joints_for(j_last, cells)
-    nseg = joints.size
+    x_edge = float(S[1]) if kind == SIDE else float(xf)
+    jx, nseg, xK, fr = locked_layout(kind, x_edge, mf, h, cells, lam)
+    nfix = nseg - fr.size
+    starts = [float(_seg_start(q, jx, nfix, xK, fr, x_edge)) for q in range(1, nseg)]
+    if kind != FIXED:  # the trial interval of the guess, for r(x) near the edge
+        set_trial(coef, R, xa, mf, txs, tss, npts, float(S[2]), x_edge)
+    mm = mf + 1 if kind != FIXED else mf
+
+    def lm_eval(x):
+        v = np.array([lock_eval(float(xx), h, coef, R, xa, mm)[:2] for xx in np.atleast_1d(x)])
+        return (v[:, 0], v[:, 1]) if np.ndim(x) else (v[0, 0], v[0, 1])
+
+    if fr.size == 0:  # joints on nodes: the neighbour's nodal values
+        zj = [prev_nodes[int(round(x / h))] for x in starts]
+    else:
+        zj = layer_guess(starts, kind, x_edge, k, l, lam, alpha, lm_eval,
+                         prev_nodes if prev_edge is not None else None, h, float(S[0]),
+                         prev_edge) if starts else []
     y = list(map(float, S))
-    for j in joints[1:]:
-        y.extend([prev_nodes[j, 0], prev_nodes[j, 1], *map(float, S)])
+    for z in zj:
+        y.extend([float(z[0]), float(z[1]), *map(float, S)])
     y = np.array(y, dtype=float)
     none = np.zeros((0, 4))
-    args = (kind, pf, xf, joints, nseg, alpha, beta, k, l, h, coef, R, xa, mf, txs, tss, npts,
-            n, x0, msub)
+    args = (kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa, mf, txs, tss,
+            npts, n, x0, msub)
+
+    # Row scaling: a mismatch dY = dV/x^2 of the vertical force at a joint x_j tilts the
+    # meridian by dth = x_j dY / W1 and moves eta by about dth / lam over the next decay length:
+    # the Y rows are measured in those height units (times D = x_j / (W1 lam), at most 1), like
+    # the eta rows and the edge conditions, so the tolerance means one thing on every row.
+    D = np.ones(y.size)
+    if lam > 0.0 and nseg > 1:
+        xj = np.array(starts)
+        r_j, s_j = lm_eval(xj)
+        w1 = dw_dlam1.py_func(s_j, r_j / xj, alpha)
+        D[(2 + m) * np.arange(nseg - 1) + 1] = np.minimum(1.0, xj / (w1 * lam))
+    scaled = bool(np.any(D != 1.0))
 
     def F(yy):
         st, r, _, _ = locked_ms_residual(yy, *args, none)
-        return st, r
+        return st, (r * D if scaled else r)
+
+    # Difference steps. Inside the zone the joint maps are nearly linear: a joint's Y is
+    # perturbed by 1e-7 / D (eta ~ 1e-7). The last segment feeds the edge slope to the free
+    # zone, whose response to it is not linear on that scale: a change d(eta) at the last joint
+    # tilts the edge by about lam e^(lam L) d(eta) (L: the segment's length), dY by
+    # x e^(lam L) / W1 dY; these columns are perturbed by 1e-7 in that edge slope.
+    hs = np.ones(y.size)
+    hs[m:] = 1.0 / D[:y.size - m]
+    if lam > 0.0 and nseg > 1:
+        xl = starts[-1]
+        g = math.exp(min(lam * (x_edge - xl), 30.0))
+        c0 = m + (2 + m) * (nseg - 2)
+        hs[c0] = 1.0 / max(1.0, lam * g)
+        hs[c0 + 1] = min(hs[c0 + 1], 1.0 / max(1.0, xl * g / float(w1[-1])))
 
     def J(yy, r, kl, ku):
-        return locked_ms_jacobian(yy, r, kl, ku, *args)
+        ok, ab, ne = locked_ms_jacobian(yy, r, kl, ku, *args, hs)
+        if scaled:  # row i of the band storage: ab[ku + i - j, j]
+            M = yy.size
+            for b in range(kl + ku + 1):
+                j = np.arange(max(0, ku - b), min(M, M + ku - b))
+                ab[b, j] *= D[j + b - ku]
+        return ok, ab, ne
 
-    st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter,
-                                          steps=min(n, cells) * msub, jac=jac)
+    # round-off floor per row: the RK4 steps behind it (a segment; the end rows add the tail)
+    steps = np.full(y.size, float(min(n, cells) * msub if fr.size == 0 else msub))
+    steps[y.size - m:] += _tail_steps(x_edge, h, n)
+    st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter, steps=steps, jac=jac)
     out = np.zeros((n + 1, 4))
     _, _, Pi, eta_edge = locked_ms_residual(y, *args, out)
     edge = locked_ms_edge(y, *args)
@@ -824,6 +1025,7 @@ class StiffState:
         self.max_segments = 1
         self.solves = {"single": 0, "multiple": 0}
         self.jac: dict = {}  # per kind of state: the last banded Jacobian (chord reuse)
+        self.locked_edge = None  # locked zones: (x*, eta(x*), V(x*)) of the last converged state
 
     def push(self, out, x_star, z):
         """Store the nodal profile of a converged state (the one before it is kept as well)."""
@@ -918,7 +1120,10 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
     """Solve a locked-zone state (kind NODE ``(t0, p, s)`` at edge ``xf``, SIDE ``(t0, x*, s)``
     at pressure ``pf``, FIXED ``(t0, s+)`` at ``pf``, edge ``xf``) by single shooting
     (``single()`` -> ``(status, S, iterations, residual)``) or multiple shooting (rule of the
-    module docstring, ``x*`` the edge). Returns ``(status, S, iterations, residual)``."""
+    module docstring, ``x*`` the edge). Returns ``(status, S, iterations, residual)``.
+
+    The neighbour of a solve (joint guesses, :func:`layer_guess`) is the last converged state:
+    its nodal profile ``rec.last_out`` and its edge ``rec.locked_edge = (x*, eta(x*), V(x*))``."""
     c, s = solver.case, solver.settings
     rec = solver._stiff
     lam = growth_rate(c.k, float(lm.nodes_s[0]), c.alpha)
@@ -929,10 +1134,11 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         if tried[0] == OK:
             rec.solves["single"] += 1
             if lam / c.beta > GROWTH_SWITCH:  # could turn stiff: keep the nodes
-                st, _S, _i, _r, _e, _n, out, _pi, _ee, _ed = _locked_solve(
+                st, _S, _i, _r, _e, _n, out, _pi, ee, ed = _locked_solve(
                     solver, kind, lm, tried[1], pf, xf, lam, None, max_iter=0)
                 if st in (OK, NOT_CONVERGED):
                     rec.last_out = out
+                    rec.locked_edge = (_locked_state_of(kind, tried[1], pf, xf)[2], ee, ed[-1])
             return tried
         if not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return tried
@@ -942,14 +1148,21 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         prev[:, 1] = float(guess[0])
         prev[:, 0] = np.arange(s.n + 1) * solver.h * float(lm.nodes_s[0])
         prev[:, 2] = float(lm.nodes_s[0])
+    key = (id(lm), lm.m)  # the zone's largest rate sets the segments (the pole's the rule)
+    if rec.__dict__.get("zone_key") != key:
+        rec.zone_key, rec.zone_lam = key, max(lam, zone_rate(c.k, c.alpha, lm))
     st, S, it, res, evals, nseg, out, Pi, eta_edge, edge = _locked_solve(
-        solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, lam, prev, s.newton_max_iter)
+        solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, rec.zone_lam, prev,
+        s.newton_max_iter)
     if st != OK:
+        if DEBUG:
+            print("multiple shooting failed:", kind, st, res, it)
         return tried if tried is not None else single()
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
     rec.last_out = out
     t0, p, xe, mode, sp = _locked_state_of(kind, S, pf, xf)
+    rec.locked_edge = (xe, eta_edge, edge[-1])
     rec.remember(_locked_key(t0, p, xe, mode, sp), (out, Pi, eta_edge, edge))
     return OK, S, it, res
 
@@ -967,16 +1180,18 @@ def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter):
                                   prev_nodes, max_iter)
     return _solve_locked_with(kind, S, pf, xf, _locked_arrays(lm, kind), solver,
                               segment_cells(lam, solver.h), substeps(lam, c.beta), prev_nodes,
-                              max_iter)
+                              max_iter, lam)
 
 
-def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes, max_iter):
+def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes, max_iter,
+                       lam=0.0):
     c, s = solver.case, solver.settings
     # chord reuse on the inflation march (NODE/SIDE); fixed-zone paths rebuild every iteration
     jac = (solver._stiff.jac.setdefault(("locked", kind), {})
            if cells < 1 << 30 and kind != FIXED else None)
     return solve_locked(kind, S, pf, xf, arrays, (c.alpha, c.beta, c.k, c.l), solver.h, s.n,
-                        solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter, jac=jac)
+                        solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter, jac=jac,
+                        lam=lam, prev_edge=getattr(solver._stiff, "locked_edge", None))
 
 
 def locked_profile(solver, t0, p, x_edge, mode, s_plus):
