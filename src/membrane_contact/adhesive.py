@@ -101,6 +101,8 @@ class AdhesiveSolver:
         holds ``(rho, eta, lam1, th)`` at the nodes, ``shot`` the :class:`~.locked.LockedShot`."""
         out = np.zeros((self.n + 1, 4))
         ms = multishoot.locked_profile(self, t0, p, x_edge, mode, s_plus)
+        if ms is None and mode == 1:  # a stiff fixed zone no longer kept: solved again
+            ms = multishoot.locked_resolve(self, lm, t0, p, x_edge, s_plus)
         if ms is not None:  # solved by multiple shooting: its nodes (a single shot would blow up)
             out[:] = ms[0]
             return out, LockedShot(OK, out[-1, 0], out[-1, 1], ms[2], ms[1], *ms[3], p)

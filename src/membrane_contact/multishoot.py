@@ -1026,6 +1026,8 @@ class StiffState:
         self.solves = {"single": 0, "multiple": 0}
         self.jac: dict = {}  # per kind of state: the last banded Jacobian (chord reuse)
         self.locked_edge = None  # locked zones: (x*, eta(x*), V(x*)) of the last converged state
+        self.locked_cache: dict = {}  # locked zones: recent multiply shot states (locked_profile)
+        self.by_edge: dict = {}  # locked zones: x* -> (nodes, edge) of the last state at that edge
 
     def push(self, out, x_star, z):
         """Store the nodal profile of a converged state (the one before it is kept as well)."""
@@ -1142,7 +1144,9 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
             return tried
         if not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return tried
-    prev = rec.last_out
+    prev, prev_edge = rec.last_out, rec.locked_edge
+    if kind == FIXED and rec.by_edge:
+        prev, prev_edge = _neighbour(rec, float(pf), float(xf), solver.h)
     if prev is None:  # no neighbour: the stiff limit's plateau, eta = t0, V = 0 (q ~ 0)
         prev = np.zeros((s.n + 1, 4))
         prev[:, 1] = float(guess[0])
@@ -1153,21 +1157,48 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         rec.zone_key, rec.zone_lam = key, max(lam, zone_rate(c.k, c.alpha, lm))
     st, S, it, res, evals, nseg, out, Pi, eta_edge, edge = _locked_solve(
         solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, rec.zone_lam, prev,
-        s.newton_max_iter)
+        s.newton_max_iter, prev_edge)
     if st != OK:
         if DEBUG:
             print("multiple shooting failed:", kind, st, res, it)
         return tried if tried is not None else single()
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
-    rec.last_out = out
     t0, p, xe, mode, sp = _locked_state_of(kind, S, pf, xf)
-    rec.locked_edge = (xe, eta_edge, edge[-1])
-    rec.remember(_locked_key(t0, p, xe, mode, sp), (out, Pi, eta_edge, edge))
+    _keep(rec, out, (xe, eta_edge, edge[-1]), p, _locked_key(t0, p, xe, mode, sp),
+          (out, Pi, eta_edge, edge))
     return OK, S, it, res
 
 
-def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter):
+LOCKED_CACHE = 64  # multiply shot locked-zone states kept (profiles, neighbours per edge)
+
+
+def _neighbour(rec, p, x_edge, h):
+    """The kept state nearest to a fixed-zone state ``(p, x*)`` (joint guesses): the last state
+    at each edge, scored by ``|dx*| / max(x*, h) + |dp| / p``. A peel sweep's pull-off search
+    or the next pressure's full zone returns to a state far from the last one solved."""
+    best, score = (rec.last_out, rec.locked_edge), math.inf
+    for xe, (out, edge, pe) in rec.by_edge.items():
+        sc = abs(xe - x_edge) / max(x_edge, h) + abs(pe - p) / max(abs(p), 1e-300)
+        if sc < score:
+            best, score = (out, edge), sc
+    return best
+
+
+def _keep(rec, out, edge, p, key, value):
+    """Record a converged multiply shot locked-zone state: the neighbour of the next solve, the
+    last state at its edge ``x*`` (a deflation returns to its full zone after peel states), and
+    its profile for the output (:func:`locked_profile`)."""
+    rec.last_out, rec.locked_edge = out, edge
+    for d, k, v in ((rec.by_edge, float(edge[0]), (out, edge, float(p))),
+                    (rec.locked_cache, key, value)):
+        d.pop(k, None)
+        d[k] = v
+        while len(d) > LOCKED_CACHE:
+            d.pop(next(iter(d)))
+
+
+def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter, prev_edge=None):
     c, s = solver.case, solver.settings
     if prev_out is None:  # one segment: the nodal profile of a (single-shot) solution
         prev_nodes = np.zeros((s.n + 1, 2))
@@ -1180,21 +1211,43 @@ def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter):
                                   prev_nodes, max_iter)
     return _solve_locked_with(kind, S, pf, xf, _locked_arrays(lm, kind), solver,
                               segment_cells(lam, solver.h), substeps(lam, c.beta), prev_nodes,
-                              max_iter, lam)
+                              max_iter, lam, prev_edge)
 
 
 def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes, max_iter,
-                       lam=0.0):
+                       lam=0.0, prev_edge=None):
     c, s = solver.case, solver.settings
     # chord reuse on the inflation march (NODE/SIDE); fixed-zone paths rebuild every iteration
     jac = (solver._stiff.jac.setdefault(("locked", kind), {})
            if cells < 1 << 30 and kind != FIXED else None)
     return solve_locked(kind, S, pf, xf, arrays, (c.alpha, c.beta, c.k, c.l), solver.h, s.n,
                         solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter, jac=jac,
-                        lam=lam, prev_edge=getattr(solver._stiff, "locked_edge", None))
+                        lam=lam, prev_edge=prev_edge)
 
 
 def locked_profile(solver, t0, p, x_edge, mode, s_plus):
     """``(out, Pi, eta_edge, (lam1_minus, s_edge, th_minus, th_plus, V))`` of a locked-zone
     state solved by multiple shooting, or None."""
-    return solver._stiff.cache.get(_locked_key(t0, p, x_edge, mode, s_plus))
+    return solver._stiff.locked_cache.get(_locked_key(t0, p, x_edge, mode, s_plus))
+
+
+def locked_resolve(solver, lm, t0, p, x_edge, s_plus):
+    """The profile tuple of :func:`locked_profile` for a fixed-zone state ``(t0, s+)`` at
+    ``(p, x*)`` no longer kept (a stop's diagnosis asks for an older state): solved again by
+    multiple shooting from itself (a single shot through the stiff zone would blow up); None if
+    the zone is not stiff or the solve fails."""
+    c, s = solver.case, solver.settings
+    rec = solver._stiff
+    lam = growth_rate(c.k, float(lm.nodes_s[0]), c.alpha)
+    if not use_multiple(lam, float(x_edge), c.beta):
+        return None
+    prev, prev_edge = _neighbour(rec, float(p), float(x_edge), solver.h)
+    if prev is None:
+        return None
+    lam_ms = max(lam, zone_rate(c.k, c.alpha, lm))
+    st, S, it, res, evals, nseg, out, Pi, eta_edge, edge = _locked_solve(
+        solver, FIXED, lm, np.array([t0, s_plus], dtype=float), float(p), float(x_edge), lam_ms,
+        prev, s.newton_max_iter, prev_edge)
+    if st != OK:
+        return None
+    return out, Pi, eta_edge, edge
