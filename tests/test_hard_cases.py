@@ -434,3 +434,94 @@ def test_stiff_peel_G_approaches_rigid_limit():
     order = math.log(abs(d3) / abs(d4)) / math.log(10.0)
     assert abs(d4) < abs(d3) and 0.35 < order < 0.7, (G, G_lim, order)
     assert rel(G[1e4][1], G[1e4][0]) < 1e-3  # energy differences at k = 1e4 too
+
+
+# ------------------------------------------------------------------------------------------------
+# k = 1e6: one grid cell is ~10 decay lengths (multishoot.locked_layout splits the cells)
+
+STIFF6 = [(1.0, 1.0, 1.0), (0.3, 3.0, 0.1), (1.0, 3.0, 1.0)]
+
+
+@pytest.mark.parametrize("alpha,beta,l", STIFF6)
+def test_k1e6_adhesive_agrees_with_collocation(alpha, beta, l):
+    """k = 1e6 (decay length sqrt(T/k) ~ 1e-3 below the cell h = 0.01/beta): the adhesive
+    inflation to 1.5 p_onset marches from the first edge step (it failed there before the cells
+    were split), and its end state and the deflated state at 0.75 p_onset agree with scipy
+    collocation of the same locked map (own mesh adaptation, which clusters its nodes in the edge
+    layer) to 1e-6: p of the inflation edge state, t0 and s+ of the deflated one."""
+    from membrane_contact import collocation, contact_onset
+    c = Case(alpha, beta, 1e6, l, "adhesive", f"k1e6-a{alpha}-b{beta}-l{l}")
+    s = Settings(n=100)
+    p1 = 1.5 * contact_onset(c, s)
+    ds = inflate(c, s, [p1], log=quiet)
+    assert str(ds.attrs["shooting"]).startswith("multiple")
+    lm = LockedMap.from_dataset(ds)
+    t0 = float(ds["t0"][-1])
+    t0c, pc, _ = collocation.locked_state(c, lm, lm.x_end, 0, p1, t0, tol=1e-9)
+    assert abs(pc - p1) < 1e-6 * p1 and abs(t0c - t0) < 1e-6 * t0
+    pd = 0.5 * p1
+    dd = deflate(ds, s, [pd], log=quiet)
+    st = dd.isel(step=-1)
+    assert finite(st["rho"], st["eta"], st["sigma"])
+    z, _, _ = AdhesiveSolver(c, s).contact_state(
+        lm, pd, np.array([float(st["t0"]), float(lm.slope(lm.x_end)[0])]))
+    t0c, spc, _ = collocation.locked_state(c, lm, lm.x_end, 1, pd, float(st["t0"]),
+                                           s_guess=z[1], tol=1e-9)
+    assert abs(t0c - z[0]) < 1e-6 * z[0] and abs(spc - z[1]) < 1e-6 * abs(z[1])
+
+
+def test_k1e6_deep_deflation_agrees_with_collocation():
+    """k = 1e6, alpha = 0.3, beta = 3, l = 0.1: the deflation from 1.5 p_onset down to 0.05
+    p_onset (it broke down before: cells of 7 decay lengths, then a residual floor the acceptance
+    cap rejected) reaches its last pressure, and that state agrees with collocation of the same locked map to 1e-6 in t0 and s+."""
+    from membrane_contact import collocation, contact_onset
+    c = Case(0.3, 3.0, 1e6, 0.1, "adhesive", "k1e6-deflate")
+    s = Settings(n=100)
+    pon = contact_onset(c, s)
+    ds = inflate(c, s, [1.5 * pon], log=quiet)
+    dd = deflate(ds, s, [0.05 * pon], log=quiet)
+    st = dd.isel(step=-1)
+    p = float(st["p"])
+    assert p == pytest.approx(0.05 * pon, rel=1e-12)
+    lm = LockedMap.from_dataset(ds)
+    z, _, _ = AdhesiveSolver(c, s).contact_state(
+        lm, p, np.array([float(st["t0"]), float(lm.slope(lm.x_end)[0])]))
+    t0c, spc, _ = collocation.locked_state(c, lm, lm.x_end, 1, p, z[0], s_guess=z[1], tol=1e-9)
+    assert abs(t0c - z[0]) < 1e-6 * z[0] and abs(spc - z[1]) < 1e-6 * abs(z[1])
+
+
+def test_k1e6_peel_G_refines():
+    """k = 1e6 peel sweep at 0.95 p_onset (alpha = 0, beta = 2, l = 0.1; it broke down before):
+    every extent is solved by multiple shooting, G > 0, the edge-formula G refines (n = 100 vs
+    200 within 2e-4 away from the smallest extent) and agrees with the energy differences of
+    eq. 25 to 1e-3 there (dx = h/8 spans a few decay lengths, so the differences are the
+    coarser of the two)."""
+    from membrane_contact import contact_onset, peel_sweep
+    c = Case(0.0, 2.0, 1e6, 0.1, "adhesive", "k1e6-peel")
+    G = {}
+    for n in (100, 200):
+        s = Settings(n=n)
+        pon = contact_onset(c, s)
+        pk = peel_sweep(inflate(c, s, [1.5 * pon], log=quiet), s, [0.95 * pon], 6)
+        assert str(pk.attrs["shooting"]).startswith("multiple")
+        G[n] = pk["G"].values, pk["G_fd"].values
+        assert np.all(G[n][0] > 0.0) and finite(*G[n])
+    g1, gf = G[100]
+    g2 = G[200][0]
+    assert np.all(np.abs(g1[1:] - g2[1:]) < 2e-4 * g2[1:])
+    assert np.all(np.abs(g1[1:] - gf[1:]) < 1e-3 * g1[1:])
+
+
+def test_k1e4_peel_sweep_returns_to_far_states():
+    """k = 1e4, alpha = 0, beta = 2, l = 0.3: the sweeps at 0.95 and 0.3 p_onset (the full zone
+    deflated between them, the pull-off search returning to extents far from the last state
+    solved) complete; before, the joints were guessed from the last state solved and the first
+    integration broke down. The edge-formula G agrees with the energy differences of eq. 25."""
+    from membrane_contact import contact_onset, peel_sweep
+    c = Case(0.0, 2.0, 1e4, 0.3, "adhesive", "k1e4-peel")
+    s = Settings(n=100)
+    pon = contact_onset(c, s)
+    pk = peel_sweep(inflate(c, s, [1.5 * pon], log=quiet), s, [0.3 * pon, 0.95 * pon], 10)
+    G, Gf = pk["G"].values, pk["G_fd"].values
+    assert finite(G, Gf) and np.all(G > 0.0)
+    assert np.all(np.abs(G - Gf) < 1e-2 * G)

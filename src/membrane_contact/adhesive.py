@@ -54,9 +54,11 @@ class AdhesiveSolver:
         return c.alpha, c.beta, c.k, c.l
 
     def fail(self, what, detail, status=None):
-        why = "" if status is None else f"{status_message(status)}: "
-        raise SolveError(f"{self.case.describe()}: adhesive {what} did not converge "
-                         f"({why}{detail})")
+        """A numerical failure (no physical reason): what was solved, the kernel status, the
+        residual and iterations in ``detail``."""
+        why = "" if status is None else f"{status_message(status)}; "
+        raise SolveError(f"{self.case.describe()}: adhesive {what}: no solution of the edge "
+                         f"conditions ({why}{detail})")
 
     # -- inflation --------------------------------------------------------------------------
     def inflation_state(self, lm: LockedMap, guess, x_edge=None, p=None):

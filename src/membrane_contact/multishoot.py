@@ -63,6 +63,8 @@ DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
 EDGE_DECAYS = (1.0, 0.3)  # locked zones: joints this many decay lengths before the edge
+SUBSTEP_COARSE = 2.0  # locked zones: sub-step in decay lengths on the plateau (split cells)
+FINE_DECAYS = 8.0  # locked zones: fine sub-steps from this many decay lengths inside the edge
 
 
 def growth_rate(k: float, lam: float, alpha: float) -> float:
@@ -517,12 +519,18 @@ def _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0):
 @njit(cache=True)
 def locked_segment(eta, Y, x_a, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, msub, out):
     """Locked-zone RK4 in ``u`` from ``x_a`` (0: the pole start of ``(t0, p)``; a node or a
-    point inside a cell) with the state ``(eta, Y)`` to ``x_b`` (a node, a joint or the edge);
-    ``msub`` sub-steps per cell, and with ``msub > 1`` steps of at most ``h / msub`` in ``x`` in
-    the first cell too (uniform steps in ``u`` there would be long in ``x`` near the pole).
+    point inside a cell) with the state ``(eta, Y)`` to ``x_b`` (a node, a joint or the edge).
+    ``msub = (m_fine, m_coarse, x_fine)``: sub-steps per cell, ``m_coarse`` in the cells that
+    end at or below ``x_fine`` (the plateau, more than ``FINE_DECAYS`` decay lengths inside the
+    edge: nothing varies there on the decay length, and RK4 stays stable up to 2.78 decay lengths
+    per step), ``m_fine`` beyond; with more than one sub-step, steps are at most ``h / m`` in
+    ``x`` in the first cell too (uniform steps in ``u`` would be long in ``x`` near the pole).
     ``out`` receives ``(rho, eta, lam1, th)`` at the nodes reached (contact side). Returns
     ``(status, eta, Y, Pi)``, ``Pi`` the energy of the segment."""
     store = out.shape[0] > 0
+    m_fine = int(msub[0])
+    m_coarse = int(msub[1])
+    x_fine = msub[2]
     if x_a == 0.0:
         eta, Y, Pi, lam0 = _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0)
         u = x0 * x0
@@ -537,19 +545,20 @@ def locked_segment(eta, Y, x_a, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, 
         u = x_a * x_a
         j = int(math.floor(x_a / h + 0.5))
         i = j + 1 if abs(j * h - x_a) <= 1e-12 * h else int(x_a / h) + 1
-    dxm = h / msub
     u_b = x_b * x_b
     while True:
         xi = i * h
         target = xi * xi if xi < x_b else u_b
         u_cell = xi * xi - ((i - 1) * h) ** 2
+        ms = m_coarse if xi <= x_fine else m_fine
+        dxm = h / ms
         while u < target:
             H = target - u
             if i == 1 and H > u:
                 H = u
-            if msub > 1:
-                if H > u_cell / msub:
-                    H = u_cell / msub
+            if ms > 1:
+                if H > u_cell / ms:
+                    H = u_cell / ms
                 if i == 1:
                     hx = (2.0 * math.sqrt(u) + dxm) * dxm
                     if H > hx:
@@ -939,15 +948,20 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
         y.extend([float(z[0]), float(z[1]), *map(float, S)])
     y = np.array(y, dtype=float)
     none = np.zeros((0, 4))
+    # sub-steps: fine near the edge; on split cells coarse on the plateau below x* - FINE/lam
+    x_fine = min(xK, x_edge - FINE_DECAYS / lam) if fr.size else -1.0
+    m_coarse = max(1, int(math.ceil(msub * SUBSTEP_DECAY / SUBSTEP_COARSE)))
+    msc = np.array([float(msub), float(m_coarse), x_fine])
     args = (kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa, mf, txs, tss,
-            npts, n, x0, msub)
+            npts, n, x0, msc)
 
-    # Row scaling: a mismatch dY = dV/x^2 of the vertical force at a joint x_j tilts the
+    # Row scaling (sub-stepped cells): a mismatch dY = dV/x^2 of the vertical force at a joint x_j tilts the
     # meridian by dth = x_j dY / W1 and moves eta by about dth / lam over the next decay length:
     # the Y rows are measured in those height units (times D = x_j / (W1 lam), at most 1), like
     # the eta rows and the edge conditions, so the tolerance means one thing on every row.
     D = np.ones(y.size)
-    if lam > 0.0 and nseg > 1:
+    stiff = bool(fr.size) or msub > 1  # sub-stepped cells: k >~ 1e4 (k <= 1e3 keeps its numbers)
+    if stiff and nseg > 1:
         xj = np.array(starts)
         r_j, s_j = lm_eval(xj)
         w1 = dw_dlam1.py_func(s_j, r_j / xj, alpha)
@@ -965,11 +979,11 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     # x e^(lam L) / W1 dY; these columns are perturbed by 1e-7 in that edge slope.
     hs = np.ones(y.size)
     hs[m:] = 1.0 / D[:y.size - m]
-    if lam > 0.0 and nseg > 1:
+    if stiff and nseg > 1:
         xl = starts[-1]
         g = math.exp(min(lam * (x_edge - xl), 30.0))
         c0 = m + (2 + m) * (nseg - 2)
-        hs[c0] = 1.0 / max(1.0, lam * g)
+        hs[c0] = 1.0 / max(1.0, lam * g)  # (w1: at the joints, from the row scaling above)
         hs[c0 + 1] = min(hs[c0 + 1], 1.0 / max(1.0, xl * g / float(w1[-1])))
 
     def J(yy, r, kl, ku):
