@@ -54,9 +54,11 @@ class AdhesiveSolver:
         return c.alpha, c.beta, c.k, c.l
 
     def fail(self, what, detail, status=None):
-        why = "" if status is None else f"{status_message(status)}: "
-        raise SolveError(f"{self.case.describe()}: adhesive {what} did not converge "
-                         f"({why}{detail})")
+        """A numerical failure (no physical reason): what was solved, the kernel status, the
+        residual and iterations in ``detail``."""
+        why = "" if status is None else f"{status_message(status)}; "
+        raise SolveError(f"{self.case.describe()}: adhesive {what}: no solution of the edge "
+                         f"conditions ({why}{detail})")
 
     # -- inflation --------------------------------------------------------------------------
     def inflation_state(self, lm: LockedMap, guess, x_edge=None, p=None):
@@ -101,6 +103,8 @@ class AdhesiveSolver:
         holds ``(rho, eta, lam1, th)`` at the nodes, ``shot`` the :class:`~.locked.LockedShot`."""
         out = np.zeros((self.n + 1, 4))
         ms = multishoot.locked_profile(self, t0, p, x_edge, mode, s_plus)
+        if ms is None and mode == 1:  # a stiff fixed zone no longer kept: solved again
+            ms = multishoot.locked_resolve(self, lm, t0, p, x_edge, s_plus)
         if ms is not None:  # solved by multiple shooting: its nodes (a single shot would blow up)
             out[:] = ms[0]
             return out, LockedShot(OK, out[-1, 0], out[-1, 1], ms[2], ms[1], *ms[3], p)
