@@ -38,16 +38,23 @@ def sample_cases(n=30, seed=12):
     return cases
 
 
-STIFF = 1e3  # k >= STIFF and k = inf: multiple shooting / the rigid model are being wired in
+# Known open (issue 12), measured on this sample's n = 40 grid: stiff zones k ~ 2.5e4 ... 1e6 whose
+# frictionless path stalls at the round-off floor of the pole height (residual 1e-8 ... 1e-5:
+# the penetration p/k is ~1e-6 of t0) or whose adhesive march breaks down at a one-cell edge step
+# (the decay length sqrt(T/k) is a tenth of a cell). The n = 100 robustness map is the full
+# record (benchmarks/README.md). Every other case of the sample, stiff and rigid ones included,
+# must converge or stop for a physical reason.
+KNOWN_OPEN = {(0.149, 2.305, 0.349), (0.483, 2.095, 0.846), (0.393, 2.056, 0.813),
+              (0.874, 2.803, 0.884), (0.0, 3.0, 1.0)}
+STIFF = 1e4  # the known-open cases all have k above this
 
 
 def _param(case):
     mark = ()
-    if STIFF <= case[2] < math.inf:
-        # known open (issue 12): multiple shooting covers k = 1e3-1e4 but not every case up to
-        # 1e6; the rigid substrate (k = inf) is robust over the box (rigid.py) and not marked
-        mark = pytest.mark.xfail(reason="stiff (k >= 1e3): not yet robust over the whole box "
-                                        "(issue 12 open)", strict=False)
+    if case[2] > STIFF and (case[0], case[1], case[3]) in KNOWN_OPEN:
+        mark = pytest.mark.xfail(reason="stiff zone on the n = 40 grid: round-off floor of the "
+                                        "pole height or a one-cell adhesive edge step (issue 12)",
+                                 strict=False)
     return pytest.param(case, marks=mark, id="a{}_b{}_k{:g}_l{}".format(*case))
 
 
