@@ -168,11 +168,14 @@ class PeelSolver:
         i = int(np.argmin(G))
         if not 0 < i < len(xs) - 1:
             return None
-        zc = {}
+        known = [(float(x), np.asarray(z, dtype=float)) for x, z in zip(xs, zs)]
 
-        def g_of(xe, _z=zs[i]):
-            zq, eq = self.state(p, xe, zc.get("z", _z))
-            zc["z"] = zq
+        def g_of(xe):
+            # from the nearest converged extent (the bounded search jumps between its ends),
+            # with the sweep's step halving on the way (state_from)
+            xn, zn = min(known, key=lambda kz: abs(kz[0] - xe))
+            zq, eq = self.state_from(p, xe, xn, zn)
+            known.append((float(xe), zq))
             return eq["G"]
 
         lo, hi = sorted((xs[i - 1], xs[i + 1]))
