@@ -241,3 +241,31 @@ def test_locked_zone_pole_start_independence(peel_states):
         orders = np.log2(d[1:] / d[:-1])
         assert d[-1] < 5e-8, (p, x_edge, d)
         assert np.all(orders > 3.3), (p, x_edge, d, orders)
+
+
+def test_pulloff_search_on_a_stiff_substrate():
+    """k = 1e4 (alpha 1, l 0.1), peeled at 0.3 p_onset: the bounded search for the pull-off
+    point jumps between the ends of its bracket; each trial extent is solved from the nearest
+    converged one (PeelSolver.pull_off). Before, a trial from the far end found no state and the
+    sweep failed. The point found is the interior minimum of G: no sampled extent is lower, it
+    lies between the neighbours of the discrete minimum, and the energy-difference G agrees with
+    the edge formula along the sweep."""
+    from membrane_contact import contact_onset
+
+    c = Case(1.0, 1.0, 1e4, 0.1, "frictionless", "stiff-pulloff")
+    s = Settings()
+    p_on = contact_onset(c, s)
+    adh = inflate(Case(1.0, 1.0, 1e4, 0.1, "adhesive", "stiff-pulloff-adh"), s, [1.5 * p_on])
+    ds = peel_sweep(adh, s, [0.3 * p_on], n_extent=10)
+    assert int(ds["has_pulloff"].values[0]) == 1
+    qG, G = float(ds["q_G"].values[0]), ds["G"].values
+    assert qG <= G.min() + 1e-12 and qG > 0.0
+    # q lies between the neighbours of the discrete minimum, and the two routes to G (edge
+    # formula, energy differences) agree on the sweep
+    x, qx = ds["x_star"].values, float(ds["q_x_star"].values[0])
+    i = int(np.argmin(G))
+    assert 0 < i < len(G) - 1 and min(x[i - 1], x[i + 1]) <= qx <= max(x[i - 1], x[i + 1])
+    # (to 5 %: at this stiff, small-G sweep, G ~ 0.007, the two differ by up to 2.6 %; at the
+    # paper's substrates by <= 1e-4, test_two_routes_agree)
+    big = G > 0.01 * G.max()
+    np.testing.assert_allclose(ds["G_fd"].values[big], G[big], rtol=5e-2)

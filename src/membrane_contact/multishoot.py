@@ -145,7 +145,22 @@ def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
 
 def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     """:func:`_newton_banded` with chord reuse (``jac``); where that ends unconverged (e.g. at a
-    round-off floor reached on another path), once more without reuse, from ``y``."""
+    round-off floor reached on another path), once more without reuse, from ``y``. A trial whose
+    compiled residual or Jacobian divides by zero (a degenerate segment of a trial state) counts
+    as a breakdown of that trial, not as an exception."""
+    F0, J0 = F, J
+
+    def F(yy):
+        try:
+            return F0(yy)
+        except ZeroDivisionError:
+            return BREAKDOWN, np.full(yy.shape[0], np.inf)
+
+    def J(yy, r, kl, ku):
+        try:
+            return J0(yy, r, kl, ku)
+        except ZeroDivisionError:
+            return False, np.zeros((kl + ku + 1, yy.shape[0])), 0
     out = _newton_banded(F, J, y, d, m, tol, max_iter, steps, jac)
     if out[0] == OK or jac is None:
         return out
@@ -1034,6 +1049,8 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     steps[y.size - m:] += _tail_steps(x_edge, h, n)
     st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter, steps=steps, jac=jac)
     out = np.zeros((n + 1, 4))
+    if st == BREAKDOWN:  # no state to evaluate (a degenerate trial)
+        return (st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, 0.0, 0.0, ())
     _, _, Pi, eta_edge = locked_ms_residual(y, *args, out)
     edge = locked_ms_edge(y, *args)
     return (st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, Pi, eta_edge,
