@@ -68,6 +68,37 @@ def physical_stop(where: str, profile, step: str, err: Exception | None = None,
     return None
 
 
+def adaptive_step(solve, guess_at, s_from, s_to, on_sub, floor, why):
+    """Solve at ``s_to`` (a pressure, pole height or contact extent) from the converged state at
+    ``s_from``: the step control of deflation, peel sweeps and the rigid paths.
+
+    ``solve(s, guess)`` returns a solution or raises :class:`SolveError`; ``guess_at(s)`` is the
+    predictor from the states so far. A numerical failure (``err.reason is None``) is retried at
+    half the distance from the last converged state (whose solution goes to ``on_sub(s, sol)``,
+    which must extend what ``guess_at`` sees) until the step is below ``floor``; then
+    ``why(s_last, s_failed, err)`` gives the error to raise (a physical reason,
+    :func:`physical_stop`). A physical stop raised by ``solve`` passes through. With no failure
+    this is exactly one ``solve(s_to, guess_at(s_to))``.
+    """
+    pending, last = [s_to], s_from
+    while True:
+        s = pending[-1]
+        try:
+            sol = solve(s, guess_at(s))
+        except SolveError as err:
+            if err.reason is not None:
+                raise
+            if abs(s - last) <= floor:
+                raise why(last, s, err) from err
+            pending.append(0.5 * (last + s))
+            continue
+        pending.pop()
+        last = s
+        if not pending:
+            return sol
+        on_sub(s, sol)
+
+
 @dataclass
 class PathPoint:
     """One state of a traced path and its kind."""

@@ -267,6 +267,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .continuation import LAM_LIMIT, physical_stop
+from .continuation import adaptive_step as _adaptive
 from .jit import njit
 from .newton import at_roundoff
 from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
@@ -580,34 +581,6 @@ def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None, typ=None)
         return z, it, res
     raise RigidError(f"{where}: Newton stopped after {it} iterations at {z} (residual "
                      f"{res:.3g}: {note})")
-
-
-def _adaptive(solve, guess_at, s_from, s_to, on_sub, floor, why):
-    """Solve at ``s_to`` (a pressure, pole height or contact extent) from the converged state at
-    ``s_from``: ``solve(s, guess)`` returns a solution or raises :class:`RigidError`,
-    ``guess_at(s)`` predicts from the states so far. A numerical failure is retried at half the
-    distance from the last converged state (whose solution goes to ``on_sub(s, sol)``, which
-    extends what ``guess_at`` sees) until the step is below ``floor``; then ``why(s_last,
-    s_failed, err)`` gives the error to raise. A physical stop raised by ``solve`` passes
-    through. With no failure this is exactly one ``solve(s_to, guess_at(s_to))``.
-    """
-    pending, last = [s_to], s_from
-    while True:
-        s = pending[-1]
-        try:
-            sol = solve(s, guess_at(s))
-        except RigidError as err:
-            if err.reason is not None:
-                raise
-            if abs(s - last) <= floor:
-                raise why(last, s, err) from err
-            pending.append(0.5 * (last + s))
-            continue
-        pending.pop()
-        last = s
-        if not pending:
-            return sol
-        on_sub(s, sol)
 
 
 def _typ_p(z, j):

@@ -23,7 +23,7 @@ physical reason carries its code in ``err.reason`` (:data:`membrane_contact.type
 records its smallest principal stress ``t_min``: a compressive state (``t_min < 0``) is flagged,
 not stopped; a run stops with ``compressive_stress`` only where its next state cannot be solved
 and the last converged one is compressive. Deflation and peel sweeps halve a failed step (down to
-:data:`DP_FLOOR` of the run's scale, :func:`_adaptive`) before they stop.
+:data:`DP_FLOOR` of the run's scale, :func:`~.continuation.adaptive_step`) before they stop.
 """
 from __future__ import annotations
 
@@ -36,7 +36,8 @@ import numpy as np
 
 from . import datasets, rigid
 from .adhesive import AdhesiveSolver, parent_of
-from .continuation import cap_guess, min_principal_stress, physical_stop, trace_inflation
+from .continuation import (adaptive_step as _adaptive, cap_guess, min_principal_stress,
+                           physical_stop, trace_inflation)
 from .locked import LockedMap
 from .peel import PeelSolver
 from .solvers import MembraneSolver
@@ -107,33 +108,6 @@ def _substeps(p_from: float, p_to: float, dp_max: float) -> np.ndarray:
 
 
 DP_FLOOR = 1e-6  #: adaptive steps: the smallest step, relative to the run's scale (p or x*)
-
-
-def _adaptive(solve, guess_at, s_from, s_to, on_sub, floor, why):
-    """Solve at ``s_to`` from the converged state at ``s_from`` (a pressure or a contact extent).
-
-    ``solve(s, guess)`` returns a solution or raises :class:`SolveError`; ``guess_at(s)`` is the
-    predictor from the states so far. A failed step is retried at half the distance (the
-    intermediate states are handed to ``on_sub(s, solution)``, which must extend what
-    ``guess_at`` sees) until it is below ``floor``; then ``why(s_last, s_failed, err)`` gives the
-    error to raise (a physical reason, :func:`membrane_contact.continuation.physical_stop`). With
-    no failure this is exactly one ``solve(s_to, guess_at(s_to))``.
-    """
-    pending, last = [s_to], s_from
-    while True:
-        s = pending[-1]
-        try:
-            sol = solve(s, guess_at(s))
-        except SolveError as err:
-            if abs(s - last) <= floor:
-                raise why(last, s, err) from err
-            pending.append(0.5 * (last + s))
-            continue
-        pending.pop()
-        last = s
-        if not pending:
-            return sol
-        on_sub(s, sol)
 
 
 def _why_stopped(case, stage, profile, step, what, edge_slope):
