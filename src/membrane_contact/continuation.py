@@ -296,6 +296,21 @@ def _stopped(solver, cur: State, p_max: float, remaining, p_end: float, n_step: 
     try:
         prof = solver.profile(cur)
     except SolveError:
-        return err
+        return _numerical(solver, cur, err)
     return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, t0={cur.t0:.6g})",
-                         err) or err
+                         err) or _numerical(solver, cur, err)
+
+
+def _numerical(solver, cur: State, err: SolveError) -> SolveError:
+    """The numerical failure ``err`` of a path, with what the user can do about it on a very stiff
+    frictionless substrate: there the penetration ``t0 - l`` is a few ulps of ``t0`` times the
+    contact zone's amplification (README, "Acceptance"), and the rigid model is the limit."""
+    case = solver.case
+    if case.contact != "frictionless" or not case.k >= STIFF_K or math.isinf(case.k):
+        return err
+    pen = cur.t0 - case.l
+    return SolveError(f"{err} [the path stopped at p={cur.p:.6g} with a penetration t0 - l = "
+                      f"{pen:.3g} on k={case.k:g}: the residual floor of the pole height there "
+                      f"is above residual_tol; a finer grid (solver.n = 200-400 finished some "
+                      f"such cases, not all) or the rigid substrate (k: .inf, penetration 0) "
+                      f"may go on]")
