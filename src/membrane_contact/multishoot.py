@@ -699,26 +699,35 @@ def _locked_params(y, seg, kind, pf, xf):
 
 
 @njit(cache=True)
-def _locked_map(y, seg, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa,
-                mf, txs, tss, npts, n, x0, msub, out):
-    """Segment ``seg``: ``(status, eta, Y, Pi, [tail results])``; the last segment includes the
-    edge and the outer zone. NODE/SIDE write the trial interval of the carried ``(x*, s)``."""
+def _locked_start(y, seg, kind, pf, xf, coef, R, xa, mf, txs, tss, npts):
+    """Start of segment ``seg`` of a locked-zone state: ``(ok, t0, p, x_edge, s, mm, mode, eta,
+    Y)``. NODE/SIDE write the trial interval of the carried ``(x*, s)`` into the locked map
+    (``mm`` intervals then, ``mode`` 0); FIXED uses the map as it is (mode 1). ``ok`` is False
+    where the carried edge lies inside the frozen map (no trial interval)."""
     t0, p, x_edge, s = _locked_params(y, seg, kind, pf, xf)
     m = 2 if kind == FIXED else 3
     if kind != FIXED:
         if x_edge <= xa[mf]:
-            return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return False, t0, p, x_edge, s, mf, 0, 0.0, 0.0
         set_trial(coef, R, xa, mf, txs, tss, npts, s, x_edge)
-        mm = mf + 1
-        mode = 0
+        mm, mode = mf + 1, 0
     else:
-        mm = mf
-        mode = 1
+        mm, mode = mf, 1
     if seg == 0:
-        eta, Y = 0.0, 0.0
-    else:
-        b = m + (2 + m) * (seg - 1)
-        eta, Y = y[b], y[b + 1]
+        return True, t0, p, x_edge, s, mm, mode, 0.0, 0.0
+    b = m + (2 + m) * (seg - 1)
+    return True, t0, p, x_edge, s, mm, mode, y[b], y[b + 1]
+
+
+@njit(cache=True)
+def _locked_map(y, seg, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa,
+                mf, txs, tss, npts, n, x0, msub, out):
+    """Segment ``seg``: ``(status, eta, Y, Pi, [tail results])``; the last segment includes the
+    edge and the outer zone. NODE/SIDE write the trial interval of the carried ``(x*, s)``."""
+    ok, t0, p, x_edge, s, mm, mode, eta, Y = _locked_start(y, seg, kind, pf, xf, coef, R, xa,
+                                                           mf, txs, tss, npts)
+    if not ok:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     last = seg == nseg - 1
     nfix = nseg - fr.shape[0]
     x_a = _seg_start(seg, jx, nfix, xK, fr, x_edge)
@@ -745,22 +754,10 @@ def locked_ms_edge(y, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef
     interval of ``y`` (NODE/SIDE)."""
     none = np.zeros((0, 4))
     seg = nseg - 1
-    t0, p, x_edge, s = _locked_params(y, seg, kind, pf, xf)
-    m = 2 if kind == FIXED else 3
-    if kind != FIXED:
-        if x_edge <= xa[mf]:
-            return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        set_trial(coef, R, xa, mf, txs, tss, npts, s, x_edge)
-        mm = mf + 1
-        mode = 0
-    else:
-        mm = mf
-        mode = 1
-    if seg == 0:
-        eta, Y = 0.0, 0.0
-    else:
-        b = m + (2 + m) * (seg - 1)
-        eta, Y = y[b], y[b + 1]
+    ok, t0, p, x_edge, s, mm, mode, eta, Y = _locked_start(y, seg, kind, pf, xf, coef, R, xa,
+                                                           mf, txs, tss, npts)
+    if not ok:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     x_a = _seg_start(seg, jx, nseg - fr.shape[0], xK, fr, x_edge)
     st, eta, Y, Pi = locked_segment(eta, Y, x_a, x_edge, t0, p, alpha, k, l, h, coef, R, xa, mm,
                                     x0, msub, none)
