@@ -94,3 +94,66 @@ def test_pole_height_difference_step(k, p, t0, expect):
     assert fd_step(1, z, k, l, 0) == pytest.approx(1e-7 * max(1.0, t0))  # no contact: unchanged
     assert fd_step(2, z, k, l, CONTACT_FRICTIONLESS) == pytest.approx(1e-7 * max(1.0, p))
 
+
+
+# ------------------------------------------------------------------------------------------------
+# k = 1e6 at beta = 1: cells of ~10-40 decay lengths, split at sub-step points (free_layout)
+
+
+def test_split_segments_take_the_steps_of_one_integration():
+    """A joint at a sub-step point inside a cell does not change the steps: integrating
+    [0, g] in one segment or in two, the second started from the first one's end, gives the
+    same state bit for bit (so the discrete solution does not depend on the layout)."""
+    from membrane_contact import multishoot as ms
+    c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "split")
+    sv = MembraneSolver(c, Settings())
+    lam0, p = 1.0585, 1.2
+    t0 = c.l + p / c.k
+    msub = 7
+    none = np.zeros((0, 4))
+    args = (lam0, t0, p, c.alpha, c.k, c.l, sv._contact, sv.nodes, sv.x0, msub, none)
+    for g_mid, g_end in ((3, 11), (9, 40), (14, 15)):
+        one = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_end, *args)
+        a = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_mid, *args)
+        b = ms.free_segment(a[1], a[2], a[3], a[4], g_mid, g_end, *args)
+        assert one[0] == a[0] == b[0] == 0
+        assert one[1:5] == b[1:5]
+
+
+def test_layout_bounds_every_contact_segment():
+    """Split cells: no segment on the contact zone spans more than SEGMENT_DECAYS decay
+    lengths at its cell's rate (but the pole's first sub-step, x = h / sqrt(msub), where the
+    growth is I0(lam x), not exponential); outside it the joints are the nodes."""
+    from membrane_contact import multishoot as ms
+    c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "layout")
+    sv = MembraneSolver(c, Settings())
+    n, msub, h = 100, 40, float(sv.nodes[0])
+    rates = np.full(n, 3000.0)  # lam h = 30 per cell
+    x_split = 0.2
+    g = ms.free_layout(sv.nodes, n, msub, 1, rates, x_split)
+    x = np.sqrt([ms.grid_u(sv.nodes, int(q), msub) for q in np.append(g, n * msub)])
+    inside = x[:-1] < x_split - h
+    one_step = np.diff(np.append(g, n * msub)) == 1  # a single sub-step cannot be split
+    assert np.all((np.diff(x) * 3000.0 <= ms.SEGMENT_DECAYS + 1e-9)[inside & ~one_step])
+    assert np.count_nonzero(inside & one_step & (np.diff(x) * 3000.0 > ms.SEGMENT_DECAYS)) <= 1
+    assert np.all(g[x[:-1] >= x_split + h] % msub == 0)  # nodes only beyond the zone
+    assert np.all(np.diff(g) > 0)
+
+
+@pytest.mark.parametrize("alpha,l", [(1.0, 0.3)])
+def test_k_1e6_unstretched_sheet_agrees_with_collocation(alpha, l):
+    """beta = 1 (no pre-stretch, a slack sheet near onset: lam h ~ 10-30 decay lengths per cell
+    at k = 1e6). These runs failed before the cells were split (the whole beta = 1 row of the
+    robustness map at k = 1e6)."""
+    c = Case(alpha, 1.0, 1e6, l, "frictionless", "k1e6b1")
+    s = Settings()
+    p = 1.5 * contact_onset(c, s)
+    sv = MembraneSolver(c, s)
+    pp = _listed(sv, p)
+    st, pr = pp.state, pp.profile
+    assert sv._stiff.max_segments > s.n  # cells were split
+    assert 0.0 < st.t0 - c.l < 2.0 * p / c.k
+    col = collocation.free_state(c, p, pr, tol=1e-9)
+    assert abs(col["t0"] - st.t0) <= 1e-6 * st.t0
+    assert abs(col["lam0"] - st.lam0) <= 1e-6 * st.lam0
+    assert abs(col["x_star"] - pr.x_star) <= 1e-6 * pr.x_star

@@ -32,6 +32,7 @@ DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its 
 FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
 STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
 PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
+ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 LAM0, T0, P = 0, 1, 2  #: the natural parameters of the corrector (indices of (lam0, t0, p))
 
 
@@ -206,12 +207,20 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
             if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
                 f = min(f, ds * cur.lam0 / abs(step[0]))
             guess = z(cur) + step * f
+            onset_step = False
             if (stiff_cap and trial == 0
                     and guess[1] > case.l + PENETRATION_BOUND * abs(guess[2]) / case.k):
                 # the secant of the free path runs deep into a stiff substrate: in contact the
                 # spring carries the pressure at the pole plus the membrane's push, k (t0 - l)
                 # = p + O(T curvature), a penetration of order p/k (1-2 p/k measured), not the
                 # free path's slope; predict p/k and land on the pressure
+                if cur.t0 < case.l < guess[1]:
+                    # from out of contact: land just past the onset. The contact zone grows
+                    # like sqrt(p - p_on) there (by many cells in one step of the free path's
+                    # length); the steps after it grow from this one (ds below)
+                    f_on = (case.l - cur.t0) / (guess[1] - cur.t0)
+                    guess = z(cur) + step * f * (f_on + ONSET_OVERSHOOT * (1.0 - f_on))
+                    onset_step = True
                 guess[1] = case.l + abs(guess[2]) / case.k
                 fix = P
             try:
@@ -247,6 +256,8 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         p_max = max(p_max, cur.p)
         # step control from the predictor error (method independent)
         err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
+        if onset_step:  # the short step into contact: the next ones grow from it
+            ds = dist(prev, cur)
         ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
         if ds_limit < math.inf:  # grow back towards a step that failed only slowly
             ds_limit *= 1.05

@@ -12,7 +12,11 @@ Segments and unknowns
 ---------------------
 The interval ``[0, 1/beta]`` (free and frictionless states) or the locked zone ``[0, x*]``
 (adhesive states) is cut at grid nodes into segments of ``cells`` cells, no longer than
-``SEGMENT_DECAYS`` decay lengths ``1/lam`` (at least one cell; :func:`segment_cells`). Each joint
+``SEGMENT_DECAYS`` decay lengths ``1/lam`` (at least one cell; :func:`segment_cells`). Where one
+cell is longer than that (``k = 1e6``: ``lam h`` up to ~40 at ``beta = 1``), the cells are split
+too: a frictionless contact zone at sub-step points of the cell grid (:func:`free_layout`, the
+steps taken do not depend on the joints), a locked zone into equal parts
+(:func:`locked_layout`). Each joint
 ``j`` carries the state ``z_j`` (free: ``(lam2, eta, lam1, T)`` of :mod:`~.integrator`; locked zone:
 ``(eta, Y = V/x^2)`` of :mod:`~.locked`) *and* a copy of the scalar unknowns ``S`` (parameters
 carried as constant states), so the Newton matrix of ``y = (S_0, [z_1, S_1], ..., [z_N-1, S_N-1])``
@@ -40,8 +44,10 @@ single shooting failed and ``lam / beta > GROWTH_FALLBACK``. The paper's cases (
 ``lam x* < 7``) keep single shooting: their numbers do not change. The solvers record the number of
 segments of each solve (dataset attribute ``shooting: single | multiple(<max segments>)``).
 
-Initial joint values come from the stored nodal profile of the neighbouring converged state
-(continuation moves in small steps); the converged nodal profile is stored for the output.
+Initial joint values come from the neighbouring converged state (continuation moves in small
+steps): its state at every sub-step point of the cell grid (:func:`free_dense`,
+interpolated in ``u`` and extrapolated along the secant of the last two states); the converged
+nodal profile is stored for the output.
 """
 from __future__ import annotations
 
@@ -276,14 +282,32 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
 
 
 @njit(cache=True)
-def free_segment(z0, z1, z2, z3, ja, jb, lam0, t0, p, alpha, k, l, contact, nodes, x0, msub,
+def grid_u(nodes, g, msub):
+    """``u = x^2`` of the sub-step point ``g`` of the cell grid: point ``g % msub`` of the
+    ``msub`` equal parts (in ``u``) of cell ``g // msub`` (cell ``i`` spans ``[x_{i-1}, x_i]``,
+    ``x_{-1} = 0``); ``g = i msub`` is the node ``x_{i-1}`` exactly."""
+    i = g // msub
+    m = g - i * msub
+    lo = nodes[i - 1] * nodes[i - 1] if i > 0 else 0.0
+    if m == 0:
+        return lo
+    hi = nodes[i] * nodes[i]
+    return lo + m * ((hi - lo) / msub)
+
+
+@njit(cache=True)
+def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, nodes, x0, msub,
                  out):
-    """RK4 in ``u`` from node ``ja`` (0: the pole series of ``(lam0, t0, p)`` at ``x0``) with the
-    state ``z`` to node ``jb``; ``msub`` sub-steps per cell, contact-edge events as in
-    :func:`~.integrator.shoot`. ``out`` ((n + 1, 4) or (0, 4)) receives ``(rho, eta, lam1, th)``
-    at the nodes. Returns ``(status, z0, z1, z2, z3, x_star, rho_star)`` (last edge crossing)."""
+    """RK4 in ``u`` from the sub-step point ``ga`` of the cell grid (:func:`grid_u`; ``0``: the
+    pole series of ``(lam0, t0, p)`` at ``x0``) with the state ``z`` to the point ``gb``: one RK4
+    step per sub-step (the first cell entered through the graded steps of
+    :func:`~.integrator.shoot`), split at contact-edge events as there, so the steps taken do not
+    depend on where the segments start (a joint is a sub-step point). ``out`` ((n + 1, 4) or
+    (0, 4)) receives ``(rho, eta, lam1, th)`` at the nodes reached. Returns ``(status, z0, z1, z2,
+    z3, x_star, rho_star)`` (last edge crossing). With ``msub = 1`` the points are the nodes and
+    the steps are the single shot's."""
     store = out.shape[0] > 0
-    if ja == 0:
+    if ga == 0:
         spring = contact == CONTACT_FRICTIONLESS and t0 > l
         q0 = p - k * (t0 - l) if spring else p
         rho, eta, lam1, th = pole_series(x0, lam0, t0, q0, alpha)
@@ -296,13 +320,13 @@ def free_segment(z0, z1, z2, z3, ja, jb, lam0, t0, p, alpha, k, l, contact, node
             out[0, 3] = 0.0
     else:
         spring = contact == CONTACT_FRICTIONLESS and z1 > l
-        u = nodes[ja - 1] * nodes[ja - 1]
+        u = grid_u(nodes, ga, msub)
     x_star = 0.0
     rho_star = 0.0
-    for i in range(ja, jb):
-        u_end = nodes[i] * nodes[i]
-        u_cell = u_end - (nodes[i - 1] * nodes[i - 1] if i > 0 else 0.0)
-        budget = 8 * msub + 200
+    for g in range(ga, gb):
+        i = g // msub
+        u_end = grid_u(nodes, g + 1, msub)
+        budget = 200
         while u < u_end:
             budget -= 1
             if budget < 0:
@@ -310,16 +334,15 @@ def free_segment(z0, z1, z2, z3, ja, jb, lam0, t0, p, alpha, k, l, contact, node
             H = u_end - u
             if i == 0 and H > u:
                 H = u
-            if msub > 1 and H > u_cell / msub:
-                H = u_cell / msub
             y0, y1, y2, y3 = rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
             if bad_state(y0, y1, y2, y3):
                 return BREAKDOWN, z0, z1, z2, z3, x_star, rho_star
             if contact == CONTACT_FRICTIONLESS:
-                ga = edge_event(0, z0, z1, l, 1.0)
-                gb = edge_event(0, y0, y1, l, 1.0)
-                if (ga > 0.0) != (gb > 0.0):
-                    hs = locate_event(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, 1.0, spring)
+                ga_ = edge_event(0, z0, z1, l, 1.0)
+                gb_ = edge_event(0, y0, y1, l, 1.0)
+                if (ga_ > 0.0) != (gb_ > 0.0):
+                    hs = locate_event(0, u, H, z0, z1, z2, z3, ga_, gb_, p, alpha, k, l, 1.0,
+                                      spring)
                     y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
                     y1 = l
                     H = hs
@@ -330,7 +353,7 @@ def free_segment(z0, z1, z2, z3, ja, jb, lam0, t0, p, alpha, k, l, contact, node
             u = u + H
             if abs(u - u_end) < 1e-14 * u_end:
                 u = u_end
-        if store:
+        if store and (g + 1) % msub == 0:
             x = nodes[i]
             out[i + 1, 0] = x * z0
             out[i + 1, 1] = z1
@@ -359,7 +382,7 @@ def _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0,
     else:
         b = 2 + 6 * (seg - 1)
         z0, z1, z2, z3 = y[b], y[b + 1], y[b + 2], y[b + 3]
-    jb = joints[seg + 1] if seg + 1 < nseg else n
+    jb = joints[seg + 1] if seg + 1 < nseg else n * msub
     return free_segment(z0, z1, z2, z3, joints[seg], jb, lam0, t0, p, alpha, k, l, contact,
                         nodes, x0, msub, out)
 
@@ -472,23 +495,113 @@ def _z_nodes(out, x):
     return z
 
 
-def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_iter, jac=None):
-    """Multiple-shooting solve of a free/frictionless state (``fix`` = 0: lam0, 1: t0, 2: p fixed) from
-    the scalar guess ``z = (lam0, t0, p)`` and the nodal profile ``prev_out`` of a neighbouring
-    state. Returns ``(status, z, iterations, residual, evals, nseg, out, x_star, rho_star)``."""
+def cell_rates(k, alpha, out, x, lam):
+    """Growth rate per material length on each cell ``i`` (``[x_{i-1}, x_i]``) of a neighbouring
+    state's nodal profile ``out``: the larger of :func:`local_rate` at its two ends, at least the
+    pole's ``lam`` (where a stretch is not tensile the pole's)."""
+    lam1 = out[:, 2].copy()
+    lam2 = np.empty_like(lam1)
+    lam2[0] = lam1[0]
+    lam2[1:] = out[1:, 0] / x[1:]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = local_rate(k, lam1, lam2, alpha)
+    r = np.where(np.isfinite(r), r, lam)
+    return np.maximum(lam, np.maximum(r[:-1], r[1:]))
+
+
+def free_layout(nodes, n, msub, cells, rates, x_split):
+    """Segment starts (sub-step points ``g`` of the cell grid, :func:`grid_u`; ``g = 0`` the pole)
+    of a free/frictionless state: a joint every ``cells`` nodes (:func:`segment_cells`), and,
+    on the cells below ``x_split`` (the contact zone, where a neighbour has one) that are longer
+    than ``SEGMENT_DECAYS`` decay lengths at their growth rate ``rates[i]``, joints at sub-step
+    points, each at most ``SEGMENT_DECAYS`` decay lengths past the one before (``k = 1e6`` at
+    ``beta = 1``: ``lam h ~ 40`` per cell; one segment amplifies by at most ``e^SEGMENT_DECAYS``
+    however stiff the substrate). Without such cells: the nodes ``0, cells, 2 cells, ...``."""
+    g = [0]
+    acc = 0.0
+    for i in range(n):
+        lo = nodes[i - 1] if i > 0 else 0.0
+        if i > 0 and i % cells == 0:
+            g.append(i * msub)
+            acc = 0.0
+        if lo < x_split and rates[i] * (nodes[i] - lo) > SEGMENT_DECAYS:
+            xa = lo
+            for m in range(1, msub + 1):
+                xb = math.sqrt(grid_u(nodes, i * msub + m, msub))
+                step = rates[i] * (xb - xa)
+                if acc + step > SEGMENT_DECAYS and acc > 0.0 and g[-1] != i * msub + m - 1:
+                    g.append(i * msub + m - 1)
+                    acc = 0.0
+                acc += step
+                xa = xb
+        else:
+            acc += rates[i] * (nodes[i] - lo) if lo < x_split else 0.0
+    return np.array(g, dtype=np.int64)
+
+
+@njit(cache=True)
+def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub):
+    """``(status, u, Z)``: the state ``z = (lam2, eta, lam1, T)`` of a solved state at every
+    sub-step point ``g = 1 .. n msub`` of the cell grid (``u = x^2``), each segment integrated
+    from its start (``y``, ``joints`` as in :func:`free_ms_residual`; a single shot: ``joints =
+    [0]``): the joint guesses of a neighbour (:func:`sample_guess`) resolve the contact zone's
+    edge layer and plateau, ``eta - l ~ p/k``, which the nodes alone do not (a guess off by more
+    than ``p/k`` there changes the spring force by more than the pressure)."""
+    N = n * msub
+    u = np.empty(N)
+    Z = np.empty((N, 4))
+    for seg in range(nseg):
+        lam0, t0, p = _free_params(y, seg, fix, fv)
+        ga = joints[seg]
+        gb = joints[seg + 1] if seg + 1 < nseg else N
+        if seg == 0:
+            z0 = z1 = z2 = z3 = 0.0
+        else:
+            b = 2 + 6 * (seg - 1)
+            z0, z1, z2, z3 = y[b], y[b + 1], y[b + 2], y[b + 3]
+        none = np.zeros((0, 4))
+        for g in range(ga, gb):
+            st, z0, z1, z2, z3, xs, rs = free_segment(z0, z1, z2, z3, g, g + 1, lam0, t0, p,
+                                                      alpha, k, l, contact, nodes, x0, msub,
+                                                      none)
+            if st != OK:
+                return st, u, Z
+            u[g] = grid_u(nodes, g + 1, msub)
+            Z[g, 0], Z[g, 1], Z[g, 2], Z[g, 3] = z0, z1, z2, z3
+    return OK, u, Z
+
+
+def sample_guess(samples, u):
+    """The state at ``u`` interpolated (linearly in ``u``) from ``samples = (u_s, z_s)``."""
+    us, zs = samples
+    return np.column_stack([np.interp(u, us, zs[:, c]) for c in range(4)])
+
+
+def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter, jac=None,
+               rates=None, x_split=0.0):
+    """Multiple-shooting solve of a free/frictionless state (``fix`` = 0: lam0, 1: t0, 2: p
+    fixed) from the scalar guess ``z = (lam0, t0, p)``; ``guess(u)`` gives the joint states
+    ``(N, 4)`` at ``u = x^2`` (a neighbouring state's, :func:`sample_guess`); ``rates`` and
+    ``x_split`` as in :func:`free_layout` (``None``: joints on nodes only). Returns ``(status,
+    z, iterations, residual, evals, nseg, out, x_star, rho_star, samples)``."""
     alpha, _beta, k, l, contact = case_args
     h = nodes[0]
     msub = substeps(lam, beta)
-    joints = joints_for(n, segment_cells(lam, h))
+    cells = segment_cells(lam, h)
+    if rates is None:
+        joints = joints_for(n, cells) * msub
+    else:
+        joints = free_layout(nodes, n, msub, cells, rates, x_split)
     nseg = joints.size
     x = np.concatenate([[0.0], nodes[:n]])
-    zn = _z_nodes(prev_out, x)
+    uj = np.array([grid_u(nodes, int(g), msub) for g in joints[1:]])
+    zj = guess(uj) if uj.size else np.zeros((0, 4))
     fv = z[fix]
     free = [j for j in range(3) if j != fix]  # the two scalar unknowns
     sc = (z[free[0]], z[free[1]])
     y = [sc[0], sc[1]]
-    for j in joints[1:]:
-        y.extend([*zn[j], sc[0], sc[1]])
+    for zq in zj:
+        y.extend([*zq, sc[0], sc[1]])
     y = np.array(y, dtype=float)
     none = np.zeros((0, 4))
     args = (fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub)
@@ -500,15 +613,17 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, prev_out, tol, max_it
     def J(yy, r, kl, ku):
         return free_ms_jacobian(yy, r, kl, ku, *args)
 
-    st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter,
-                                          steps=min(n, int(joints[1]) if nseg > 1 else n) * msub,
-                                          jac=jac)
+    # round-off floor: the RK4 steps of the longest segment
+    steps = int(np.max(np.diff(np.append(joints, n * msub))))
+    st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter, steps=steps, jac=jac)
     out = np.zeros((n + 1, 4))
     _, _, xs, rs = free_ms_residual(y, *args, out)
     zz = np.array(z, dtype=float)
     zz[free[0]], zz[free[1]] = y[0], y[1]
+    sd, us, Zs = free_dense(y, *args)
+    samples = (us, Zs) if sd == OK else None
     # shots in units of whole-interval integrations
-    return st, zz, it, res, evals / max(1, nseg) + it, nseg, out, xs, rs
+    return st, zz, it, res, evals / max(1, nseg) + it, nseg, out, xs, rs, samples
 
 
 # ----------------------------------------------------------------------------------------------
@@ -1082,6 +1197,7 @@ class StiffState:
         self.last_out = None
         self.last_x = 0.0
         self.last_z = None
+        self.last_samples = None  # free/frictionless: (u, z) at the nodes and joints
         self.older = None
         self.cache: dict = {}
         self.max_segments = 1
@@ -1091,11 +1207,13 @@ class StiffState:
         self.locked_cache: dict = {}  # locked zones: recent multiply shot states (locked_profile)
         self.by_edge: dict = {}  # locked zones: x* -> (nodes, edge) of the last state at that edge
 
-    def push(self, out, x_star, z):
-        """Store the nodal profile of a converged state (the one before it is kept as well)."""
+    def push(self, out, x_star, z, samples=None):
+        """Store the nodal profile of a converged state and its state samples
+        (:func:`free_dense`; the one before it is kept as well)."""
         if self.last_out is not None and self.last_z is not None:
-            self.older = (self.last_out, self.last_z)
+            self.older = (self.last_out, self.last_z, self.last_samples, self.last_x)
         self.last_out, self.last_x, self.last_z = out, x_star, np.array(z, dtype=float)
+        self.last_samples = samples
 
     def remember(self, key, value):
         self.cache[key] = value
@@ -1116,6 +1234,9 @@ class StiffState:
         return shooting_attr(self.max_segments)
 
 
+SPLIT_MARGIN = (2.0, 0.25)  # cells split up to x* + max(2 cells, 0.25 x*) of the neighbour
+
+
 def solve_free_dispatch(solver, fix, z):
     """``MembraneSolver._newton`` with the selection rule of the module docstring."""
     from .integrator import shoot
@@ -1123,6 +1244,7 @@ def solve_free_dispatch(solver, fix, z):
     if not (z[0] > 0.0 and dw_dlam1(float(z[0]), float(z[0]), c.alpha) > 0.0):
         return BREAKDOWN, z, 0, math.inf, 0  # a predictor with a non-tensile pole: no state
     lam = growth_rate(c.k, float(z[0]), c.alpha) if c.contact == "frictionless" else 0.0
+    x = np.concatenate([[0.0], solver.nodes[:s.n]])
     tried_single = False
     if not use_multiple(lam, rec.last_x, c.beta):
         st, zz, it, res, shots = solver._newton_single(fix, z)
@@ -1134,34 +1256,105 @@ def solve_free_dispatch(solver, fix, z):
                 r = shoot(zz[0], zz[1], zz[2], *solver._args(), solver.nodes, s.n, solver.x0,
                           False, out)
                 if r[0] == OK:
-                    rec.push(out, r[4], zz)
+                    rec.push(out, r[4], zz, _dense_single(solver, zz, lam))
             return st, zz, it, res, shots
         if not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return st, zz, it, res, shots
         failed = (st, zz, it, res, shots)
-    prev = rec.last_out
-    if prev is not None and rec.older is not None:  # secant extrapolation of the joint guesses
-        za, zb = rec.older[1], rec.last_z
-        dz = zb - za
-        dd = float(dz @ dz)
-        if dd > 0.0:
-            f = float((np.asarray(z, dtype=float) - zb) @ dz) / dd
-            prev = prev + max(-1.0, min(2.0, f)) * (prev - rec.older[0])
-    if prev is None:
+    last, x_prev = rec.last_samples, rec.last_x
+    if rec.last_out is None or last is None:
         prev = np.zeros((s.n + 1, 4))
         r = shoot(z[0], z[1], z[2], *solver._args(), solver.nodes, s.n, solver.x0, False, prev)
         if r[0] != OK:
             return failed if tried_single else solver._newton_single(fix, z)
-    st, zz, it, res, shots, nseg, out, xs, rs = solve_free(
-        fix, np.asarray(z, dtype=float), solver._args(), solver.nodes, s.n, solver.x0, lam,
-        c.beta, prev, s.residual_tol, s.newton_max_iter)
+        last, x_prev, prev_out = _dense_single(solver, z, lam), r[4], prev
+        if last is None:
+            return failed if tried_single else solver._newton_single(fix, z)
+    else:
+        prev_out = rec.last_out
+    guess = _secant_guess(rec, last, z)
+    # cells split on the neighbour's contact zone (frictionless, k >~ 1e5)
+    rates = cell_rates(c.k, c.alpha, prev_out, x, lam) if c.contact == "frictionless" else None
+    h = float(solver.nodes[0])
+    if rates is not None and np.any(rates * h > SEGMENT_DECAYS):
+        if x_prev == 0.0:  # a neighbour out of contact
+            guess = _plateau_capped(guess, c.l, float(z[2]), c.k)
+        # the contact zone of the guess (its edge moves by cells per step near the onset)
+        xg = x[1:][guess(x[1:] ** 2)[:, 1] >= c.l]
+        x_prev = max(x_prev, float(xg[-1]) if xg.size else 0.0)
+    for _attempt in range(2):
+        x_split = x_prev + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * x_prev)
+        st, zz, it, res, shots, nseg, out, xs, rs, samples = solve_free(
+            fix, np.asarray(z, dtype=float), solver._args(), solver.nodes, s.n, solver.x0, lam,
+            c.beta, guess, s.residual_tol, s.newton_max_iter, rates=rates, x_split=x_split)
+        # the edge left the split cells: solve again with them reaching past it
+        if not (st == OK and rates is not None and xs > x_split - h
+                and np.any(rates * h > SEGMENT_DECAYS)):
+            break
+        x_prev = xs
     if st != OK:
         return failed if tried_single else solver._newton_single(fix, z)
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
-    rec.push(out, xs, zz)
+    rec.push(out, xs, zz, samples)
     rec.remember((float(zz[0]), float(zz[1]), float(zz[2])), (out, xs, rs))
     return st, zz, it, res, int(round(shots))
+
+
+def _dense_single(solver, z, lam):
+    """:func:`free_dense` of the single shot of ``z = (lam0, t0, p)`` (None if it breaks down):
+    at the nodes, by the single shot's own steps, unless the cells will be split (``lam h >
+    SEGMENT_DECAYS``); then at the sub-step points (a contact zone inside the first cell has
+    no node; the sub-stepped shot departs from the single one there by its discretisation
+    error times at most ``e^(lam x*)``, ``x* < GROWTH_SWITCH / lam``)."""
+    c, s = solver.case, solver.settings
+    msub = substeps(lam, c.beta) if lam * float(solver.nodes[0]) > SEGMENT_DECAYS else 1
+    st, u, Z = free_dense(np.array([z[0], z[2]], dtype=float), 1, float(z[1]),
+                          np.zeros(1, dtype=np.int64), 1, s.n, c.alpha, c.k, c.l,
+                          solver._contact, solver.nodes, solver.x0, msub)
+    return (u, Z) if st == OK else None
+
+
+PLATEAU_BOUND = 10.0  #: a joint guess deeper than this many p/k into the substrate is capped
+
+
+def _plateau_capped(guess, l, p, k):
+    """Joint guesses on a very stiff frictionless substrate from a neighbour out of contact (the
+    first step into contact): where a guess sinks deeper than
+    ``PLATEAU_BOUND p/k`` into the substrate it is put on the plateau ``eta = l + p/k``, flat
+    (``T = th/x = 0``), where the spring carries the pressure. A guess from a neighbour out of
+    contact, extrapolated past the onset, runs through the substrate by far more than the
+    penetration (the spring force ``k (eta - l)`` then exceeds the pressure many times); the
+    plateau is what the contact zone of the new state looks like (PHYSICS.md sec. 7)."""
+    deep = l + PLATEAU_BOUND * abs(p) / k
+
+    def capped(u):
+        Z = guess(u)
+        sink = Z[:, 1] > deep
+        Z[sink, 1] = l + abs(p) / k
+        Z[sink, 3] = 0.0
+        return Z
+    return capped
+
+
+def _secant_guess(rec, last, z):
+    """Joint states at ``u`` for the scalar guess ``z``: the last converged state's samples,
+    extrapolated along the secant from the one before (the factor clipped to ``[-1, 2]``)
+    where both are in contact or both out of it."""
+    f = 0.0
+    older = rec.older[2] if rec.older is not None else None
+    # not across the contact onset: the heights of a state out of contact extrapolate to a
+    # penetration many times p/k (a spring force many times the pressure)
+    if older is not None and last is rec.last_samples and (rec.older[3] > 0.0) == (rec.last_x > 0.0):
+        dz = rec.last_z - rec.older[1]
+        dd = float(dz @ dz)
+        if dd > 0.0:
+            f = max(-1.0, min(2.0, float((np.asarray(z, dtype=float) - rec.last_z) @ dz) / dd))
+
+    def guess(u):
+        zb = sample_guess(last, u)
+        return zb + f * (zb - sample_guess(older, u)) if f != 0.0 else zb
+    return guess
 
 
 def _locked_arrays(lm, kind):
