@@ -38,14 +38,17 @@ def sample_cases(n=30, seed=12):
     return cases
 
 
-# Known open (issue 12), measured on this sample's n = 40 grid: stiff zones k ~ 2.5e4 ... 1e6 whose
-# frictionless path stalls at the round-off floor of the pole height (residual 1e-8 ... 1e-5:
-# the penetration p/k is ~1e-6 of t0) or whose adhesive march breaks down at a one-cell edge step
-# (the decay length sqrt(T/k) is a tenth of a cell). The n = 100 robustness map is the full
-# record (benchmarks/README.md). Every other case of the sample, stiff and rigid ones included,
-# must converge or stop for a physical reason.
-KNOWN_OPEN = {(0.149, 2.305, 0.349), (0.483, 2.095, 0.846), (0.393, 2.056, 0.813),
-              (0.874, 2.803, 0.884), (0.0, 3.0, 1.0)}
+# Known open (issue 12), measured on this sample's n = 40 grid (at the map's n = 100 all of these
+# stages converge or stop for a reason): three adhesive marches at k ~ 4e5 ... 1e6 break down at a
+# one-cell edge step (the decay length sqrt(T/k) is a tenth of a cell and the march steps x* by
+# whole cells), and two frictionless paths, (0, 3, 1e6, 1) at its onset and (0.874, 2.803,
+# 4.3e4, 0.884) at p ~ 84, stall with residuals 1e-9 ... 1e-6 on that coarse grid. (The case
+# (0.393, 2.056, 2.5e4, 0.813), listed before, passes now and must.) The n = 100 robustness map
+# is the full record (benchmarks/README.md).
+# Every other case of the sample, stiff and rigid ones included, must converge or stop for a
+# physical reason.
+KNOWN_OPEN = {(0.149, 2.305, 0.349), (0.483, 2.095, 0.846), (0.874, 2.803, 0.884),
+              (0.0, 3.0, 1.0)}
 STIFF = 1e4  # the known-open cases all have k above this
 
 

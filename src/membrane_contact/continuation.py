@@ -321,7 +321,7 @@ def _numerical(solver, cur: State, err: SolveError) -> SolveError:
         return err
     pen = cur.t0 - case.l
     return SolveError(f"{err} [the path stopped at p={cur.p:.6g} with a penetration t0 - l = "
-                      f"{pen:.3g} on k={case.k:g}: the residual floor of the pole height there "
-                      f"is above residual_tol; a finer grid (solver.n = 200-400 finished some "
-                      f"such cases, not all) or the rigid substrate (k: .inf, penetration 0) "
-                      f"may go on]")
+                      f"{pen:.3g} on k={case.k:g}: the residual there stays above residual_tol "
+                      f"(the penetration is a few ulps of t0 times the contact zone's "
+                      f"amplification); a finer grid (solver.n) or the rigid substrate "
+                      f"(k: .inf, penetration 0) may go on]")
