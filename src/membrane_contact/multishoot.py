@@ -509,6 +509,7 @@ def cell_rates(k, alpha, out, x, lam):
     return np.maximum(lam, np.maximum(r[:-1], r[1:]))
 
 
+@njit(cache=True)
 def free_layout(nodes, n, msub, cells, rates, x_split):
     """Segment starts (sub-step points ``g`` of the cell grid, :func:`grid_u`; ``g = 0`` the pole)
     of a free/frictionless state: a joint every ``cells`` nodes (:func:`segment_cells`), and,
@@ -516,27 +517,32 @@ def free_layout(nodes, n, msub, cells, rates, x_split):
     than ``SEGMENT_DECAYS`` decay lengths at their growth rate ``rates[i]``, joints at sub-step
     points, each at most ``SEGMENT_DECAYS`` decay lengths past the one before (``k = 1e6`` at
     ``beta = 1``: ``lam h ~ 40`` per cell; one segment amplifies by at most ``e^SEGMENT_DECAYS``
-    however stiff the substrate). Without such cells: the nodes ``0, cells, 2 cells, ...``."""
-    g = [0]
+    however stiff the substrate; a single sub-step, the pole's first, may be longer). Without
+    such cells: the nodes ``0, cells, 2 cells, ...``."""
+    g = np.empty(n * msub + 1, dtype=np.int64)
+    g[0] = 0
+    ng = 1
     acc = 0.0
     for i in range(n):
         lo = nodes[i - 1] if i > 0 else 0.0
         if i > 0 and i % cells == 0:
-            g.append(i * msub)
+            g[ng] = i * msub
+            ng += 1
             acc = 0.0
         if lo < x_split and rates[i] * (nodes[i] - lo) > SEGMENT_DECAYS:
             xa = lo
             for m in range(1, msub + 1):
                 xb = math.sqrt(grid_u(nodes, i * msub + m, msub))
                 step = rates[i] * (xb - xa)
-                if acc + step > SEGMENT_DECAYS and acc > 0.0 and g[-1] != i * msub + m - 1:
-                    g.append(i * msub + m - 1)
+                if acc + step > SEGMENT_DECAYS and acc > 0.0 and g[ng - 1] != i * msub + m - 1:
+                    g[ng] = i * msub + m - 1
+                    ng += 1
                     acc = 0.0
                 acc += step
                 xa = xb
-        else:
-            acc += rates[i] * (nodes[i] - lo) if lo < x_split else 0.0
-    return np.array(g, dtype=np.int64)
+        elif lo < x_split:
+            acc += rates[i] * (nodes[i] - lo)
+    return g[:ng].copy()
 
 
 @njit(cache=True)
@@ -550,6 +556,7 @@ def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msu
     N = n * msub
     u = np.empty(N)
     Z = np.empty((N, 4))
+    none = np.zeros((0, 4))
     for seg in range(nseg):
         lam0, t0, p = _free_params(y, seg, fix, fv)
         ga = joints[seg]
@@ -559,7 +566,6 @@ def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msu
         else:
             b = 2 + 6 * (seg - 1)
             z0, z1, z2, z3 = y[b], y[b + 1], y[b + 2], y[b + 3]
-        none = np.zeros((0, 4))
         for g in range(ga, gb):
             st, z0, z1, z2, z3, xs, rs = free_segment(z0, z1, z2, z3, g, g + 1, lam0, t0, p,
                                                       alpha, k, l, contact, nodes, x0, msub,
