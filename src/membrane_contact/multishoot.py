@@ -599,7 +599,6 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
     else:
         joints = free_layout(nodes, n, msub, cells, rates, x_split)
     nseg = joints.size
-    x = np.concatenate([[0.0], nodes[:n]])
     uj = np.array([grid_u(nodes, int(g), msub) for g in joints[1:]])
     zj = guess(uj) if uj.size else np.zeros((0, 4))
     fv = z[fix]
