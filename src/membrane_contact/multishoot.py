@@ -484,17 +484,6 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
     return True, ab, evals
 
 
-def _z_nodes(out, x):
-    """Free-state variables ``(lam2, eta, lam1, T)`` at the nodes from ``(rho, eta, lam1, th)``."""
-    z = np.empty_like(out)
-    z[1:, 0] = out[1:, 0] / x[1:]
-    z[1:, 1] = out[1:, 1]
-    z[1:, 2] = out[1:, 2]
-    z[1:, 3] = out[1:, 3] / x[1:]
-    z[0] = (out[0, 2], out[0, 1], out[0, 2], 0.0)
-    return z
-
-
 def cell_rates(k, alpha, out, x, lam):
     """Growth rate per material length on each cell ``i`` (``[x_{i-1}, x_i]``) of a neighbouring
     state's nodal profile ``out``: the larger of :func:`local_rate` at its two ends, at least the
@@ -594,10 +583,9 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
     h = nodes[0]
     msub = substeps(lam, beta)
     cells = segment_cells(lam, h)
-    if rates is None:
-        joints = joints_for(n, cells) * msub
-    else:
-        joints = free_layout(nodes, n, msub, cells, rates, x_split)
+    if rates is None:  # no contact zone to split: joints on the nodes
+        rates, x_split = np.zeros(n), 0.0
+    joints = free_layout(nodes, n, msub, cells, rates, x_split)
     nseg = joints.size
     uj = np.array([grid_u(nodes, int(g), msub) for g in joints[1:]])
     zj = guess(uj) if uj.size else np.zeros((0, 4))
