@@ -52,12 +52,13 @@ def reason_of(err: BaseException) -> str:
 
 def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=STAGES,
              p_deflate=P_DEFLATE, p_peel=P_PEEL, n_extent=N_EXTENT):
-    """Run the stages of one case. Returns ``{stage: (outcome, reason, message, seconds)}``;
-    the contact onset is part of the first stage's time."""
+    """Run the stages of one case. Returns ``{stage: (outcome, reason, message, seconds, states)}``;
+    the contact onset is part of the first stage's time. ``states`` is the number of states the
+    stage returned (path steps, or admissible peel points), 0 if it stopped."""
     from membrane_contact import contact_onset, deflate, inflate, peel_sweep
 
     s = settings or Settings()
-    out = {}
+    out, states = {}, {}
     fr = Case(alpha, beta, k, l, "frictionless", f"rob_a{alpha}_b{beta}_k{k}_l{l}")
     adh = Case(alpha, beta, k, l, "adhesive", fr.name + "_adh")
     state = {}
@@ -67,6 +68,7 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=STAGES,
         try:
             value = fun()
             out[name] = ("ok", "", "", time.perf_counter() - tic)
+            states[name] = states_of(value)
             return value
         except SolveError as err:
             code = reason_of(err)
@@ -100,7 +102,15 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=STAGES,
             stage(name, lambda: peel_sweep(parent, s, [f * p_on for f in p_peel], n_extent))
     if "adhesive" not in stages:
         out.pop("adhesive", None)
-    return out
+    return {st: (*r, states.get(st, 0)) for st, r in out.items()}
+
+
+def states_of(ds) -> int:
+    """States in a stage's dataset: the path's steps, or the sweep's admissible points."""
+    for dim in ("step", "point"):
+        if dim in ds.sizes:
+            return int(ds.sizes[dim])
+    return 0
 
 
 def _one(args):
@@ -150,10 +160,11 @@ def to_dataset(results):
     reason = np.full((nc, ns), "", dtype=object)
     message = np.full((nc, ns), "", dtype=object)
     seconds = np.zeros((nc, ns))
+    count = np.zeros((nc, ns), dtype=int)
     for i, (_, r) in enumerate(results):
         for j, st in enumerate(STAGES):
-            o, c, m, t = r.get(st, ("skipped", "", "", 0.0))
-            outcome[i, j], reason[i, j], message[i, j], seconds[i, j] = o, c, m, t
+            o, c, m, t, q = r.get(st, ("skipped", "", "", 0.0, 0))
+            outcome[i, j], reason[i, j], message[i, j], seconds[i, j], count[i, j] = o, c, m, t, q
     par = np.array([c for c, _ in results], dtype=float)
     return xr.Dataset(
         {"alpha": ("case", par[:, 0]), "beta": ("case", par[:, 1]), "k": ("case", par[:, 2]),
@@ -161,7 +172,9 @@ def to_dataset(results):
          "outcome": (("case", "stage"), outcome.astype(str)),
          "reason": (("case", "stage"), reason.astype(str)),
          "message": (("case", "stage"), message.astype(str)),
-         "time": (("case", "stage"), seconds, {"units": "s"})},
+         "time": (("case", "stage"), seconds, {"units": "s"}),
+         "states": (("case", "stage"), count,
+                    {"units": "1", "long_name": "states returned (0: the stage stopped)"})},
         coords={"case": np.arange(nc), "stage": list(STAGES)},
         attrs={"title": "robustness map (benchmarks/robustness.py)",
                "p_frictionless": P_FRICTIONLESS, "p_adhesive": P_ADHESIVE,
@@ -171,17 +184,23 @@ def to_dataset(results):
 def summary(ds) -> str:
     import numpy as np
 
-    lines = ["| stage | ok | stopped (reason: count) | failed | skipped | median time | max time |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| stage | ok | stopped (reason: count) | failed | skipped | median time | max time "
+             "| per state, k >= 1e3 finished: median / max |",
+             "|---|---|---|---|---|---|---|---|"]
     for st in STAGES:
         o = ds["outcome"].sel(stage=st).values
         rs = ds["reason"].sel(stage=st).values
         t = ds["time"].sel(stage=st).values[o != "skipped"]
+        done = (o == "ok") & (ds["k"].values >= 1e3) & (ds["states"].sel(stage=st).values > 0)
+        per = (ds["time"].sel(stage=st).values[done]
+               / ds["states"].sel(stage=st).values[done]) if "states" in ds else np.zeros(0)
         codes = sorted(set(rs[o == "stopped"]))
         stopped = ", ".join(f"{c}: {int(np.sum((o == 'stopped') & (rs == c)))}" for c in codes)
         lines.append(f"| {st} | {int(np.sum(o == 'ok'))} | {stopped or '-'} | "
                      f"{int(np.sum(o == 'failed'))} | {int(np.sum(o == 'skipped'))} | "
-                     f"{np.median(t) if t.size else 0:.2f} s | {t.max() if t.size else 0:.2f} s |")
+                     f"{np.median(t) if t.size else 0:.2f} s | {t.max() if t.size else 0:.2f} s | "
+                     + (f"{1e3 * np.median(per):.1f} ms / {1e3 * per.max():.1f} ms |"
+                        if per.size else "- |"))
     return "\n".join(lines) + "\n"
 
 

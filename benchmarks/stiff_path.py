@@ -5,7 +5,8 @@
 For three cases (beta = 1 slack sheets, whose grid cells are 10-36 decay lengths long, and a
 pre-stretched one) the path is traced to 2 p_onset (default settings, n = 100); the wall time
 between accepted states in contact (failed trials included) is reported: median and max per
-state, and the sum. Prints a markdown table.
+state, and the sum (after an untimed warm-up path that loads the compiled kernels). Prints a
+markdown table.
 """
 from __future__ import annotations
 
@@ -27,6 +28,10 @@ CASES = ((1.0, 1.0, 0.3), (0.3, 3.0, 0.3), (0.0, 1.0, 0.1))  # (alpha, beta, l)
 
 
 def main():
+    # untimed: load (or compile) the kernels on a short path into contact
+    a, b, l = CASES[0]
+    warm = Case(a, b, 1e6, l, "frictionless", "warm-up")
+    trace_inflation(MembraneSolver(warm, Settings()), [1.2 * contact_onset(warm, Settings())])
     print("| alpha | beta | l | states in contact | median / max per state | path total |")
     print("|---|---|---|---|---|---|")
     for a, b, l in CASES:

@@ -304,7 +304,7 @@ def test_one_segment_is_the_single_shot():
     a, b = np.zeros((101, 4)), np.zeros((101, 4))
     r = itg.shoot(st.lam0, st.t0, st.p, *sv._args(), sv.nodes, 100, sv.x0, False, a)
     q = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, 100, st.lam0, st.t0, st.p, c.alpha, c.k, c.l,
-                        sv._contact, sv.nodes, sv.x0, 1, b)
+                        sv._contact, sv.nodes, sv.x0, ms.cell_grid(100, 1), b)
     assert r[0] == q[0] == 0 and np.array_equal(a, b) and r[4] == q[5]
     ds = inflate(ADH, Settings(n=100), [3.477], log=quiet)
     lm = LockedMap.from_dataset(ds)
@@ -346,11 +346,14 @@ def test_stiff_frictionless_agrees_with_collocation(alpha, beta, l):
 
 def test_stiff_frictionless_converges_at_fourth_order():
     """k = 1e4: the sub-stepped segments refine with the grid; the n -> 2n differences of lam0
-    fall by more than 8 (observed order > 3; about 3.6 and 4.1)."""
+    fall by more than 8 (observed order > 3) from n = 200 on: 1.3e-10 -> 6.5e-12 (order 4.3)
+    for 200 -> 400 -> 800. From n = 100 the first ratio is 7.1: sub-steps on the contact zone
+    only, the free zone's error (one step per cell) and the contact zone's partly cancel at
+    n = 100 (lam0 is off by 9e-10 there, against 4e-9 with sub-steps on every cell)."""
     c = Case(0.1, 1.0, 1e4, 0.5, "frictionless", "stiff-order")
-    lam = [listed(MembraneSolver(c, Settings(n=n)), [6.0])[0].lam0 for n in (100, 200, 400)]
-    d1, d2 = abs(lam[0] - lam[1]), abs(lam[1] - lam[2])
-    assert d2 < d1 / 8.0 and d1 < 1e-8
+    lam = [listed(MembraneSolver(c, Settings(n=n)), [6.0])[0].lam0 for n in (100, 200, 400, 800)]
+    d = np.abs(np.diff(lam))
+    assert d[2] < d[1] / 8.0 and d[0] < 1e-8 and d[1] < d[0]
 
 
 def test_stiff_adhesive_agrees_with_collocation():

@@ -78,7 +78,7 @@ def test_reason_codes_are_a_small_named_set():
 def test_every_stage_converges_or_stops_for_a_physical_reason(case):
     out = robustness.run_case(*case, settings=SETTINGS)
     assert set(out) == set(robustness.STAGES)
-    for stage, (outcome, reason, message, _t) in out.items():
+    for stage, (outcome, reason, message, _t, _states) in out.items():
         assert outcome in ("ok", "stopped", "skipped"), (stage, message)
         if outcome == "stopped":
             assert reason in types.REASONS, (stage, message)

@@ -109,15 +109,33 @@ def test_split_segments_take_the_steps_of_one_integration():
     sv = MembraneSolver(c, Settings())
     lam0, p = 1.0585, 1.2
     t0 = c.l + p / c.k
-    msub = 7
     none = np.zeros((0, 4))
-    args = (lam0, t0, p, c.alpha, c.k, c.l, sv._contact, sv.nodes, sv.x0, msub, none)
-    for g_mid, g_end in ((3, 11), (9, 40), (14, 15)):
-        one = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_end, *args)
-        a = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_mid, *args)
-        b = ms.free_segment(a[1], a[2], a[3], a[4], g_mid, g_end, *args)
-        assert one[0] == a[0] == b[0] == 0
-        assert one[1:5] == b[1:5]
+    # 7 sub-steps on every cell, and on the cells below x = 0.1 only (one on the others)
+    for gs in (ms.cell_grid(100, 7), ms.cell_grid(100, 7, 0.1, sv.nodes)):
+        args = (lam0, t0, p, c.alpha, c.k, c.l, sv._contact, sv.nodes, sv.x0, gs, none)
+        for g_mid, g_end in ((3, 11), (9, 40), (14, 15), (60, 100)):
+            one = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_end, *args)
+            a = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_mid, *args)
+            b = ms.free_segment(a[1], a[2], a[3], a[4], g_mid, g_end, *args)
+            assert one[0] == a[0] == b[0] == 0
+            assert one[1:5] == b[1:5]
+
+
+def test_cell_grid_puts_sub_steps_on_the_contact_zone_only():
+    """cell_grid: msub equal parts (in u = x^2) of each cell starting below x_sub, the node
+    itself elsewhere; every node is a grid point (x_{i-1} at gs[i])."""
+    from membrane_contact import multishoot as ms
+    sv = MembraneSolver(Case(1.0, 1.0, 1e6, 0.3, "frictionless", "grid"), Settings())
+    n = 100
+    gs = ms.cell_grid(n, 5, 0.2, sv.nodes)
+    per = np.diff(gs)
+    lo = np.concatenate([[0.0], sv.nodes[:n - 1]])
+    assert np.all(per[lo < 0.2] == 5) and np.all(per[lo >= 0.2] == 1)
+    u = np.array([ms.grid_u(sv.nodes, g, gs) for g in range(gs[-1] + 1)])
+    assert np.all(np.diff(u) > 0)
+    assert np.allclose(u[gs[1:]], sv.nodes[:n] ** 2, rtol=0, atol=1e-15)
+    i = 3  # a split cell: equal parts in u
+    assert np.allclose(np.diff(u[gs[i]:gs[i + 1] + 1]), (sv.nodes[i] ** 2 - sv.nodes[i - 1] ** 2) / 5)
 
 
 def test_layout_bounds_every_contact_segment():
@@ -130,13 +148,14 @@ def test_layout_bounds_every_contact_segment():
     n, msub, h = 100, 40, float(sv.nodes[0])
     rates = np.full(n, 3000.0)  # lam h = 30 per cell
     x_split = 0.2
-    g = ms.free_layout(sv.nodes, n, msub, 1, rates, x_split)
-    x = np.sqrt([ms.grid_u(sv.nodes, int(q), msub) for q in np.append(g, n * msub)])
+    gs = ms.cell_grid(n, msub, x_split, sv.nodes)
+    g = ms.free_layout(sv.nodes, n, gs, 1, rates, x_split)
+    x = np.sqrt([ms.grid_u(sv.nodes, int(q), gs) for q in np.append(g, gs[n])])
     inside = x[:-1] < x_split - h
-    one_step = np.diff(np.append(g, n * msub)) == 1  # a single sub-step cannot be split
+    one_step = np.diff(np.append(g, gs[n])) == 1  # a single sub-step cannot be split
     assert np.all((np.diff(x) * 3000.0 <= ms.SEGMENT_DECAYS + 1e-9)[inside & ~one_step])
     assert np.count_nonzero(inside & one_step & (np.diff(x) * 3000.0 > ms.SEGMENT_DECAYS)) <= 1
-    assert np.all(g[x[:-1] >= x_split + h] % msub == 0)  # nodes only beyond the zone
+    assert np.all(np.isin(g[x[:-1] >= x_split + h], gs))  # nodes only beyond the zone
     assert np.all(np.diff(g) > 0)
 
 

@@ -34,7 +34,13 @@ sides, the same contact-edge event splitting), with ``msub`` sub-steps per cell
 default spacing, so a sub-step is at most ``SUBSTEP_DECAY`` decay lengths at ``n = 100`` and the
 sub-steps refine with the grid (the scheme stays fourth order under refinement of ``n``). With one
 segment and ``msub = 1`` a segment kernel takes exactly the steps of the single shot
-(tests/test_hard_cases.py checks bitwise equality).
+(tests/test_hard_cases.py checks bitwise equality). A frictionless state sub-steps only the cells
+of its contact zone and a margin (those starting below ``x* + max(2 h, x*/4)``,
+:func:`cell_grid`); off the substrate the equations are not stiff and one step per cell, the
+single shot's, is as accurate as elsewhere in the package (at ``k = 1e6``, ``beta = 1`` this cuts
+the steps of a whole-interval integration 4-fold). The refined cells are those of the state's own
+``x*``: a state solved with other cells refined is solved again (the discrete solution does not
+depend on the path that led to it).
 
 Selection (:func:`use_multiple`)
 --------------------------------
@@ -52,6 +58,7 @@ nodal profile is stored for the output.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 
@@ -66,11 +73,14 @@ from .types import BREAKDOWN, NOT_CONVERGED, OK
 GROWTH_SWITCH = 8.0  # lam * x*: e^8 ~ 3e3 amplification, single shooting still reaches 1e-12
 GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried by multiple
 SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= e^4 per segment)
+STIFF_SINGLE = 100.0  # lam / beta (k >~ 1e4) above which a single shot gets SINGLE_TRY_ITER
+SINGLE_TRY_ITER = 12  # Newton iterations (a converging free state takes 3-9 at k = 1e6)
 DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
 MS_ROUNDOFF_CAP = 1e3  # round-off acceptance only below this many tol (the floor test with
 # ``steps`` RK4 steps per segment is loose: a larger cap accepts states the chord could still improve)
+FLOOR_HALVINGS = 4  # line-search halvings below MS_ROUNDOFF_CAP tol (30 above it)
 STALLS = 3  # fresh-Jacobian steps in the noise floor after which a state is accepted
 MAX_REBUILDS = 12  # Jacobians per solve; a converging Newton needs ~6 (a failed trial stops early)
 EDGE_DECAYS = (1.0, 0.3)  # locked zones: joints this many decay lengths before the edge
@@ -168,7 +178,7 @@ def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
         except ZeroDivisionError:
             return False, np.zeros((kl + ku + 1, yy.shape[0])), 0
     out = _newton_banded(F, J, y, d, m, tol, max_iter, steps, jac)
-    if out[0] == OK or jac is None:
+    if out[0] == OK or jac is None or not jac.get("chords"):  # no chord step: the same again
         return out
     jac["ab"] = None
     again = _newton_banded(F, J, y, d, m, tol, max_iter, steps, None)
@@ -203,6 +213,8 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
         if old is not None and old.shape == (kl + ku + 1, y.shape[0]):
             ab = old
     fresh = False
+    if jac is not None:
+        jac["chords"] = 0  # chord steps taken (kept Jacobian)
     stalls = 0  # consecutive fresh-Jacobian steps that failed to halve a residual below the cap
     rebuilds = 0
     for it in range(max_iter):
@@ -222,6 +234,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                     rn = float(np.max(np.abs(rt)))
                     if rn < CHORD_RATE * res or rn < tol:
                         y, r, res = y + dy, rt, rn
+                        jac["chords"] += 1
                         continue
                 if _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps):
                     if jac is not None:
@@ -246,7 +259,8 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
         if not np.all(np.isfinite(dy)):
             return NOT_CONVERGED, y, it, res, evals
         s = 1.0
-        for _ in range(30):
+        # at the noise floor a shorter step does not help: a few halvings, then the floor test
+        for _ in range(FLOOR_HALVINGS if res < MS_ROUNDOFF_CAP * tol else 30):
             yt = y + s * dy
             stt, rt = F(yt)
             evals += 1
@@ -281,22 +295,43 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
 # free and frictionless states: segment kernel (integrator.shoot from node ja to node jb)
 
 
+def cell_grid(n, msub, x_sub=math.inf, nodes=None):
+    """``gs`` (n + 1,) of the cell grid: cell ``i`` (``[x_{i-1}, x_i]``, ``x_{-1} = 0``) has the
+    sub-step points ``gs[i] .. gs[i+1] - 1`` (``gs[i]`` is the node ``x_{i-1}``), ``msub`` of
+    them on the cells that start below ``x_sub``, one on the others (the free zone of a stiff
+    state, where the single shot's steps are the right ones); ``gs[n]`` is the last node."""
+    per = np.full(n, msub, dtype=np.int64)
+    if x_sub < math.inf:
+        lo = np.concatenate([[0.0], nodes[:n - 1]])
+        per[lo >= x_sub] = 1
+    return np.concatenate([[0], np.cumsum(per)]).astype(np.int64)
+
+
 @njit(cache=True)
-def grid_u(nodes, g, msub):
-    """``u = x^2`` of the sub-step point ``g`` of the cell grid: point ``g % msub`` of the
-    ``msub`` equal parts (in ``u``) of cell ``g // msub`` (cell ``i`` spans ``[x_{i-1}, x_i]``,
-    ``x_{-1} = 0``); ``g = i msub`` is the node ``x_{i-1}`` exactly."""
-    i = g // msub
-    m = g - i * msub
+def grid_cell(gs, g):
+    """The cell ``i`` with ``gs[i] <= g < gs[i+1]`` (``g < gs[n]``)."""
+    return np.searchsorted(gs, g, side="right") - 1
+
+
+@njit(cache=True)
+def grid_u(nodes, g, gs):
+    """``u = x^2`` of the sub-step point ``g`` of the cell grid ``gs`` (:func:`cell_grid`): point
+    ``m = g - gs[i]`` of the ``gs[i+1] - gs[i]`` equal parts (in ``u``) of cell ``i``; ``g =
+    gs[i]`` is the node ``x_{i-1}`` exactly, ``g = gs[n]`` the last node."""
+    n = gs.shape[0] - 1
+    if g >= gs[n]:
+        return nodes[n - 1] * nodes[n - 1]
+    i = grid_cell(gs, g)
+    m = g - gs[i]
     lo = nodes[i - 1] * nodes[i - 1] if i > 0 else 0.0
     if m == 0:
         return lo
     hi = nodes[i] * nodes[i]
-    return lo + m * ((hi - lo) / msub)
+    return lo + m * ((hi - lo) / (gs[i + 1] - gs[i]))
 
 
 @njit(cache=True)
-def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, nodes, x0, msub,
+def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, nodes, x0, gs,
                  out):
     """RK4 in ``u`` from the sub-step point ``ga`` of the cell grid (:func:`grid_u`; ``0``: the
     pole series of ``(lam0, t0, p)`` at ``x0``) with the state ``z`` to the point ``gb``: one RK4
@@ -304,8 +339,8 @@ def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, node
     :func:`~.integrator.shoot`), split at contact-edge events as there, so the steps taken do not
     depend on where the segments start (a joint is a sub-step point). ``out`` ((n + 1, 4) or
     (0, 4)) receives ``(rho, eta, lam1, th)`` at the nodes reached. Returns ``(status, z0, z1, z2,
-    z3, x_star, rho_star)`` (last edge crossing). With ``msub = 1`` the points are the nodes and
-    the steps are the single shot's."""
+    z3, x_star, rho_star)`` (last edge crossing). With one point per cell the points are the
+    nodes and the steps are the single shot's."""
     store = out.shape[0] > 0
     if ga == 0:
         spring = contact == CONTACT_FRICTIONLESS and t0 > l
@@ -320,12 +355,12 @@ def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, node
             out[0, 3] = 0.0
     else:
         spring = contact == CONTACT_FRICTIONLESS and z1 > l
-        u = grid_u(nodes, ga, msub)
+        u = grid_u(nodes, ga, gs)
     x_star = 0.0
     rho_star = 0.0
     for g in range(ga, gb):
-        i = g // msub
-        u_end = grid_u(nodes, g + 1, msub)
+        i = grid_cell(gs, g)
+        u_end = grid_u(nodes, g + 1, gs)
         budget = 200
         while u < u_end:
             budget -= 1
@@ -353,7 +388,7 @@ def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, node
             u = u + H
             if abs(u - u_end) < 1e-14 * u_end:
                 u = u_end
-        if store and (g + 1) % msub == 0:
+        if store and g + 1 == gs[i + 1]:
             x = nodes[i]
             out[i + 1, 0] = x * z0
             out[i + 1, 1] = z1
@@ -375,20 +410,20 @@ def _free_params(y, seg, fix, fv):
 
 
 @njit(cache=True)
-def _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub, out):
+def _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, gs, out):
     lam0, t0, p = _free_params(y, seg, fix, fv)
     if seg == 0:
         z0 = z1 = z2 = z3 = 0.0
     else:
         b = 2 + 6 * (seg - 1)
         z0, z1, z2, z3 = y[b], y[b + 1], y[b + 2], y[b + 3]
-    jb = joints[seg + 1] if seg + 1 < nseg else n * msub
+    jb = joints[seg + 1] if seg + 1 < nseg else gs[n]
     return free_segment(z0, z1, z2, z3, joints[seg], jb, lam0, t0, p, alpha, k, l, contact,
-                        nodes, x0, msub, out)
+                        nodes, x0, gs, out)
 
 
 @njit(cache=True)
-def free_ms_residual(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub, out):
+def free_ms_residual(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, gs, out):
     """Joint mismatches and the edge residual ``(rho(1/beta) - 1, eta(1/beta))``. Returns
     ``(status, F, x_star, rho_star)``."""
     F = np.empty(y.shape[0])
@@ -396,7 +431,7 @@ def free_ms_residual(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x
     rs_last = 0.0
     for seg in range(nseg):
         st, a0, a1, a2, a3, xs, rs = _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l,
-                                               contact, nodes, x0, msub, out)
+                                               contact, nodes, x0, gs, out)
         if st != OK:
             return st, F, 0.0, 0.0
         if xs > 0.0:
@@ -435,7 +470,7 @@ def _free_fd_step(v, seg, jc, fix, t0, p, k, l, contact):
 
 @njit(cache=True)
 def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0,
-                     msub):
+                     gs):
     """Banded forward-difference Jacobian of :func:`free_ms_residual` (module docstring)."""
     M = y.shape[0]
     ab = np.zeros((kl + ku + 1, M))
@@ -446,7 +481,7 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
         ncol = 2 if seg == 0 else 6
         pc = c0 if seg == 0 else c0 + 4  # columns of the carried scalars
         st, b0, b1, b2, b3, xs, rs = _free_map(y, seg, fix, fv, joints, nseg, n, alpha, k, l,
-                                               contact, nodes, x0, msub, none)
+                                               contact, nodes, x0, gs, none)
         if st != OK:
             return False, ab, evals
         row = 6 * seg
@@ -457,13 +492,13 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
             yp = y.copy()
             yp[c] += hj
             st, a0, a1, a2, a3, xs, rs = _free_map(yp, seg, fix, fv, joints, nseg, n, alpha, k,
-                                                   l, contact, nodes, x0, msub, none)
+                                                   l, contact, nodes, x0, gs, none)
             evals += 1
             if st != OK:
                 yp[c] = y[c] - hj
                 hj = -hj
                 st, a0, a1, a2, a3, xs, rs = _free_map(yp, seg, fix, fv, joints, nseg, n, alpha,
-                                                       k, l, contact, nodes, x0, msub, none)
+                                                       k, l, contact, nodes, x0, gs, none)
                 evals += 1
                 if st != OK:
                     return False, ab, evals
@@ -499,8 +534,9 @@ def cell_rates(k, alpha, out, x, lam):
 
 
 @njit(cache=True)
-def free_layout(nodes, n, msub, cells, rates, x_split):
-    """Segment starts (sub-step points ``g`` of the cell grid, :func:`grid_u`; ``g = 0`` the pole)
+def free_layout(nodes, n, gs, cells, rates, x_split):
+    """Segment starts (sub-step points ``g`` of the cell grid ``gs``, :func:`grid_u`; ``g = 0`` the
+    pole)
     of a free/frictionless state: a joint every ``cells`` nodes (:func:`segment_cells`), and,
     on the cells below ``x_split`` (the contact zone, where a neighbour has one) that are longer
     than ``SEGMENT_DECAYS`` decay lengths at their growth rate ``rates[i]``, joints at sub-step
@@ -508,23 +544,23 @@ def free_layout(nodes, n, msub, cells, rates, x_split):
     ``beta = 1``: ``lam h ~ 40`` per cell; one segment amplifies by at most ``e^SEGMENT_DECAYS``
     however stiff the substrate; a single sub-step, the pole's first, may be longer). Without
     such cells: the nodes ``0, cells, 2 cells, ...``."""
-    g = np.empty(n * msub + 1, dtype=np.int64)
+    g = np.empty(gs[n] + 1, dtype=np.int64)
     g[0] = 0
     ng = 1
     acc = 0.0
     for i in range(n):
         lo = nodes[i - 1] if i > 0 else 0.0
         if i > 0 and i % cells == 0:
-            g[ng] = i * msub
+            g[ng] = gs[i]
             ng += 1
             acc = 0.0
         if lo < x_split and rates[i] * (nodes[i] - lo) > SEGMENT_DECAYS:
             xa = lo
-            for m in range(1, msub + 1):
-                xb = math.sqrt(grid_u(nodes, i * msub + m, msub))
+            for m in range(1, gs[i + 1] - gs[i] + 1):
+                xb = math.sqrt(grid_u(nodes, gs[i] + m, gs))
                 step = rates[i] * (xb - xa)
-                if acc + step > SEGMENT_DECAYS and acc > 0.0 and g[ng - 1] != i * msub + m - 1:
-                    g[ng] = i * msub + m - 1
+                if acc + step > SEGMENT_DECAYS and acc > 0.0 and g[ng - 1] != gs[i] + m - 1:
+                    g[ng] = gs[i] + m - 1
                     ng += 1
                     acc = 0.0
                 acc += step
@@ -535,14 +571,14 @@ def free_layout(nodes, n, msub, cells, rates, x_split):
 
 
 @njit(cache=True)
-def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub):
+def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, gs):
     """``(status, u, Z)``: the state ``z = (lam2, eta, lam1, T)`` of a solved state at every
-    sub-step point ``g = 1 .. n msub`` of the cell grid (``u = x^2``), each segment integrated
+    sub-step point ``g = 1 .. gs[n]`` of the cell grid (``u = x^2``), each segment integrated
     from its start (``y``, ``joints`` as in :func:`free_ms_residual`; a single shot: ``joints =
     [0]``): the joint guesses of a neighbour (:func:`sample_guess`) resolve the contact zone's
     edge layer and plateau, ``eta - l ~ p/k``, which the nodes alone do not (a guess off by more
     than ``p/k`` there changes the spring force by more than the pressure)."""
-    N = n * msub
+    N = gs[n]
     u = np.empty(N)
     Z = np.empty((N, 4))
     none = np.zeros((0, 4))
@@ -557,11 +593,11 @@ def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msu
             z0, z1, z2, z3 = y[b], y[b + 1], y[b + 2], y[b + 3]
         for g in range(ga, gb):
             st, z0, z1, z2, z3, xs, rs = free_segment(z0, z1, z2, z3, g, g + 1, lam0, t0, p,
-                                                      alpha, k, l, contact, nodes, x0, msub,
+                                                      alpha, k, l, contact, nodes, x0, gs,
                                                       none)
             if st != OK:
                 return st, u, Z
-            u[g] = grid_u(nodes, g + 1, msub)
+            u[g] = grid_u(nodes, g + 1, gs)
             Z[g, 0], Z[g, 1], Z[g, 2], Z[g, 3] = z0, z1, z2, z3
     return OK, u, Z
 
@@ -573,21 +609,24 @@ def sample_guess(samples, u):
 
 
 def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter, jac=None,
-               rates=None, x_split=0.0):
+               rates=None, x_split=0.0, x_sub=math.inf):
     """Multiple-shooting solve of a free/frictionless state (``fix`` = 0: lam0, 1: t0, 2: p
     fixed) from the scalar guess ``z = (lam0, t0, p)``; ``guess(u)`` gives the joint states
     ``(N, 4)`` at ``u = x^2`` (a neighbouring state's, :func:`sample_guess`); ``rates`` and
-    ``x_split`` as in :func:`free_layout` (``None``: joints on nodes only). Returns ``(status,
-    z, iterations, residual, evals, nseg, out, x_star, rho_star, samples)``."""
+    ``x_split`` as in :func:`free_layout` (``None``: joints on nodes only); the cells that start
+    below ``x_sub`` take ``substeps`` sub-steps, the others one (:func:`cell_grid`; the free
+    zone of a stiff state needs no more than the single shot's). Returns ``(status, z, iterations, residual,
+    evals, nseg, out, x_star, rho_star, samples)``."""
     alpha, _beta, k, l, contact = case_args
     h = nodes[0]
     msub = substeps(lam, beta)
     cells = segment_cells(lam, h)
     if rates is None:  # no contact zone to split: joints on the nodes
         rates, x_split = np.zeros(n), 0.0
-    joints = free_layout(nodes, n, msub, cells, rates, x_split)
+    gs = cell_grid(n, msub, x_sub, nodes)
+    joints = free_layout(nodes, n, gs, cells, rates, x_split)
     nseg = joints.size
-    uj = np.array([grid_u(nodes, int(g), msub) for g in joints[1:]])
+    uj = np.array([grid_u(nodes, int(g), gs) for g in joints[1:]])
     zj = guess(uj) if uj.size else np.zeros((0, 4))
     fv = z[fix]
     free = [j for j in range(3) if j != fix]  # the two scalar unknowns
@@ -597,7 +636,7 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
         y.extend([*zq, sc[0], sc[1]])
     y = np.array(y, dtype=float)
     none = np.zeros((0, 4))
-    args = (fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, msub)
+    args = (fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, gs)
 
     def F(yy):
         st, r, _, _ = free_ms_residual(yy, *args, none)
@@ -607,7 +646,7 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
         return free_ms_jacobian(yy, r, kl, ku, *args)
 
     # round-off floor: the RK4 steps of the longest segment
-    steps = int(np.max(np.diff(np.append(joints, n * msub))))
+    steps = int(np.max(np.diff(np.append(joints, gs[n]))))
     st, y, it, res, evals = newton_banded(F, J, y, 4, 2, tol, max_iter, steps=steps, jac=jac)
     out = np.zeros((n + 1, 4))
     _, _, xs, rs = free_ms_residual(y, *args, out)
@@ -1227,7 +1266,8 @@ class StiffState:
         return shooting_attr(self.max_segments)
 
 
-SPLIT_MARGIN = (2.0, 0.25)  # cells split up to x* + max(2 cells, 0.25 x*) of the neighbour
+SPLIT_MARGIN = (2.0, 0.25)  # cells split and sub-stepped up to x* + max(2 cells, 0.25 x*)
+REFINE_ATTEMPTS = 3  # solves of one state until its refined cells are its own contact zone's
 
 
 def solve_free_dispatch(solver, fix, z):
@@ -1239,8 +1279,12 @@ def solve_free_dispatch(solver, fix, z):
     lam = growth_rate(c.k, float(z[0]), c.alpha) if c.contact == "frictionless" else 0.0
     x = np.concatenate([[0.0], solver.nodes[:s.n]])
     tried_single = False
+    # on a stiff substrate a single shot that needs many iterations is not going to make it (a
+    # contact zone has appeared): multiple shooting takes over sooner, and a failed multiple
+    # shot is not retried at length by a single one
+    single_iter = SINGLE_TRY_ITER if lam / c.beta > STIFF_SINGLE else None
     if not use_multiple(lam, rec.last_x, c.beta):
-        st, zz, it, res, shots = solver._newton_single(fix, z)
+        st, zz, it, res, shots = solver._newton_single(fix, z, single_iter)
         tried_single = True
         if st == OK:
             rec.solves["single"] += 1
@@ -1259,34 +1303,43 @@ def solve_free_dispatch(solver, fix, z):
         prev = np.zeros((s.n + 1, 4))
         r = shoot(z[0], z[1], z[2], *solver._args(), solver.nodes, s.n, solver.x0, False, prev)
         if r[0] != OK:
-            return failed if tried_single else solver._newton_single(fix, z)
+            return failed if tried_single else solver._newton_single(fix, z, single_iter)
         last, x_prev, prev_out = _dense_single(solver, z, lam), r[4], prev
         if last is None:
-            return failed if tried_single else solver._newton_single(fix, z)
+            return failed if tried_single else solver._newton_single(fix, z, single_iter)
     else:
         prev_out = rec.last_out
     guess = _secant_guess(rec, last, z)
     # cells split on the neighbour's contact zone (frictionless, k >~ 1e5)
     rates = cell_rates(c.k, c.alpha, prev_out, x, lam) if c.contact == "frictionless" else None
     h = float(solver.nodes[0])
-    if rates is not None and np.any(rates * h > SEGMENT_DECAYS):
-        if x_prev == 0.0:  # a neighbour out of contact
-            guess = _plateau_capped(guess, c.l, float(z[2]), c.k)
-        # the contact zone of the guess (its edge moves by cells per step near the onset)
+    split = rates is not None and bool(np.any(rates * h > SEGMENT_DECAYS))
+    # sub-steps (k >~ 1e4) or split cells on the contact zone only (a margin past it)
+    local = split or (rates is not None and substeps(lam, c.beta) > 1)
+    if split and x_prev == 0.0:  # a neighbour out of contact
+        guess = _plateau_capped(guess, c.l, float(z[2]), c.k)
+    if local:  # the contact zone of the guess (its edge moves by cells per step near the onset)
         xg = x[1:][guess(x[1:] ** 2)[:, 1] >= c.l]
         x_prev = max(x_prev, float(xg[-1]) if xg.size else 0.0)
-    for _attempt in range(2):
+    lo = np.concatenate([[0.0], solver.nodes[:s.n - 1]])
+    zs = np.asarray(z, dtype=float)
+    for _attempt in range(REFINE_ATTEMPTS):
         x_split = x_prev + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * x_prev)
         st, zz, it, res, shots, nseg, out, xs, rs, samples = solve_free(
-            fix, np.asarray(z, dtype=float), solver._args(), solver.nodes, s.n, solver.x0, lam,
-            c.beta, guess, s.residual_tol, s.newton_max_iter, rates=rates, x_split=x_split)
-        # the edge left the split cells: solve again with them reaching past it
-        if not (st == OK and rates is not None and xs > x_split - h
-                and np.any(rates * h > SEGMENT_DECAYS)):
+            fix, zs, solver._args(), solver.nodes, s.n, solver.x0, lam, c.beta, guess,
+            s.residual_tol, s.newton_max_iter, jac=rec.jac.setdefault("free", {}),
+            rates=rates, x_split=x_split, x_sub=x_split if local else math.inf)
+        # the refined cells are the state's own: those starting below x* + the margin (so the
+        # discretisation does not depend on the path that led to the state); else again
+        if not (st == OK and local and samples is not None):
             break
-        x_prev = xs
+        x_own = xs + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * xs)
+        if np.array_equal(lo < x_own, lo < x_split):
+            break
+        x_prev, zs = xs, zz
+        guess = partial(sample_guess, samples)
     if st != OK:
-        return failed if tried_single else solver._newton_single(fix, z)
+        return failed if tried_single else solver._newton_single(fix, z, single_iter)
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
     rec.push(out, xs, zz, samples)
@@ -1304,7 +1357,7 @@ def _dense_single(solver, z, lam):
     msub = substeps(lam, c.beta) if lam * float(solver.nodes[0]) > SEGMENT_DECAYS else 1
     st, u, Z = free_dense(np.array([z[0], z[2]], dtype=float), 1, float(z[1]),
                           np.zeros(1, dtype=np.int64), 1, s.n, c.alpha, c.k, c.l,
-                          solver._contact, solver.nodes, solver.x0, msub)
+                          solver._contact, solver.nodes, solver.x0, cell_grid(s.n, msub))
     return (u, Z) if st == OK else None
 
 
@@ -1332,8 +1385,15 @@ def _plateau_capped(guess, l, p, k):
 
 def _secant_guess(rec, last, z):
     """Joint states at ``u`` for the scalar guess ``z``: the last converged state's samples,
-    extrapolated along the secant from the one before (the factor clipped to ``[-1, 2]``)
-    where both are in contact or both out of it."""
+    extrapolated along the secant from the one before (the factor ``f`` clipped to ``[-1, 2]``)
+    where both are in contact or both out of it.
+
+    In contact the extrapolation follows the edge: ``x*`` is extrapolated by the same factor and
+    each state is sampled in coordinates that put its own edge at the predicted one
+    (:func:`_edge_map`). On a stiff substrate the edge layer is ``1/lam`` wide (``k = 1e6``:
+    ~1e-3) and the edge moves by several layer widths per step; extrapolated at fixed ``x`` the
+    layer would sit at the old edge, and the moment jump ``T = th/x`` across it (the largest
+    joint mismatch, O(1)) costs Newton iterations that the edge-relative guess saves."""
     f = 0.0
     older = rec.older[2] if rec.older is not None else None
     # not across the contact onset: the heights of a state out of contact extrapolate to a
@@ -1343,11 +1403,30 @@ def _secant_guess(rec, last, z):
         dd = float(dz @ dz)
         if dd > 0.0:
             f = max(-1.0, min(2.0, float((np.asarray(z, dtype=float) - rec.last_z) @ dz) / dd))
+    x_last = rec.last_x if last is rec.last_samples else 0.0
+    x_old = rec.older[3] if f != 0.0 else 0.0
+    x_pred = x_last + f * (x_last - x_old) if x_last > 0.0 and x_old > 0.0 else x_last
 
     def guess(u):
-        zb = sample_guess(last, u)
-        return zb + f * (zb - sample_guess(older, u)) if f != 0.0 else zb
+        u = np.asarray(u, dtype=float)
+        zb = sample_guess(last, _edge_map(u, x_last, x_pred, last[0][-1]))
+        if f == 0.0:
+            return zb
+        return zb + f * (zb - sample_guess(older, _edge_map(u, x_old, x_pred, older[0][-1])))
     return guess
+
+
+def _edge_map(u, x_from, x_to, u_end):
+    """``u = x^2`` of a state with its contact edge at ``x_to`` mapped to the point of a state
+    with its edge at ``x_from`` (piecewise linear in ``x``: ``[0, x_to] -> [0, x_from]``,
+    ``[x_to, x_end] -> [x_from, x_end]``); the identity without an edge or a move."""
+    x_end = math.sqrt(u_end)
+    if not (0.0 < x_from < x_end and 0.0 < x_to < x_end) or x_from == x_to:
+        return u
+    x = np.sqrt(u)
+    xm = np.where(x <= x_to, x * (x_from / x_to),
+                  x_from + (x - x_to) * ((x_end - x_from) / (x_end - x_to)))
+    return xm * xm
 
 
 def _locked_arrays(lm, kind):

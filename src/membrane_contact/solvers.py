@@ -84,11 +84,13 @@ class MembraneSolver:
         (:func:`membrane_contact.multishoot.solve_free_dispatch`)."""
         return multishoot.solve_free_dispatch(self, fix, z)
 
-    def _newton_single(self, fix: int, z: np.ndarray):
-        """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour)."""
+    def _newton_single(self, fix: int, z: np.ndarray, max_iter: int | None = None):
+        """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour);
+        at most ``max_iter`` iterations (default ``settings.newton_max_iter``)."""
         s = self.settings
         J = self._jac.get(fix)
-        args = (*self._args(), self.nodes, s.n, self.x0, s.residual_tol, s.newton_max_iter)
+        args = (*self._args(), self.nodes, s.n, self.x0, s.residual_tol,
+                s.newton_max_iter if max_iter is None else max_iter)
         st, z, it, res, Jn, shots = newton_free(fix, z, *args,
                                                 J if J is not None else np.eye(2), J is not None)
         if st != OK and J is not None:  # a stale Jacobian from far away: start afresh
