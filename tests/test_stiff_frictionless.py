@@ -176,3 +176,28 @@ def test_k_1e6_unstretched_sheet_agrees_with_collocation(alpha, l):
     assert abs(col["t0"] - st.t0) <= 1e-6 * st.t0
     assert abs(col["lam0"] - st.lam0) <= 1e-6 * st.lam0
     assert abs(col["x_star"] - pr.x_star) <= 1e-6 * pr.x_star
+
+
+def test_a_single_shot_after_a_failed_multiple_one_is_the_next_neighbour():
+    """k = 1e4, (0.3, 2, 0.1): early in contact the multiple shot fails and a single shot
+    solves the state. That state must become the neighbour of the next multiple shot (joint
+    guesses); kept from before it, the path crawled through 1003 states to 2 p_on (28 s)."""
+    from membrane_contact import inflate
+    c = Case(0.3, 2.0, 1e4, 0.1, "frictionless", "fallback")
+    s = Settings()
+    ds = inflate(c, s, [2.0 * contact_onset(c, s)])
+    assert ds.sizes["step"] < 200
+    assert str(ds.attrs["shooting"]).startswith("multiple")
+
+
+def test_a_rejected_state_is_not_the_next_neighbour():
+    """StiffState.undo (the continuation saw a branch jump): the record is the accepted one."""
+    from membrane_contact.multishoot import StiffState
+    rec = StiffState()
+    a, b = np.zeros((3, 4)), np.ones((3, 4))
+    rec.push(a, 0.1, [1.0, 0.2, 0.3])
+    rec.push(b, 0.4, [1.1, 0.3, 0.5])
+    rec.undo()
+    assert rec.last_out is a and rec.last_x == 0.1 and rec.older is None
+    rec.undo()  # one step only
+    assert rec.last_out is a

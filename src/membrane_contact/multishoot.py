@@ -81,6 +81,9 @@ CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residu
 MS_ROUNDOFF_CAP = 1e3  # round-off acceptance only below this many tol (the floor test with
 # ``steps`` RK4 steps per segment is loose: a larger cap accepts states the chord could still improve)
 FLOOR_HALVINGS = 4  # line-search halvings below MS_ROUNDOFF_CAP tol (30 above it)
+STUCK_STEP, STUCK_STEPS = 1.0 / 32.0, 3  # a trial whose Newton steps are cut this short this
+# often in a row is given up (the continuation retries a shorter step) instead of running on to
+# MAX_REBUILDS Jacobians
 STALLS = 3  # fresh-Jacobian steps in the noise floor after which a state is accepted
 MAX_REBUILDS = 12  # Jacobians per solve; a converging Newton needs ~6 (a failed trial stops early)
 EDGE_DECAYS = (1.0, 0.3)  # locked zones: joints this many decay lengths before the edge
@@ -193,7 +196,11 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     below ``MS_ROUNDOFF_CAP tol``: Newton with an exact Jacobian converges quadratically, so such
     steps are moving in the noise floor (at ``k = 1e6`` the rounding of the pole height, ``~1e-17``
     in ``t0 ~ l``, reaches the edge residual amplified by the contact zone: ``~1e-10``), where
-    the line search would otherwise spend the remaining iterations.
+    the line search would otherwise spend the remaining iterations. Given up (``NOT_CONVERGED``)
+    after ``STUCK_STEPS`` consecutive fresh-Jacobian steps that the line search cut below
+    ``STUCK_STEP`` far above the floor: the trial state lies beyond this Newton's reach (a
+    shorter continuation step is cheaper than ``MAX_REBUILDS`` Jacobians), and at most
+    ``FLOOR_HALVINGS`` halvings below ``MS_ROUNDOFF_CAP tol``.
 
     Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
     same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
@@ -216,6 +223,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     if jac is not None:
         jac["chords"] = 0  # chord steps taken (kept Jacobian)
     stalls = 0  # consecutive fresh-Jacobian steps that failed to halve a residual below the cap
+    stuck = 0  # consecutive fresh-Jacobian steps shorter than STUCK_STEP above the cap
     rebuilds = 0
     for it in range(max_iter):
         if res < tol:
@@ -270,6 +278,10 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                     slow = rn > 0.5 * res
                     y, r, res = yt, rt, rn
                     stalls = stalls + 1 if slow and res < MS_ROUNDOFF_CAP * tol else 0
+                    # far from the floor, a fresh Jacobian's step cut to a sliver: stuck
+                    stuck = stuck + 1 if s < STUCK_STEP and res >= MS_ROUNDOFF_CAP * tol else 0
+                    if stuck >= STUCK_STEPS:
+                        return NOT_CONVERGED, y, it + 1, res, evals
                     if slow and res >= tol and (
                             stalls >= STALLS or
                             _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol, steps)):
@@ -1231,6 +1243,7 @@ class StiffState:
         self.last_z = None
         self.last_samples = None  # free/frictionless: (u, z) at the nodes and joints
         self.older = None
+        self._undo = None  # the record before the last push (undo)
         self.cache: dict = {}
         self.max_segments = 1
         self.solves = {"single": 0, "multiple": 0}
@@ -1242,10 +1255,18 @@ class StiffState:
     def push(self, out, x_star, z, samples=None):
         """Store the nodal profile of a converged state and its state samples
         (:func:`free_dense`; the one before it is kept as well)."""
+        self._undo = (self.last_out, self.last_x, self.last_z, self.last_samples, self.older)
         if self.last_out is not None and self.last_z is not None:
             self.older = (self.last_out, self.last_z, self.last_samples, self.last_x)
         self.last_out, self.last_x, self.last_z = out, x_star, np.array(z, dtype=float)
         self.last_samples = samples
+
+    def undo(self):
+        """Forget the last pushed state (one the continuation rejected: a branch jump), so the
+        next solve's joint guesses come from the accepted neighbour."""
+        if self._undo is not None:
+            self.last_out, self.last_x, self.last_z, self.last_samples, self.older = self._undo
+            self._undo = None
 
     def remember(self, key, value):
         self.cache[key] = value
@@ -1283,17 +1304,33 @@ def solve_free_dispatch(solver, fix, z):
     # contact zone has appeared): multiple shooting takes over sooner, and a failed multiple
     # shot is not retried at length by a single one
     single_iter = SINGLE_TRY_ITER if lam / c.beta > STIFF_SINGLE else None
-    if not use_multiple(lam, rec.last_x, c.beta):
-        st, zz, it, res, shots = solver._newton_single(fix, z, single_iter)
+
+    def single():
+        """A single shot; where the state could turn stiff, its x* and nodes are kept (the
+        neighbour of the next multiple shot, also after a failed multiple shot)."""
+        out_ = solver._newton_single(fix, z, single_iter)
+        if out_[0] == OK:
+            zz_ = out_[1]
+            rec.solves["single"] += 1
+            if lam / c.beta > GROWTH_SWITCH:
+                prof = np.zeros((s.n + 1, 4))
+                r = shoot(zz_[0], zz_[1], zz_[2], *solver._args(), solver.nodes, s.n, solver.x0,
+                          False, prof)
+                if r[0] == OK:
+                    rec.push(prof, r[4], zz_, _dense_single(solver, zz_, lam))
+        return out_
+
+    # in contact where one cell holds more than GROWTH_SWITCH decay lengths (k >~ 1e5): no
+    # contact zone a single shot could cross, and each of its trials costs ~1 ms per shot
+    hopeless = (c.contact == "frictionless" and float(z[1]) > c.l
+                and lam * float(solver.nodes[0]) > GROWTH_SWITCH)
+    if hopeless:
+        def single():
+            return NOT_CONVERGED, z, 0, math.inf, 0
+    if not hopeless and not use_multiple(lam, rec.last_x, c.beta):
+        st, zz, it, res, shots = single()
         tried_single = True
         if st == OK:
-            rec.solves["single"] += 1
-            if lam / c.beta > GROWTH_SWITCH:  # could turn stiff: keep x* and the nodes
-                out = np.zeros((s.n + 1, 4))
-                r = shoot(zz[0], zz[1], zz[2], *solver._args(), solver.nodes, s.n, solver.x0,
-                          False, out)
-                if r[0] == OK:
-                    rec.push(out, r[4], zz, _dense_single(solver, zz, lam))
             return st, zz, it, res, shots
         if not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return st, zz, it, res, shots
@@ -1303,10 +1340,10 @@ def solve_free_dispatch(solver, fix, z):
         prev = np.zeros((s.n + 1, 4))
         r = shoot(z[0], z[1], z[2], *solver._args(), solver.nodes, s.n, solver.x0, False, prev)
         if r[0] != OK:
-            return failed if tried_single else solver._newton_single(fix, z, single_iter)
+            return failed if tried_single else single()
         last, x_prev, prev_out = _dense_single(solver, z, lam), r[4], prev
         if last is None:
-            return failed if tried_single else solver._newton_single(fix, z, single_iter)
+            return failed if tried_single else single()
     else:
         prev_out = rec.last_out
     guess = _secant_guess(rec, last, z)
@@ -1339,7 +1376,7 @@ def solve_free_dispatch(solver, fix, z):
         x_prev, zs = xs, zz
         guess = partial(sample_guess, samples)
     if st != OK:
-        return failed if tried_single else solver._newton_single(fix, z, single_iter)
+        return failed if tried_single else single()
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
     rec.push(out, xs, zz, samples)

@@ -84,6 +84,11 @@ class MembraneSolver:
         (:func:`membrane_contact.multishoot.solve_free_dispatch`)."""
         return multishoot.solve_free_dispatch(self, fix, z)
 
+    def discard_last(self) -> None:
+        """The last solved state was not accepted (the continuation saw a branch jump): it is
+        not the neighbour of the next solve."""
+        self._stiff.undo()
+
     def _newton_single(self, fix: int, z: np.ndarray, max_iter: int | None = None):
         """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour);
         at most ``max_iter`` iterations (default ``settings.newton_max_iter``)."""
