@@ -1305,9 +1305,17 @@ def solve_free_dispatch(solver, fix, z):
     # shot is not retried at length by a single one
     single_iter = SINGLE_TRY_ITER if lam / c.beta > STIFF_SINGLE else None
 
-    def single():
-        """A single shot; where the state could turn stiff, its x* and nodes are kept (the
-        neighbour of the next multiple shot, also after a failed multiple shot)."""
+    # in contact where one cell holds more than GROWTH_SWITCH decay lengths (k >~ 1e5): no
+    # contact zone a single shot could cross, and each of its trials costs ~1 ms per shot
+    hopeless = (c.contact == "frictionless" and float(z[1]) > c.l
+                and lam * float(solver.nodes[0]) > GROWTH_SWITCH)
+
+    def single(failed_multiple=(BREAKDOWN, z, 0, math.inf, 0)):
+        """A single shot (none where ``hopeless``: then the multiple shot's failure); where the
+        state could turn stiff, its x* and nodes are kept (the neighbour of the next multiple
+        shot, also after a failed multiple shot)."""
+        if hopeless:
+            return failed_multiple
         out_ = solver._newton_single(fix, z, single_iter)
         if out_[0] == OK:
             zz_ = out_[1]
@@ -1320,13 +1328,6 @@ def solve_free_dispatch(solver, fix, z):
                     rec.push(prof, r[4], zz_, _dense_single(solver, zz_, lam))
         return out_
 
-    # in contact where one cell holds more than GROWTH_SWITCH decay lengths (k >~ 1e5): no
-    # contact zone a single shot could cross, and each of its trials costs ~1 ms per shot
-    hopeless = (c.contact == "frictionless" and float(z[1]) > c.l
-                and lam * float(solver.nodes[0]) > GROWTH_SWITCH)
-    if hopeless:
-        def single():
-            return NOT_CONVERGED, z, 0, math.inf, 0
     if not hopeless and not use_multiple(lam, rec.last_x, c.beta):
         st, zz, it, res, shots = single()
         tried_single = True
@@ -1376,7 +1377,7 @@ def solve_free_dispatch(solver, fix, z):
         x_prev, zs = xs, zz
         guess = partial(sample_guess, samples)
     if st != OK:
-        return failed if tried_single else single()
+        return failed if tried_single else single((st, z, it, res, int(round(shots))))
     rec.solves["multiple"] += 1
     rec.max_segments = max(rec.max_segments, nseg)
     rec.push(out, xs, zz, samples)
