@@ -25,7 +25,7 @@ last segment is banded (lower band ``d + m - 1 + d``, upper ``m + d + m - 1``, `
 ``m`` scalar unknowns). Its columns are forward differences of one segment each (``d + m``
 integrations of one segment per joint, i.e. ``d + m`` integrations of the whole interval per
 Jacobian); it is solved by LAPACK's banded LU with partial pivoting
-(``scipy.linalg.solve_banded``) and the Newton step is guarded by a backtracking line search on the
+(LAPACK ``gbtrf``/``gbtrs``, :func:`banded_lu`) and the Newton step is guarded by a backtracking line search on the
 max-norm of all residuals (joint mismatches included), converged below ``Settings.residual_tol``.
 
 Inside a segment the integration is the package's RK4 in ``u = x^2`` (the same kernels' right-hand
@@ -162,6 +162,31 @@ def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
     return bool(np.all(np.abs(dy) <= ulps * ay))
 
 
+def banded_lu(ab, kl, ku):
+    """LU factors (LAPACK ``gbtrf``, partial pivoting) of the band matrix ``ab`` (the storage of
+    ``scipy.linalg.solve_banded``: ``ab[ku + i - j, j] = A[i, j]``); ``solve_banded`` is
+    ``gbtrf`` then ``gbtrs``, so :func:`banded_lu_solve` gives its results bit for bit."""
+    from scipy.linalg.lapack import dgbtrf  # here: importing scipy.linalg costs a job ~0.15 s
+    n = ab.shape[1]
+    a2 = np.zeros((2 * kl + ku + 1, n))
+    a2[kl:, :] = ab
+    lu, piv, info = dgbtrf(a2, kl, ku, overwrite_ab=True)
+    if info > 0:
+        raise np.linalg.LinAlgError("singular banded matrix")
+    if info < 0:
+        raise ValueError(f"dgbtrf: illegal argument {-info}")
+    return lu, piv
+
+
+def banded_lu_solve(lu, kl, ku, b):
+    """``A x = b`` from :func:`banded_lu` (LAPACK ``gbtrs``)."""
+    from scipy.linalg.lapack import dgbtrs
+    x, info = dgbtrs(lu[0], kl, ku, b, lu[1])
+    if info != 0:
+        raise ValueError(f"dgbtrs: illegal argument {-info}")
+    return x
+
+
 def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     """:func:`_newton_banded` with chord reuse (``jac``); where that ends unconverged (e.g. at a
     round-off floor reached on another path), once more without reuse, from ``y``. A trial whose
@@ -183,14 +208,14 @@ def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     out = _newton_banded(F, J, y, d, m, tol, max_iter, steps, jac)
     if out[0] == OK or jac is None or not jac.get("chords"):  # no chord step: the same again
         return out
-    jac["ab"] = None
+    jac["ab"] = jac["lu"] = None
     again = _newton_banded(F, J, y, d, m, tol, max_iter, steps, None)
     return again[:4] + (again[4] + out[4],)
 
 
 def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     """Newton on ``F(y) = 0`` with the banded Jacobian ``J(y, r)`` (band storage of
-    ``solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
+    ``scipy.linalg.solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
     round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out, or
     once ``STALLS`` consecutive steps with a fresh Jacobian fail to halve a residual already
     below ``MS_ROUNDOFF_CAP tol``: Newton with an exact Jacobian converges quadratically, so such
@@ -205,34 +230,39 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
     same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
     is rebuilt and the step taken with the line search. The Jacobian in use is left in
-    ``jac["ab"]``. Returns ``(status, y, it, res, evals)``."""
-    from scipy.linalg import solve_banded  # here: importing scipy.linalg costs every job ~0.15 s
-
+    ``jac["ab"]``, its LU factors in ``jac["lu"]`` (factored once per Jacobian: a chord step
+    costs a residual and two banded triangular solves). Returns ``(status, y, it, res,
+    evals)``."""
     kl, ku = _bands(d, m)
     st, r = F(y)
     evals = 1
     if st != OK:
         return BREAKDOWN, y, 0, math.inf, evals
     res = float(np.max(np.abs(r)))
-    ab = dy = None
+    ab = dy = lu = None
     if jac is not None:
         old = jac.get("ab")
         if old is not None and old.shape == (kl + ku + 1, y.shape[0]):
-            ab = old
+            ab, lu = old, jac.get("lu")
     fresh = False
     if jac is not None:
         jac["chords"] = 0  # chord steps taken (kept Jacobian)
     stalls = 0  # consecutive fresh-Jacobian steps that failed to halve a residual below the cap
     stuck = 0  # consecutive fresh-Jacobian steps shorter than STUCK_STEP above the cap
     rebuilds = 0
+    def keep():
+        if jac is not None:
+            jac["ab"], jac["lu"] = ab, lu
+
     for it in range(max_iter):
         if res < tol:
-            if jac is not None:
-                jac["ab"] = ab
+            keep()
             return OK, y, it, res, evals
         if jac is not None and ab is not None and not fresh:  # chord step, kept Jacobian
             try:
-                dy = solve_banded((kl, ku), ab, -r, check_finite=False)
+                if lu is None:
+                    lu = banded_lu(ab, kl, ku)
+                dy = banded_lu_solve(lu, kl, ku, -r)
             except (np.linalg.LinAlgError, ValueError):
                 dy = None
             if dy is not None and np.all(np.isfinite(dy)):
@@ -245,14 +275,14 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                         jac["chords"] += 1
                         continue
                 if _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps):
-                    if jac is not None:
-                        jac["ab"] = ab
+                    keep()
                     return OK, y, it, res, evals
         fresh = True
         rebuilds += 1
         if rebuilds > MAX_REBUILDS:  # Newton with a fresh Jacobian this often: not converging
             return NOT_CONVERGED, y, it, res, evals
         ok, ab, ne = J(y, r, kl, ku)
+        lu = None
         if DEBUG:
             print("newton_banded", it, res, y[:m])
         evals += ne
@@ -261,7 +291,8 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                 print("jacobian failed")
             return NOT_CONVERGED, y, it, res, evals
         try:
-            dy = solve_banded((kl, ku), ab, -r, check_finite=False)
+            lu = banded_lu(ab, kl, ku)
+            dy = banded_lu_solve(lu, kl, ku, -r)
         except (np.linalg.LinAlgError, ValueError):
             return NOT_CONVERGED, y, it, res, evals
         if not np.all(np.isfinite(dy)):
@@ -285,8 +316,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                     if slow and res >= tol and (
                             stalls >= STALLS or
                             _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol, steps)):
-                        if jac is not None:
-                            jac["ab"] = ab
+                        keep()
                         return OK, y, it + 1, res, evals
                     fresh = slow or s < 1.0  # a contracting full step: reuse the Jacobian next
                     break
@@ -297,8 +327,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                 print("line search failed; at round-off:", ok)
             return (OK if ok else NOT_CONVERGED), y, it + 1, res, evals
     if res < tol or (ab is not None and _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps)):
-        if jac is not None:
-            jac["ab"] = ab
+        keep()
         return OK, y, max_iter, res, evals
     return NOT_CONVERGED, y, max_iter, res, evals
 
