@@ -1613,9 +1613,10 @@ def _locked_solve(solver, kind, lm, S, pf, xf, lam, prev_out, max_iter, prev_edg
 def _solve_locked_with(kind, S, pf, xf, arrays, solver, cells, msub, prev_nodes, max_iter,
                        lam=0.0, prev_edge=None):
     c, s = solver.case, solver.settings
-    # chord reuse on the inflation march (NODE/SIDE); fixed-zone paths rebuild every iteration
-    jac = (solver._stiff.jac.setdefault(("locked", kind), {})
-           if cells < 1 << 30 and kind != FIXED else None)
+    # chord reuse of the last Jacobian of the same kind (a neighbour on the inflation march,
+    # along a deflation or a peel sweep); a chord step that does not contract is replaced by a
+    # fresh Jacobian's
+    jac = solver._stiff.jac.setdefault(("locked", kind), {}) if cells < 1 << 30 else None
     return solve_locked(kind, S, pf, xf, arrays, (c.alpha, c.beta, c.k, c.l), solver.h, s.n,
                         solver.x0, cells, msub, prev_nodes, s.residual_tol, max_iter, jac=jac,
                         lam=lam, prev_edge=prev_edge)
