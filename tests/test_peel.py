@@ -12,8 +12,8 @@ import pytest
 from scipy.integrate import simpson
 from scipy.interpolate import CubicSpline
 
-from membrane_contact import datasets, physics
-from membrane_contact import Case, Settings, inflate, peel_sweep
+from membrane_contact import datasets, physics, types
+from membrane_contact import Case, Settings, SolveError, contact_onset, inflate, peel_sweep
 from membrane_contact.adhesive import AdhesiveSolver
 from membrane_contact.peel import PeelSolver
 
@@ -269,3 +269,25 @@ def test_pulloff_search_on_a_stiff_substrate():
     # paper's substrates by <= 1e-4, test_two_routes_agree)
     big = G > 0.01 * G.max()
     np.testing.assert_allclose(ds["G_fd"].values[big], G[big], rtol=5e-2)
+
+
+@pytest.mark.parametrize("alpha,beta,k", [(0.0, 1.0, 1.0), (1.0, 3.0, math.inf)])
+def test_a_sweep_that_stops_keeps_the_pressures_it_completed(alpha, beta, k):
+    """A tall gap (l = 1): the sweep at 0.95 p_on completes, then the full zone folds at the
+    held edge on its way down to 0.3 p_on (meridian_axis). The error carries the completed
+    pressure as a dataset (err.partial, attribute 'stopped'), equal to a sweep of that pressure
+    alone; Winkler (peel.py) and rigid (rigid.py) sweeps alike."""
+    s = Settings(n=40)
+    fr = Case(alpha, beta, k, 1.0, "frictionless", "fold-f")
+    p_on = contact_onset(fr, s)
+    parent = inflate(Case(alpha, beta, k, 1.0, "adhesive", "fold"), s, [1.5 * p_on], log=quiet)
+    with pytest.raises(SolveError) as info:
+        peel_sweep(parent, s, [0.3 * p_on, 0.95 * p_on], 5, log=quiet)
+    err = info.value
+    assert err.reason == types.AXIS and err.partial is not None
+    part = err.partial
+    assert part.sizes["pressure"] == 1 and abs(float(part["pressure"][0]) - 0.95 * p_on) < 1e-12
+    assert part.attrs["stopped"].startswith(types.AXIS)
+    alone = peel_sweep(parent, s, [0.95 * p_on], 5, log=quiet)
+    assert np.array_equal(alone["G"].values, part["G"].values)
+    assert np.array_equal(alone["x_star"].values, part["x_star"].values)

@@ -1867,12 +1867,49 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
     x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
     order = np.argsort(x_path, kind="stable")  # march order
     p_path, x_path = p_path[order], x_path[order]
-    x_end = lm.x_end
     where = f"{_describe(case)}: peel"
     full = _FixedPath(lm, _start_state(lm, p_inflate), "p", f"{where}, full-zone deflation",
                       STEP_FLOOR * p_inflate, lambda q: f"the full-zone state at p={q.p:.6g}")
     label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
     rows, prow = [], []
+
+    def parts(done=None):
+        from dataclasses import replace
+
+        from . import datasets
+        data, coords = datasets.peel_columns(rows, prow, (
+            "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
+            "edge_line_force", "t_min"))
+        a = inflation.attrs
+        d0 = 0.25 / (case.beta * _num(settings)[0])
+        attrs = dict(p_onset=p_onset, p_inflate=p_inflate, parent_run=str(a["run"]),
+                     parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
+                     G_fd_dx=f"rigid.G_energy: dx* = {d0:.6g}, /2, /4 with Richardson",
+                     G_definition="eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
+                                  "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
+                                  "G cos(th^-), README 'The rigid substrate (k = inf)')",
+                     substrate=str(a.get("substrate", "rigid (k = inf)")))
+        if done is not None:
+            attrs["stopped"] = done
+        return replace(case, name=name or f"{a['run']}_peel"), data, coords, attrs
+
+    try:
+        _peel_pressures(lm, full, pressures, inflation, p_onset, x_path, p_path, x_min_frac,
+                        n_extent, dp_max, where, label, case, rows, prow, log)
+    except SolveError as err:
+        # a physical stop: the pressures completed before it go with the error
+        # (runs.peel_sweep makes them a dataset, err.partial)
+        if err.reason is not None and prow:
+            err.partial = parts(f"{err.reason}: {err}")
+        raise
+    return parts()
+
+
+def _peel_pressures(lm, full, pressures, inflation, p_onset, x_path, p_path, x_min_frac,
+                    n_extent, dp_max, where, label, case, rows, prow, log):
+    """The sweeps of :func:`peel_run` from the highest pressure down; each completed pressure
+    appends its rows (``rows``, one per extent; ``prow``, the pull-off point)."""
+    x_end = lm.x_end
     for p in sorted(pressures, reverse=True):
         st = full.last
         for pp in (_substeps(full.last.p, p, dp_max) if p < full.last.p else []):
@@ -1904,20 +1941,3 @@ def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_ma
             log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
                 f"{x_end:.4f}], min G={G.min():.4g}"
                 + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
-    from . import datasets
-
-    data, coords = datasets.peel_columns(rows, prow, (
-        "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
-        "edge_line_force", "t_min"))
-    a = inflation.attrs
-    from dataclasses import replace
-    case = replace(case, name=name or f"{a['run']}_peel")
-    d0 = 0.25 / (case.beta * _num(settings)[0])
-    attrs = dict(p_onset=p_onset, p_inflate=p_inflate, parent_run=str(a["run"]),
-                 parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
-                 G_fd_dx=f"rigid.G_energy: dx* = {d0:.6g}, /2, /4 with Richardson",
-                 G_definition="eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
-                              "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
-                              "G cos(th^-), README 'The rigid substrate (k = inf)')",
-                 substrate=str(a.get("substrate", "rigid (k = inf)")))
-    return case, data, coords, attrs

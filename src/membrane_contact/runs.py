@@ -388,24 +388,68 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     the inflation's ``x*(p)`` (or ``x_min_frac`` of the end extent below onset) to the end
     extent, by the edge formula and by energy differences, with the pull-off point (the interior
     minimum of ``G``). ``name`` names the run (default ``<inflation run>_peel``).
+
+    A sweep that stops for a physical reason (the meridian folding at the held edge as the
+    full zone is deflated, or when peeling towards the pole) raises :class:`SolveError` with
+    its ``reason``; ``err.partial`` is then the dataset of the pressures completed before the
+    stop (attribute ``stopped``: the reason and message), or None if there are none.
     """
     tic = time.perf_counter()
     if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
-        case, data, coords, attrs = rigid.peel_run(inflation, settings, pressures, n_extent,
-                                                   x_min_frac, dp_max, name, log)
+        try:
+            case, data, coords, attrs = rigid.peel_run(inflation, settings, pressures, n_extent,
+                                                       x_min_frac, dp_max, name, log)
+        except SolveError as err:
+            if isinstance(err.partial, tuple):  # (case, data, coords, attrs) of those done
+                c_, d_, co_, a_ = err.partial
+                err.partial = _dataset(c_, settings, "peel", d_, co_, a_,
+                                       registry=datasets.PEEL_VARIABLES)
+            raise
         ds = _dataset(case, settings, "peel", data, coords, attrs, registry=datasets.PEEL_VARIABLES)
         _done(log, case, "rigid peel", f"{len(pressures)} pressures", tic)
         return ds
     ps = PeelSolver(inflation, settings, name)
-    case, lm = ps.case, ps.lm
+    case = ps.case
     pressures = sorted(float(p) for p in pressures)
     if pressures and pressures[-1] > ps.p_inflate:
         raise ValueError(f"peel pressures must be <= the inflation's end pressure {ps.p_inflate}")
+    rows, prow = [], []
+
+    def assemble(done):
+        data, coords = datasets.peel_columns(rows, prow, (
+            "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
+            "t_min"))
+        a = inflation.attrs
+        attrs = dict(p_onset=ps.p_onset, p_inflate=ps.p_inflate, parent_run=str(a["run"]),
+                     parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
+                     G_fd_dx=f"h/8, h/16, h/32 with Richardson (h = {ps.solver.h:.6g})",
+                     shooting=ps.solver._stiff.attr)
+        if done is not None:
+            attrs["stopped"] = done
+        return _dataset(replace(case, name=name or f"{a['run']}_peel"), settings, "peel", data,
+                        coords, attrs, registry=datasets.PEEL_VARIABLES)
+
+    try:
+        _peel_pressures(ps, pressures, n_extent, x_min_frac, dp_max, rows, prow, log)
+    except SolveError as err:
+        # a physical stop (a fold at the held edge on the way down, or peeling towards the
+        # pole): the pressures completed before it are kept on the error
+        if err.reason is not None and prow:
+            err.partial = assemble(f"{err.reason}: {err}")
+        raise
+    ds = assemble(None)
+    _done(log, case, "peel", f"{len(pressures)} pressures, {len(rows)} states", tic)
+    return ds
+
+
+def _peel_pressures(ps, pressures, n_extent, x_min_frac, dp_max, rows, prow, log):
+    """The sweeps of :func:`peel_sweep`, from the highest pressure down: the full zone deflated
+    to each pressure, then peeled; each completed pressure appends its rows to ``rows`` (one per
+    extent) and ``prow`` (pull-off point)."""
+    case, lm = ps.case, ps.lm
     x_end = lm.x_end
-    # deflate the full contact zone from the inflation end state, down through the pressures
     zz = np.array([ps.t0_end, float(lm.slope(x_end)[0])])
     p_cur = ps.p_inflate
-    rows, prow = [], []
     # adaptive steps (_adaptive): the last converged full-zone state and the last extent
     cur = {"p": p_cur, "z": zz, "x": x_end, "zx": zz}
 
@@ -457,14 +501,3 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
                          e["G"], G_fd, e["t_min"]))
         log(f"[{case.name}] peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, {x_end:.4f}], "
             f"min G={G.min():.4g}" + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))
-    data, coords = datasets.peel_columns(rows, prow, (
-        "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd", "t_min"))
-    a = inflation.attrs
-    case = replace(case, name=name or f"{a['run']}_peel")
-    attrs = dict(p_onset=ps.p_onset, p_inflate=ps.p_inflate, parent_run=str(a["run"]),
-                 parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
-                 G_fd_dx=f"h/8, h/16, h/32 with Richardson (h = {ps.solver.h:.6g})",
-                 shooting=ps.solver._stiff.attr)
-    ds = _dataset(case, settings, "peel", data, coords, attrs, registry=datasets.PEEL_VARIABLES)
-    _done(log, case, "peel", f"{len(pressures)} pressures, {len(rows)} states", tic)
-    return ds

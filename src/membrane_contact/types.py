@@ -19,7 +19,8 @@ class SolveError(RuntimeError):
 
     ``reason`` is one of the physical reason codes of :data:`REASONS` when the run stopped for a
     physical reason (``err.reason``; the message then starts with ``REASONS[reason]``), else
-    ``None`` (a numerical failure).
+    ``None`` (a numerical failure). ``partial``: where a run of several parts stopped after some
+    of them (``peel_sweep``: the pressures completed), their dataset; else None.
     """
 
     def __init__(self, message: str, reason: str | None = None):
@@ -27,6 +28,7 @@ class SolveError(RuntimeError):
             raise ValueError(f"unknown reason code {reason!r}; one of {sorted(REASONS)}")
         super().__init__(message)
         self.reason = reason
+        self.partial = None
 
 
 def stop(reason: str, where: str, detail: str) -> SolveError:

@@ -25,7 +25,7 @@ rule work_precision:
 # Robustness map (issue 12): outcome (ok / stopped with a physical reason / failed), reason and
 # time of every stage (frictionless and adhesive inflation, deflation, peel) over a grid of the
 # box (benchmarks/robustness.py). Not part of `rule all`:
-#     snakemake -c2 results/benchmarks/robustness.nc      (about 5 min on 2 cores)
+#     snakemake -c2 results/benchmarks/robustness.nc      (about 3 min on 2 cores)
 
 
 rule robustness:
