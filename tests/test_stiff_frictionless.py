@@ -201,3 +201,31 @@ def test_a_rejected_state_is_not_the_next_neighbour():
     assert rec.last_out is a and rec.last_x == 0.1 and rec.older is None
     rec.undo()  # one step only
     assert rec.last_out is a
+
+
+def test_a_state_at_its_round_off_floor_is_accepted_on_the_scale_of_its_unknowns():
+    """newton_banded on a system whose residual has a noise floor of 4e-9 (its unknowns are
+    ~25, as a neo-Hookean path past its pressure maximum at lam0 ~ 25): accepted once fresh
+    Newton steps stop halving it (floor_cap = 1e3 tol max|y| = 2.5e-8), not rejected against an
+    absolute 1e-9; a floor above the cap is not accepted."""
+    from membrane_contact import multishoot as ms
+    d, m = 4, 2
+    kl, ku = ms._bands(d, m)
+    M = 2 + 6 * 3
+    y_star = 25.0 * np.linspace(0.2, 1.0, M)
+    rng = np.random.default_rng(1)
+
+    def run(noise):
+        def F(y):
+            return 0, (y - y_star) + noise * rng.uniform(-1.0, 1.0, M)
+
+        def J(y, r, kl_, ku_):
+            ab = np.zeros((kl_ + ku_ + 1, M))
+            ab[ku_, :] = 1.0
+            return True, ab, 1
+        return ms.newton_banded(F, J, y_star + 1e-3, d, m, 1e-12, 40)
+    st, y, *_ = run(4e-9)
+    assert st == 0 and np.max(np.abs(y - y_star)) < 1e-8
+    assert ms.floor_cap(y_star, 1e-12) == pytest.approx(2.5e-8)
+    st, *_ = run(1e-7)  # above the cap: not a converged state
+    assert st != 0

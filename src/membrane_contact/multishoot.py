@@ -80,7 +80,7 @@ SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
 CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
 MS_ROUNDOFF_CAP = 1e3  # round-off acceptance only below this many tol (the floor test with
 # ``steps`` RK4 steps per segment is loose: a larger cap accepts states the chord could still improve)
-FLOOR_HALVINGS = 4  # line-search halvings below MS_ROUNDOFF_CAP tol (30 above it)
+FLOOR_HALVINGS = 4  # line-search halvings below floor_cap (30 above it)
 STUCK_STEP, STUCK_STEPS = 1.0 / 32.0, 3  # a trial whose Newton steps are cut this short this
 # often in a row is given up (the continuation retries a shorter step) instead of running on to
 # MAX_REBUILDS Jacobians
@@ -137,14 +137,22 @@ def _bands(d, m):
     return d + m - 1 + d, m + d + m - 1
 
 
+def floor_cap(y, tol):
+    """The residual below which a state may be accepted at its round-off floor:
+    ``MS_ROUNDOFF_CAP tol`` times the size of the unknowns (at least 1). The rows are mismatches
+    of the joint states, whose rounding scales with them: neo-Hookean at l = 1 past the pressure
+    maximum (``lam0`` up to 25) the floor is ~4e-9, above an absolute cap of 1e-9."""
+    return MS_ROUNDOFF_CAP * tol * max(1.0, float(np.max(np.abs(y))) if y.size else 1.0)
+
+
 def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
     """The round-off acceptance of :mod:`~.newton` (``at_roundoff``) for the banded system: the
     residual within ``ROUNDOFF_ULPS`` ulps of the unknowns' effect on it, ``|r_i| <= ULPS eps
     sum_j |J_ij| |y_j|``, or the Newton update within ``ULPS`` ulps of every unknown; either only
-    below ``MS_ROUNDOFF_CAP tol``. The rounding of a segment's ``steps`` RK4 steps adds up: the
+    below :func:`floor_cap`. The rounding of a segment's ``steps`` RK4 steps adds up: the
     floor is ``steps`` times that of one evaluation."""
     from .newton import EPS, ROUNDOFF_ULPS
-    if not res < MS_ROUNDOFF_CAP * tol:
+    if not res < floor_cap(y, tol):
         return False
     M = y.shape[0]
     scale = np.zeros(M)
@@ -218,14 +226,15 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     ``scipy.linalg.solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
     round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out, or
     once ``STALLS`` consecutive steps with a fresh Jacobian fail to halve a residual already
-    below ``MS_ROUNDOFF_CAP tol``: Newton with an exact Jacobian converges quadratically, so such
+    below :func:`floor_cap` (``MS_ROUNDOFF_CAP tol`` times the unknowns' size): Newton with an
+    exact Jacobian converges quadratically, so such
     steps are moving in the noise floor (at ``k = 1e6`` the rounding of the pole height, ``~1e-17``
     in ``t0 ~ l``, reaches the edge residual amplified by the contact zone: ``~1e-10``), where
     the line search would otherwise spend the remaining iterations. Given up (``NOT_CONVERGED``)
     after ``STUCK_STEPS`` consecutive fresh-Jacobian steps that the line search cut below
     ``STUCK_STEP`` far above the floor: the trial state lies beyond this Newton's reach (a
     shorter continuation step is cheaper than ``MAX_REBUILDS`` Jacobians), and at most
-    ``FLOOR_HALVINGS`` halvings below ``MS_ROUNDOFF_CAP tol``.
+    ``FLOOR_HALVINGS`` halvings below that cap.
 
     Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
     same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
@@ -234,6 +243,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     costs a residual and two banded triangular solves). Returns ``(status, y, it, res,
     evals)``."""
     kl, ku = _bands(d, m)
+    cap = floor_cap(y, tol)
     st, r = F(y)
     evals = 1
     if st != OK:
@@ -299,7 +309,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
             return NOT_CONVERGED, y, it, res, evals
         s = 1.0
         # at the noise floor a shorter step does not help: a few halvings, then the floor test
-        for _ in range(FLOOR_HALVINGS if res < MS_ROUNDOFF_CAP * tol else 30):
+        for _ in range(FLOOR_HALVINGS if res < cap else 30):
             yt = y + s * dy
             stt, rt = F(yt)
             evals += 1
@@ -308,9 +318,9 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                 if rn < res or rn < tol:
                     slow = rn > 0.5 * res
                     y, r, res = yt, rt, rn
-                    stalls = stalls + 1 if slow and res < MS_ROUNDOFF_CAP * tol else 0
+                    stalls = stalls + 1 if slow and res < cap else 0
                     # far from the floor, a fresh Jacobian's step cut to a sliver: stuck
-                    stuck = stuck + 1 if s < STUCK_STEP and res >= MS_ROUNDOFF_CAP * tol else 0
+                    stuck = stuck + 1 if s < STUCK_STEP and res >= cap else 0
                     if stuck >= STUCK_STEPS:
                         return NOT_CONVERGED, y, it + 1, res, evals
                     if slow and res >= tol and (
