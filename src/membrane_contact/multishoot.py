@@ -138,21 +138,24 @@ def _bands(d, m):
 
 
 def floor_cap(y, tol):
-    """The residual below which a state may be accepted at its round-off floor:
-    ``MS_ROUNDOFF_CAP tol`` times the size of the unknowns (at least 1). The rows are mismatches
-    of the joint states, whose rounding scales with them: neo-Hookean at l = 1 past the pressure
-    maximum (``lam0`` up to 25) the floor is ~4e-9, above an absolute cap of 1e-9."""
+    """The residual (max-norm) below which a state may be accepted at its round-off floor:
+    ``MS_ROUNDOFF_CAP tol`` times the size of the unknowns ``y`` (at least 1; the current
+    iterate). A joint mismatch carries the rounding of its whole segment, amplified across it,
+    so the floor grows with the state, not with the one component a row matches: neo-Hookean at
+    l = 1 past the pressure maximum (``lam0`` up to 25) the floor is ~4e-9 in every row, above
+    an absolute cap of 1e-9 (caps per row, by the unknown each matches, were tried: the rows of
+    ``T = th/x``, below 1, kept rejecting those states)."""
     return MS_ROUNDOFF_CAP * tol * max(1.0, float(np.max(np.abs(y))) if y.size else 1.0)
 
 
-def _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps=1):
+def _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps=1):
     """The round-off acceptance of :mod:`~.newton` (``at_roundoff``) for the banded system: the
     residual within ``ROUNDOFF_ULPS`` ulps of the unknowns' effect on it, ``|r_i| <= ULPS eps
     sum_j |J_ij| |y_j|``, or the Newton update within ``ULPS`` ulps of every unknown; either only
-    below :func:`floor_cap`. The rounding of a segment's ``steps`` RK4 steps adds up: the
+    below ``cap`` (:func:`floor_cap`). The rounding of a segment's ``steps`` RK4 steps adds up: the
     floor is ``steps`` times that of one evaluation."""
     from .newton import EPS, ROUNDOFF_ULPS
-    if not res < floor_cap(y, tol):
+    if not res < cap:
         return False
     M = y.shape[0]
     scale = np.zeros(M)
@@ -243,7 +246,6 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     costs a residual and two banded triangular solves). Returns ``(status, y, it, res,
     evals)``."""
     kl, ku = _bands(d, m)
-    cap = floor_cap(y, tol)
     st, r = F(y)
     evals = 1
     if st != OK:
@@ -268,6 +270,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
         if res < tol:
             keep()
             return OK, y, it, res, evals
+        cap = floor_cap(y, tol)
         if jac is not None and ab is not None and not fresh:  # chord step, kept Jacobian
             try:
                 if lu is None:
@@ -284,7 +287,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                         y, r, res = y + dy, rt, rn
                         jac["chords"] += 1
                         continue
-                if _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps):
+                if _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps):
                     keep()
                     return OK, y, it, res, evals
         fresh = True
@@ -318,25 +321,28 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                 if rn < res or rn < tol:
                     slow = rn > 0.5 * res
                     y, r, res = yt, rt, rn
-                    stalls = stalls + 1 if slow and res < cap else 0
+                    floor = res < floor_cap(y, tol)
+                    stalls = stalls + 1 if slow and floor else 0
                     # far from the floor, a fresh Jacobian's step cut to a sliver: stuck
-                    stuck = stuck + 1 if s < STUCK_STEP and res >= cap else 0
+                    stuck = stuck + 1 if s < STUCK_STEP and not floor else 0
                     if stuck >= STUCK_STEPS:
                         return NOT_CONVERGED, y, it + 1, res, evals
                     if slow and res >= tol and (
                             stalls >= STALLS or
-                            _at_roundoff(ab, kl, ku, r, y, s * dy, res, tol, steps)):
+                            _at_roundoff(ab, kl, ku, r, y, s * dy, res, floor_cap(y, tol),
+                                         steps)):
                         keep()
                         return OK, y, it + 1, res, evals
                     fresh = slow or s < 1.0  # a contracting full step: reuse the Jacobian next
                     break
             s *= 0.5
         else:
-            ok = _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps)
+            ok = _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps)
             if DEBUG:
                 print("line search failed; at round-off:", ok)
             return (OK if ok else NOT_CONVERGED), y, it + 1, res, evals
-    if res < tol or (ab is not None and _at_roundoff(ab, kl, ku, r, y, dy, res, tol, steps)):
+    if res < tol or (ab is not None and _at_roundoff(ab, kl, ku, r, y, dy, res,
+                                                     floor_cap(y, tol), steps)):
         keep()
         return OK, y, max_iter, res, evals
     return NOT_CONVERGED, y, max_iter, res, evals
