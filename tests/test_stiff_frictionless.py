@@ -135,7 +135,8 @@ def test_cell_grid_puts_sub_steps_on_the_contact_zone_only():
     assert np.all(np.diff(u) > 0)
     assert np.allclose(u[gs[1:]], sv.nodes[:n] ** 2, rtol=0, atol=1e-15)
     i = 3  # a split cell: equal parts in u
-    assert np.allclose(np.diff(u[gs[i]:gs[i + 1] + 1]), (sv.nodes[i] ** 2 - sv.nodes[i - 1] ** 2) / 5)
+    du = (sv.nodes[i] ** 2 - sv.nodes[i - 1] ** 2) / 5
+    assert np.allclose(np.diff(u[gs[i]:gs[i + 1] + 1]), du)
 
 
 def test_layout_bounds_every_contact_segment():

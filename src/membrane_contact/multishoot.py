@@ -24,9 +24,10 @@ with the rows ``(y_{j+1} - Phi_j(y_j))`` (matching at the joints) and the edge c
 last segment is banded (lower band ``d + m - 1 + d``, upper ``m + d + m - 1``, ``d`` state and
 ``m`` scalar unknowns). Its columns are forward differences of one segment each (``d + m``
 integrations of one segment per joint, i.e. ``d + m`` integrations of the whole interval per
-Jacobian); it is solved by LAPACK's banded LU with partial pivoting
-(LAPACK ``gbtrf``/``gbtrs``, :func:`banded_lu`) and the Newton step is guarded by a backtracking line search on the
-max-norm of all residuals (joint mismatches included), converged below ``Settings.residual_tol``.
+Jacobian); it is solved by LAPACK's banded LU with partial pivoting (``gbtrf``/``gbtrs``,
+:func:`banded_lu`, one factorisation per Jacobian) and the Newton step is guarded by a
+backtracking line search on the max-norm of all residuals (joint mismatches included), converged
+below ``Settings.residual_tol``.
 
 Inside a segment the integration is the package's RK4 in ``u = x^2`` (the same kernels' right-hand
 sides, the same contact-edge event splitting), with ``msub`` sub-steps per cell
@@ -262,6 +263,7 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     stalls = 0  # consecutive fresh-Jacobian steps that failed to halve a residual below the cap
     stuck = 0  # consecutive fresh-Jacobian steps shorter than STUCK_STEP above the cap
     rebuilds = 0
+
     def keep():
         if jac is not None:
             jac["ab"], jac["lu"] = ab, lu
@@ -672,8 +674,8 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
     ``(N, 4)`` at ``u = x^2`` (a neighbouring state's, :func:`sample_guess`); ``rates`` and
     ``x_split`` as in :func:`free_layout` (``None``: joints on nodes only); the cells that start
     below ``x_sub`` take ``substeps`` sub-steps, the others one (:func:`cell_grid`; the free
-    zone of a stiff state needs no more than the single shot's). Returns ``(status, z, iterations, residual,
-    evals, nseg, out, x_star, rho_star, samples)``."""
+    zone of a stiff state needs no more than the single shot's). Returns ``(status, z,
+    iterations, residual, evals, nseg, out, x_star, rho_star, samples)``."""
     alpha, _beta, k, l, contact = case_args
     h = nodes[0]
     msub = substeps(lam, beta)
