@@ -230,3 +230,28 @@ def test_a_state_at_its_round_off_floor_is_accepted_on_the_scale_of_its_unknowns
     assert ms.floor_cap(y_star, 1e-12) == pytest.approx(2.5e-8)
     st, *_ = run(1e-7)  # above the cap: not a converged state
     assert st != 0
+
+
+def test_a_stiff_path_in_contact_is_not_stepped_in_the_pole_height():
+    """k = 1e6 in contact: t0 - l ~ p/k pins the pole height (a step in t0 is a step in p
+    magnified k times), so the continuation tries p and lam0 as natural parameters, never t0;
+    before, every failed trial at the onset corner was retried at fixed t0 with residuals ~1e4
+    (the max per state of benchmarks/stiff_path.py: 0.8 s -> 0.39 s)."""
+    c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "no-t0")
+    s = Settings()
+    sv = MembraneSolver(c, s)
+    at_t0, in_contact = [], []
+    orig = sv.solve_at_t0
+
+    def solve_at_t0(t0, guess):
+        if in_contact:  # trials from an accepted state in contact
+            at_t0.append(t0)
+        return orig(t0, guess)
+
+    def progress(_i, st):
+        if st.t0 > c.l:
+            in_contact.append(st.p)
+    sv.solve_at_t0 = solve_at_t0
+    pts = trace_inflation(sv, [1.3 * contact_onset(c, s)], progress=progress)
+    assert pts[-1].state.t0 > c.l and len(in_contact) > 10
+    assert at_t0 == []

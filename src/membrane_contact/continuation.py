@@ -199,6 +199,10 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         # that moved on in lam0 keeps it first
         order = ((T0,) if fixed_t0_only else
                  (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0))
+        if stiff_cap and cur.t0 > case.l:
+            # in contact on a stiff substrate the pole height is pinned, t0 - l ~ p/k: a step
+            # in t0 is a step in p magnified k times (its trials fail with residuals ~1e4)
+            order = tuple(q for q in order if q != T0)
         new = None
         trial = 0
         while new is None:
