@@ -236,8 +236,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                     new = solver.solve_at_lam0(guess[0], tuple(guess))
                 if _jumped(new, guess, step, f, tscale, pscale, ds):
                     new = None
-                    if hasattr(solver, "discard_last"):
-                        solver.discard_last()
+                    solver.discard_last()  # not the next solve's neighbour
                     raise SolveError(f"{case.describe()}: the corrector left the path at "
                                      f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
             except SolveError as err:
