@@ -38,29 +38,11 @@ def sample_cases(n=30, seed=12):
     return cases
 
 
-# Known open (issue 12), measured on this sample's n = 40 grid (at the map's n = 100 all of these
-# stages converge or stop for a reason): three adhesive marches at k ~ 4e5 ... 1e6 stall at an
-# edge step (a residual floor of ~1e-8: one cell is ~17 decay lengths sqrt(T/k) there, and the
-# locked map, nodal, steps x* by whole cells), and the frictionless path of (0, 3, 1e6, 1) ends
-# past its pressure maximum at lam0 = 6 without a reason (pressure_maximum at n = 100). (The
-# cases (0.393, 2.056, 2.5e4, 0.813) and (0.874, 2.803, 4.3e4, 0.884), listed before, pass now
-# and must.) The n = 100 robustness map is the full record (benchmarks/README.md).
-# Every other case of the sample, stiff and rigid ones included, must converge or stop for a
-# physical reason.
-KNOWN_OPEN = {(0.149, 2.305, 0.349), (0.483, 2.095, 0.846), (0.0, 3.0, 1.0)}
-STIFF = 1e4  # the known-open cases all have k above this
-
-
-def _param(case):
-    mark = ()
-    if case[2] > STIFF and (case[0], case[1], case[3]) in KNOWN_OPEN:
-        mark = pytest.mark.xfail(reason="stiff zone on the n = 40 grid: an adhesive edge step "
-                                        "of ~17 decay lengths, or a path past its maximum "
-                                        "(issue 12)", strict=False)
-    return pytest.param(case, marks=mark, id="a{}_b{}_k{:g}_l{}".format(*case))
-
-
-CASES = [_param(c) for c in sample_cases()]
+# Every case of the sample, stiff and rigid ones included, must converge or stop for a physical
+# reason. (Three adhesive marches at k ~ 4e5 ... 1e6 on this n = 40 grid, once known open, stalled
+# because the plateau's RK4 sub-steps were longer than RK4's stability on the decaying mode:
+# multishoot.stable_substeps. The n = 100 robustness map is the full record, benchmarks/README.md.)
+CASES = [pytest.param(c, id="a{}_b{}_k{:g}_l{}".format(*c)) for c in sample_cases()]
 
 
 def test_reason_codes_are_a_small_named_set():

@@ -33,7 +33,9 @@ Inside a segment the integration is the package's RK4 in ``u = x^2`` (the same k
 sides, the same contact-edge event splitting), with ``msub`` sub-steps per cell
 (:func:`substeps`): ``msub = ceil(lam h_100 / SUBSTEP_DECAY)``, ``h_100 = 1/(100 beta)`` the
 default spacing, so a sub-step is at most ``SUBSTEP_DECAY`` decay lengths at ``n = 100`` and the
-sub-steps refine with the grid (the scheme stays fourth order under refinement of ``n``). With one
+sub-steps refine with the grid (the scheme stays fourth order under refinement of ``n``); on
+grids coarser than the default, at least :func:`stable_substeps` (no step beyond RK4's stability
+on the decaying mode). With one
 segment and ``msub = 1`` a segment kernel takes exactly the steps of the single shot
 (tests/test_hard_cases.py checks bitwise equality). A frictionless state sub-steps only the cells
 of its contact zone and a margin (those starting below ``x* + max(2 h, x*/4)``,
@@ -106,6 +108,18 @@ def segment_cells(lam: float, h: float) -> int:
 def substeps(lam: float, beta: float) -> int:
     """RK4 sub-steps per cell (module docstring), independent of ``n``."""
     return max(1, int(math.ceil(lam / (100.0 * beta) / SUBSTEP_DECAY)))
+
+
+def stable_substeps(lam: float, h: float) -> int:
+    """The fewest RK4 sub-steps per cell of ``h`` at the rate ``lam`` for which no step is longer
+    than ``SUBSTEP_COARSE`` decay lengths: RK4 damps the decaying mode ``e^(-lam x)`` only up to
+    2.78 decay lengths per step (its amplification ``|R(-z)| = |1 - z + z^2/2 - z^3/6 + z^4/24|``
+    is 2.4 at ``z = 3.4``). A plateau sub-stepped more coarsely turns that mode into a growing one
+    and the multiple-shooting matrix singular: the coarse-grid ``n = 40``, ``k ~ 1e6`` adhesive
+    marches stalled so (a null vector ``x 2.4`` per segment on the last frozen cell). The count
+    of :func:`substeps` is fixed per cell (independent of ``n``), so this floor binds only on
+    grids coarser than the default (``n < 100``; the plateau count there is ``lam h / 2``)."""
+    return max(1, int(math.ceil(lam * h / SUBSTEP_COARSE))) if lam > 0 else 1
 
 
 def use_multiple(lam: float, x_extent: float, beta: float, single_failed: bool = False) -> bool:
@@ -678,7 +692,7 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
     iterations, residual, evals, nseg, out, x_star, rho_star, samples)``."""
     alpha, _beta, k, l, contact = case_args
     h = nodes[0]
-    msub = substeps(lam, beta)
+    msub = max(substeps(lam, beta), stable_substeps(lam, h))
     cells = segment_cells(lam, h)
     if rates is None:  # no contact zone to split: joints on the nodes
         rates, x_split = np.zeros(n), 0.0
@@ -1202,8 +1216,9 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     none = np.zeros((0, 4))
     # sub-steps: fine near the edge; on split cells coarse on the plateau below x* - FINE/lam
     x_fine = min(xK, x_edge - FINE_DECAYS / lam) if fr.size else -1.0
-    m_coarse = max(1, int(math.ceil(msub * SUBSTEP_DECAY / SUBSTEP_COARSE)))
-    msc = np.array([float(msub), float(m_coarse), x_fine])
+    m_coarse = max(1, int(math.ceil(msub * SUBSTEP_DECAY / SUBSTEP_COARSE)),
+                   stable_substeps(lam, h))
+    msc = np.array([float(max(msub, stable_substeps(lam, h))), float(m_coarse), x_fine])
     args = (kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa, mf, txs, tss,
             npts, n, x0, msc)
 
@@ -1439,7 +1454,9 @@ def _dense_single(solver, z, lam):
     no node; the sub-stepped shot departs from the single one there by its discretisation
     error times at most ``e^(lam x*)``, ``x* < GROWTH_SWITCH / lam``)."""
     c, s = solver.case, solver.settings
-    msub = substeps(lam, c.beta) if lam * float(solver.nodes[0]) > SEGMENT_DECAYS else 1
+    h = float(solver.nodes[0])
+    msub = (max(substeps(lam, c.beta), stable_substeps(lam, h)) if lam * h > SEGMENT_DECAYS
+            else 1)
     st, u, Z = free_dense(np.array([z[0], z[2]], dtype=float), 1, float(z[1]),
                           np.zeros(1, dtype=np.int64), 1, s.n, c.alpha, c.k, c.l,
                           solver._contact, solver.nodes, solver.x0, cell_grid(s.n, msub))
