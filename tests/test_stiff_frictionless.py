@@ -255,3 +255,88 @@ def test_a_stiff_path_in_contact_is_not_stepped_in_the_pole_height():
     pts = trace_inflation(sv, [1.3 * contact_onset(c, s)], progress=progress)
     assert pts[-1].state.t0 > c.l and len(in_contact) > 10
     assert at_t0 == []
+
+
+def _floor_newton(jac_scale):
+    """newton_banded on F(y) = (y - y*) + sign(y - y*) c, whose max-norm is never below c
+    (a noise floor of c = 2e-10, under floor_cap = 1e-9), from y* + c/100: no fraction of a
+    Newton step lowers the residual. The Jacobian is jac_scale times the true one."""
+    from membrane_contact import multishoot as ms
+    d, m = 4, 2
+    kl, ku = ms._bands(d, m)
+    M = 2 + 6 * 3
+    y_star = np.linspace(0.2, 1.0, M)
+    c = 2e-10
+
+    def F(y):
+        return 0, (y - y_star) + np.sign(y - y_star) * c
+
+    def J(y, r, kl_, ku_):
+        ab = np.zeros((kl_ + ku_ + 1, M))
+        ab[ku_, :] = jac_scale
+        return True, ab, 1
+    return ms.newton_banded(F, J, y_star + c / 100.0, d, m, 1e-12, 40), y_star
+
+
+def test_a_floor_state_whose_newton_update_is_negligible_is_accepted():
+    """At the noise floor a fresh Newton step that no line-search fraction shortens, with an
+    update below FLOOR_UPDATE of the unknowns (here 2e-10), is a converged state (the row test
+    of _at_roundoff alone rejected such k = 1e6 states about half the time: 11 % of the solves
+    along (1, 1, 0.3) were then repeated from the start)."""
+    (st, y, *_), y_star = _floor_newton(1.0)
+    assert st == 0 and np.max(np.abs(y - y_star)) < 1e-9
+
+
+def test_a_floor_residual_with_a_large_newton_update_is_not_accepted():
+    """The same floor, but a Jacobian 100 times too small (an update of 2e-8, above
+    FLOOR_UPDATE): a residual below floor_cap alone does not make a converged state."""
+    (st, *_), _ = _floor_newton(0.01)
+    assert st != 0
+
+
+def test_plateau_sub_steps_stay_within_rk4_stability():
+    """cell_grid with a plateau: the cells that end below x_plateau (but the pole's) take fewer
+    sub-steps than the edge layer's msub, and none of their steps (equal in u, longest at the
+    cell's start) spans more than SUBSTEP_COARSE decay lengths 1/lam, where RK4 still damps the
+    decaying mode; the cells beyond keep msub. At n = 40 (cells of 13.5 decay lengths) the
+    count is set by that bound, not by msub / 4."""
+    from membrane_contact import multishoot as ms
+    from membrane_contact.integrator import material_nodes
+    for n, lam in ((100, 1500.0), (40, 1242.0)):
+        nodes = material_nodes(1.0, n)
+        h = float(nodes[0])
+        msub = max(ms.substeps(lam, 1.0), ms.stable_substeps(lam, h))
+        x_flat = 0.3
+        gs = ms.cell_grid(n, msub, 0.5, nodes, x_flat, lam)
+        per = np.diff(gs)
+        x = np.sqrt([ms.grid_u(nodes, g, gs) for g in range(gs[-1] + 1)])
+        flat = np.nonzero(nodes[:n] <= x_flat)[0][1:]  # cells 1 .. (cell 0: the pole's)
+        assert per[0] == msub and np.all(per[flat] < msub)
+        for i in flat:
+            assert np.max(np.diff(x[gs[i]:gs[i + 1] + 1])) * lam <= ms.SUBSTEP_COARSE + 1e-9
+        edge = (nodes[:n] > x_flat) & (np.concatenate([[0.0], nodes[:n - 1]]) < 0.5)
+        assert np.all(per[edge] == msub)
+    assert ms.stable_substeps(1242.0, 1.0 / 40) == 16  # ceil(31.05 / 2); msub / 4 would be 3
+
+
+def test_the_joint_guess_predicts_the_edge_to_second_order():
+    """_secant_guess through three states (scalars on a line, x* quadratic in the path
+    parameter, unequal steps): the predicted edge is the quadratic's, where the secant of the
+    last two would be off by (x*'' / 2) f (f + 1) dt^2 (along a k = 1e6 path, (1, 1, 0.3), the
+    edge moves ~4e-3 per step; predicted to 1.4e-4 by the secant, 1.2e-5 by the quadratic)."""
+    from membrane_contact.multishoot import StiffState, _secant_guess
+    rec = StiffState()
+    a, dz = np.array([1.05, 0.3, 1.0]), np.array([1e-3, 1e-7, 2e-2])
+
+    def x_of(t):
+        return 0.1 + 0.02 * t + 0.05 * t * t
+
+    u = np.linspace(0.0, 1.0, 11)
+    for t in (0.0, 0.7, 1.5):  # steps 0.7, 0.8
+        samples = (u, np.column_stack([u, u, u, u]) * (1.0 + t))
+        rec.push(np.zeros((3, 4)), x_of(t), a + t * dz, samples)
+    t_new = 2.4
+    guess = _secant_guess(rec, rec.last_samples, a + t_new * dz)
+    assert guess.x_star == pytest.approx(x_of(t_new), rel=1e-12)
+    secant = x_of(1.5) + (t_new - 1.5) / 0.8 * (x_of(1.5) - x_of(0.7))
+    assert abs(secant - x_of(t_new)) > 1e-2

@@ -84,6 +84,7 @@ CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residu
 MS_ROUNDOFF_CAP = 1e3  # round-off acceptance only below this many tol (the floor test with
 # ``steps`` RK4 steps per segment is loose: a larger cap accepts states the chord could still improve)
 FLOOR_HALVINGS = 4  # line-search halvings below floor_cap (30 above it)
+FLOOR_UPDATE = 1e-8  # ... after which a state is accepted if its Newton update is this small
 STUCK_STEP, STUCK_STEPS = 1.0 / 32.0, 3  # a trial whose Newton steps are cut this short this
 # often in a row is given up (the continuation retries a shorter step) instead of running on to
 # MAX_REBUILDS Jacobians
@@ -188,6 +189,15 @@ def _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps=1):
     return bool(np.all(np.abs(dy) <= ulps * ay))
 
 
+def _negligible(dy, y, res, cap):
+    """At the noise floor: a residual below ``cap`` (:func:`floor_cap`) that a Newton step
+    ``dy`` failed to reduce, while ``dy`` is below ``FLOOR_UPDATE`` of the unknowns' size (the
+    update estimates the error of ``y``; a chord step's, from a kept Jacobian within ~10 % of
+    the current one, as well)."""
+    return bool(res < cap and float(np.max(np.abs(dy))) <= FLOOR_UPDATE * max(
+        1.0, float(np.max(np.abs(y)))))
+
+
 def banded_lu(ab, kl, ku):
     """LU factors (LAPACK ``gbtrf``, partial pivoting) of the band matrix ``ab`` (the storage of
     ``scipy.linalg.solve_banded``: ``ab[ku + i - j, j] = A[i, j]``); ``solve_banded`` is
@@ -252,7 +262,11 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
     after ``STUCK_STEPS`` consecutive fresh-Jacobian steps that the line search cut below
     ``STUCK_STEP`` far above the floor: the trial state lies beyond this Newton's reach (a
     shorter continuation step is cheaper than ``MAX_REBUILDS`` Jacobians), and at most
-    ``FLOOR_HALVINGS`` halvings below that cap.
+    ``FLOOR_HALVINGS`` halvings below that cap; a fresh Jacobian's step that none of them
+    shortens there is the noise floor too, if the update is below ``FLOOR_UPDATE`` of the
+    unknowns' size (k = 1e6 frictionless paths: residuals 4e-12 ... 2e-10 with updates 1e-12
+    ... 4e-9, which the row test of :func:`_at_roundoff` rejected about half the time, and the
+    same state was then solved again from the start).
 
     Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
     same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
@@ -303,7 +317,8 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                         y, r, res = y + dy, rt, rn
                         jac["chords"] += 1
                         continue
-                if _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps):
+                if _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps) or _negligible(
+                        dy, y, res, cap):
                     keep()
                     return OK, y, it, res, evals
         fresh = True
@@ -353,7 +368,10 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
                     break
             s *= 0.5
         else:
-            ok = _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps)
+            # a fresh Jacobian's step that no fraction down to 1/2^FLOOR_HALVINGS shortens
+            # below the cap: the noise floor, if the update itself is negligible
+            ok = _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps) or _negligible(
+                dy, y, res, cap)
             if DEBUG:
                 print("line search failed; at round-off:", ok)
             return (OK if ok else NOT_CONVERGED), y, it + 1, res, evals
@@ -368,16 +386,37 @@ def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
 # free and frictionless states: segment kernel (integrator.shoot from node ja to node jb)
 
 
-def cell_grid(n, msub, x_sub=math.inf, nodes=None):
+def cell_grid(n, msub, x_sub=math.inf, nodes=None, x_plateau=0.0, lam=0.0):
     """``gs`` (n + 1,) of the cell grid: cell ``i`` (``[x_{i-1}, x_i]``, ``x_{-1} = 0``) has the
     sub-step points ``gs[i] .. gs[i+1] - 1`` (``gs[i]`` is the node ``x_{i-1}``), ``msub`` of
     them on the cells that start below ``x_sub``, one on the others (the free zone of a stiff
-    state, where the single shot's steps are the right ones); ``gs[n]`` is the last node."""
+    state, where the single shot's steps are the right ones); ``gs[n]`` is the last node.
+
+    The cells that end at or below ``x_plateau`` (the plateau of a contact zone, more than
+    ``FINE_DECAYS`` decay lengths inside its edge, where nothing varies on the decay length)
+    take :func:`plateau_substeps` at the rate ``lam``, as the plateau of a locked zone does
+    (not the first cell, whose steps in ``u`` are long in ``x`` near the pole)."""
     per = np.full(n, msub, dtype=np.int64)
     if x_sub < math.inf:
         lo = np.concatenate([[0.0], nodes[:n - 1]])
         per[lo >= x_sub] = 1
+    if x_plateau > 0.0 and lam > 0.0:
+        for i in range(1, n):
+            if nodes[i] > x_plateau:
+                break
+            per[i] = min(per[i], plateau_substeps(msub, lam, nodes[i - 1], nodes[i]))
     return np.concatenate([[0], np.cumsum(per)]).astype(np.int64)
+
+
+def plateau_substeps(msub, lam, lo, hi):
+    """Sub-steps of a plateau cell ``[lo, hi]`` (``lo > 0``) at the rate ``lam`` (``msub``: the
+    count of the edge layer): a quarter of ``msub`` (steps of ``SUBSTEP_COARSE`` decay lengths
+    at ``n = 100``), and never a step beyond ``SUBSTEP_COARSE`` decay lengths (:func:`stable_substeps`;
+    the steps are equal in ``u = x^2``, so the first, at ``lo``, is ``(hi + lo) / (2 lo)``
+    times the mean in ``x``)."""
+    longest = (hi - lo) * (hi + lo) / (2.0 * lo)
+    return min(msub, max(int(math.ceil(msub * SUBSTEP_DECAY / SUBSTEP_COARSE)),
+                         stable_substeps(lam, longest)))
 
 
 @njit(cache=True)
@@ -682,21 +721,22 @@ def sample_guess(samples, u):
 
 
 def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter, jac=None,
-               rates=None, x_split=0.0, x_sub=math.inf):
+               rates=None, x_split=0.0, x_sub=math.inf, x_plateau=0.0):
     """Multiple-shooting solve of a free/frictionless state (``fix`` = 0: lam0, 1: t0, 2: p
     fixed) from the scalar guess ``z = (lam0, t0, p)``; ``guess(u)`` gives the joint states
     ``(N, 4)`` at ``u = x^2`` (a neighbouring state's, :func:`sample_guess`); ``rates`` and
     ``x_split`` as in :func:`free_layout` (``None``: joints on nodes only); the cells that start
     below ``x_sub`` take ``substeps`` sub-steps, the others one (:func:`cell_grid`; the free
-    zone of a stiff state needs no more than the single shot's). Returns ``(status, z,
-    iterations, residual, evals, nseg, out, x_star, rho_star, samples)``."""
+    zone of a stiff state needs no more than the single shot's), those that end below
+    ``x_plateau`` fewer (the contact zone's plateau). Returns ``(status, z, iterations,
+    residual, evals, nseg, out, x_star, rho_star, samples)``."""
     alpha, _beta, k, l, contact = case_args
     h = nodes[0]
     msub = max(substeps(lam, beta), stable_substeps(lam, h))
     cells = segment_cells(lam, h)
+    gs = cell_grid(n, msub, x_sub, nodes, x_plateau, lam)
     if rates is None:  # no contact zone to split: joints on the nodes
         rates, x_split = np.zeros(n), 0.0
-    gs = cell_grid(n, msub, x_sub, nodes)
     joints = free_layout(nodes, n, gs, cells, rates, x_split)
     nseg = joints.size
     uj = np.array([grid_u(nodes, int(g), gs) for g in joints[1:]])
@@ -1305,6 +1345,7 @@ class StiffState:
         self.last_z = None
         self.last_samples = None  # free/frictionless: (u, z) at the nodes and joints
         self.older = None
+        self.oldest = None  # the state before ``older`` (the quadratic joint guess)
         self._undo = None  # the record before the last push (undo)
         self.cache: dict = {}
         self.max_segments = 1
@@ -1317,8 +1358,10 @@ class StiffState:
     def push(self, out, x_star, z, samples=None):
         """Store the nodal profile of a converged state and its state samples
         (:func:`free_dense`; the one before it is kept as well)."""
-        self._undo = (self.last_out, self.last_x, self.last_z, self.last_samples, self.older)
+        self._undo = (self.last_out, self.last_x, self.last_z, self.last_samples, self.older,
+                      self.oldest)
         if self.last_out is not None and self.last_z is not None:
+            self.oldest = self.older
             self.older = (self.last_out, self.last_z, self.last_samples, self.last_x)
         self.last_out, self.last_x, self.last_z = out, x_star, np.array(z, dtype=float)
         self.last_samples = samples
@@ -1327,7 +1370,8 @@ class StiffState:
         """Forget the last pushed state (one the continuation rejected: a branch jump), so the
         next solve's joint guesses come from the accepted neighbour."""
         if self._undo is not None:
-            self.last_out, self.last_x, self.last_z, self.last_samples, self.older = self._undo
+            (self.last_out, self.last_x, self.last_z, self.last_samples, self.older,
+             self.oldest) = self._undo
             self._undo = None
 
     def remember(self, key, value):
@@ -1349,7 +1393,9 @@ class StiffState:
         return shooting_attr(self.max_segments)
 
 
-SPLIT_MARGIN = (2.0, 0.25)  # cells split and sub-stepped up to x* + max(2 cells, 0.25 x*)
+SPLIT_MARGIN = (2.0, 0.0)  # cells split and sub-stepped up to x* + max(2 cells, 0 x*) (the edge
+# is predicted to ~1e-5 by the quadratic joint guess; x*/4, the margin before it, sub-stepped up to
+# 40 % of a k = 1e6 state's steps in the free zone past the edge)
 REFINE_ATTEMPTS = 3  # solves of one state until its refined cells are its own contact zone's
 
 
@@ -1422,21 +1468,32 @@ def solve_free_dispatch(solver, fix, z):
         xg = x[1:][guess(x[1:] ** 2)[:, 1] >= c.l]
         x_prev = max(x_prev, float(xg[-1]) if xg.size else 0.0)
     lo = np.concatenate([[0.0], solver.nodes[:s.n - 1]])
+    hi = solver.nodes[:s.n]
     zs = np.asarray(z, dtype=float)
+
+    def zones(xe, x_flat):  # x_split: sub-stepped below; x_plateau: coarser again below
+        return (xe + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * xe),
+                x_flat - FINE_DECAYS / lam if local and x_flat > 0.0 else 0.0)
+    # the plateau from the predicted edge of neighbours in contact (near the onset a guess's
+    # heights above l are no contact zone)
+    x_pred = float(getattr(guess, "x_star", 0.0))
     for _attempt in range(REFINE_ATTEMPTS):
-        x_split = x_prev + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * x_prev)
+        x_split, x_flat = zones(x_prev, x_pred)
         st, zz, it, res, shots, nseg, out, xs, rs, samples = solve_free(
             fix, zs, solver._args(), solver.nodes, s.n, solver.x0, lam, c.beta, guess,
             s.residual_tol, s.newton_max_iter, jac=rec.jac.setdefault("free", {}),
-            rates=rates, x_split=x_split, x_sub=x_split if local else math.inf)
-        # the refined cells are the state's own: those starting below x* + the margin (so the
-        # discretisation does not depend on the path that led to the state); else again
+            rates=rates, x_split=x_split, x_sub=x_split if local else math.inf,
+            x_plateau=x_flat)
+        # the sub-stepped cells are the state's own: those starting below x* + the margin, the
+        # coarser ones those ending FINE_DECAYS decay lengths inside x* (so the discretisation
+        # does not depend on the path that led to the state); else again
         if not (st == OK and local and samples is not None):
             break
-        x_own = xs + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * xs)
-        if np.array_equal(lo < x_own, lo < x_split):
+        own_split, own_flat = zones(xs, xs)
+        if (np.array_equal(lo < own_split, lo < x_split)
+                and np.array_equal(hi <= own_flat, hi <= x_flat)):
             break
-        x_prev, zs = xs, zz
+        x_prev, x_pred, zs = xs, xs, zz
         guess = partial(sample_guess, samples)
     if st != OK:
         return failed if tried_single else single((st, z, it, res, int(round(shots))))
@@ -1487,15 +1544,20 @@ def _plateau_capped(guess, l, p, k):
 
 def _secant_guess(rec, last, z):
     """Joint states at ``u`` for the scalar guess ``z``: the last converged state's samples,
-    extrapolated along the secant from the one before (the factor ``f`` clipped to ``[-1, 2]``)
-    where both are in contact or both out of it.
+    extrapolated along the path through the one before, and the one before that where there is
+    one (quadratic), where all are in contact or all out of it. The step ``f`` is ``z``'s
+    projection on the last secant of the scalars (clipped to ``[-1, 2]``); the older step is
+    measured in secants of the last (``g``), so the states sit at ``0, -1, -1 - g``.
 
-    In contact the extrapolation follows the edge: ``x*`` is extrapolated by the same factor and
-    each state is sampled in coordinates that put its own edge at the predicted one
+    In contact the extrapolation follows the edge: ``x*`` is extrapolated with the same weights
+    and each state is sampled in coordinates that put its own edge at the predicted one
     (:func:`_edge_map`). On a stiff substrate the edge layer is ``1/lam`` wide (``k = 1e6``:
     ~1e-3) and the edge moves by several layer widths per step; extrapolated at fixed ``x`` the
     layer would sit at the old edge, and the moment jump ``T = th/x`` across it (the largest
-    joint mismatch, O(1)) costs Newton iterations that the edge-relative guess saves."""
+    joint mismatch, O(1)) costs Newton iterations that the edge-relative guess saves. The
+    guess's error is then that of ``x*`` times the jump's slope ``~lam``: along a k = 1e6 path
+    (1, 1, 0.3) the edge moves ~4e-3 per step, predicted to 1.4e-4 (median) by the secant and
+    to 1.2e-5 by the quadratic."""
     f = 0.0
     older = rec.older[2] if rec.older is not None else None
     # not across the contact onset: the heights of a state out of contact extrapolate to a
@@ -1506,15 +1568,28 @@ def _secant_guess(rec, last, z):
         if dd > 0.0:
             f = max(-1.0, min(2.0, float((np.asarray(z, dtype=float) - rec.last_z) @ dz) / dd))
     x_last = rec.last_x if last is rec.last_samples else 0.0
-    x_old = rec.older[3] if f != 0.0 else 0.0
-    x_pred = x_last + f * (x_last - x_old) if x_last > 0.0 and x_old > 0.0 else x_last
+    if f == 0.0:
+        guess = partial(sample_guess, last)
+        guess.x_star = x_last  # the predicted edge (0: none)
+        return guess
+    states = [(last, x_last, 1.0), (older, rec.older[3], -f)]  # (samples, x*, weight)
+    third = rec.oldest
+    if third is not None and third[2] is not None and (third[3] > 0.0) == (x_last > 0.0):
+        g = math.sqrt(float((rec.older[1] - third[1]) @ (rec.older[1] - third[1])) / dd)
+        if 0.1 < g < 10.0:  # Lagrange weights at f of the nodes 0, -1, -1 - g
+            states = [(last, x_last, (f + 1.0) * (f + 1.0 + g) / (1.0 + g)),
+                      (older, rec.older[3], -f * (f + 1.0 + g) / g),
+                      (third[2], third[3], f * (f + 1.0) / (g * (1.0 + g)))]
+    if len(states) == 2:
+        states[0] = (last, x_last, 1.0 + f)
+    in_contact = all(xs > 0.0 for _, xs, _ in states)
+    x_pred = sum(w * xs for _, xs, w in states) if in_contact else x_last
 
     def guess(u):
         u = np.asarray(u, dtype=float)
-        zb = sample_guess(last, _edge_map(u, x_last, x_pred, last[0][-1]))
-        if f == 0.0:
-            return zb
-        return zb + f * (zb - sample_guess(older, _edge_map(u, x_old, x_pred, older[0][-1])))
+        return sum(w * sample_guess(smp, _edge_map(u, xs, x_pred, smp[0][-1]))
+                   for smp, xs, w in states)
+    guess.x_star = x_pred if in_contact else 0.0  # the predicted edge (0: no neighbours in contact)
     return guess
 
 
