@@ -492,6 +492,44 @@ def test_k1e6_deep_deflation_agrees_with_collocation():
     assert abs(t0c - z[0]) < 1e-6 * z[0] and abs(spc - z[1]) < 1e-6 * abs(z[1])
 
 
+def test_k1e6_deflation_steps_start_from_the_extrapolated_zone():
+    """k = 1e6, (0.3, 2, 0.3): a deflation step's Newton vector (joints and scalars) is the
+    quadratic extrapolation in p of the last states of the same zone (multishoot
+    _fixed_zone_guess). The chord iterations per step stay at about 6 (median of the path; 10
+    from the joint guess of the nodal profile, which left the clamped-edge rows at ~4e-3)."""
+    from membrane_contact import contact_onset
+    c = Case(0.3, 2.0, 1e6, 0.3, "adhesive", "k1e6-deflate-guess")
+    s = Settings(n=100)
+    pon = contact_onset(c, s)
+    dd = deflate(inflate(c, s, [1.2 * pon], log=quiet), s, [0.6 * pon], log=quiet)
+    assert np.median(dd["iterations"].values[2:]) <= 7.5
+
+
+def test_fixed_zone_guess_extrapolates_the_same_layout_only():
+    """_fixed_zone_guess: through three states of one layout whose vectors are quadratic in p,
+    the guess at the next p is that quadratic (scalars included); beyond two spacings of the
+    last, the last state's joints with the caller's scalars in every segment's copy; another
+    layout (edge) gives None (the joint guess of the nodal profile)."""
+    from membrane_contact import multishoot as ms
+    m, nseg = 2, 4
+    size = m + (2 + m) * (nseg - 1)
+    a, b, q = (np.linspace(1.0, 2.0, size), np.linspace(-1.0, 1.0, size),
+               np.linspace(0.5, 0.1, size))
+
+    def y_of(p):
+        return a + b * p + q * p * p
+    lay = (0.2, nseg, 5, 900.0, 20)
+    hist = [(lay, p, y_of(p)) for p in (1.0, 0.9, 0.8)]
+    assert np.allclose(ms._fixed_zone_guess(hist, lay, 0.7, np.zeros(m), m, nseg), y_of(0.7),
+                       rtol=0.0, atol=1e-13)
+    S = np.array([7.0, 8.0])
+    far = ms._fixed_zone_guess(hist, lay, 0.3, S, m, nseg)
+    scal = [0, 1] + [m + (2 + m) * (j - 1) + 2 + i for j in range(1, nseg) for i in range(m)]
+    joints = np.setdiff1d(np.arange(size), scal)
+    assert np.all(far[scal] == np.tile(S, nseg)) and np.all(far[joints] == y_of(0.8)[joints])
+    assert ms._fixed_zone_guess(hist, (0.19,) + lay[1:], 0.7, S, m, nseg) is None
+
+
 def test_k1e6_peel_G_refines():
     """k = 1e6 peel sweep at 0.95 p_onset (alpha = 0, beta = 2, l = 0.1; it broke down before):
     every extent is solved by multiple shooting, G > 0, the edge-formula G refines (n = 100 vs

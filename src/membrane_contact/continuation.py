@@ -69,6 +69,18 @@ def physical_stop(where: str, profile, step: str, err: Exception | None = None,
     return None
 
 
+def secant(hist, s):
+    """Linear extrapolation to ``s`` of the history ``[(s_j, z_j), ...]`` (its last two rows;
+    the last row alone if there is one, or if the two share ``s``): the predictor of the
+    adaptive steps of deflation, peel sweeps (pressure, contact extent) and the rigid paths."""
+    if len(hist) < 2:
+        return np.array(hist[-1][1], dtype=float)
+    (s1, z1), (s2, z2) = hist[-2], hist[-1]
+    if s2 == s1:
+        return np.array(z2, dtype=float)
+    return np.asarray(z2) + (np.asarray(z2) - np.asarray(z1)) * ((s - s2) / (s2 - s1))
+
+
 def adaptive_step(solve, guess_at, s_from, s_to, on_sub, floor, why):
     """Solve at ``s_to`` (a pressure, pole height or contact extent) from the converged state at
     ``s_from``: the step control of deflation, peel sweeps and the rigid paths.

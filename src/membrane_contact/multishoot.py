@@ -1218,6 +1218,71 @@ def layer_guess(xs, kind, x_edge, k, l, lam, alpha, lm_eval, prev_nodes, h, t0_g
     return np.column_stack([eta, V / xs ** 2])
 
 
+def _locked_scales(size, m, nseg, starts, x_edge, lam, alpha, stiff, lm_eval):
+    """Row scaling ``D`` and difference steps ``hs`` of a locked-zone Newton vector (size
+    ``size``, joints at ``starts``).
+
+    Row scaling (sub-stepped cells): a mismatch dY = dV/x^2 of the vertical force at a joint x_j
+    tilts the meridian by dth = x_j dY / W1 and moves eta by about dth / lam over the next decay
+    length: the Y rows are measured in those height units (times D = x_j / (W1 lam), at most 1),
+    like the eta rows and the edge conditions, so the tolerance means one thing on every row.
+
+    Difference steps. Inside the zone the joint maps are nearly linear: a joint's Y is perturbed
+    by 1e-7 / D (eta ~ 1e-7). The last segment feeds the edge slope to the free zone, whose
+    response to it is not linear on that scale: a change d(eta) at the last joint tilts the edge
+    by about lam e^(lam L) d(eta) (L: the segment's length), dY by x e^(lam L) / W1 dY; these
+    columns are perturbed by 1e-7 in that edge slope."""
+    D = np.ones(size)
+    w1 = None
+    if stiff and nseg > 1:
+        xj = np.array(starts)
+        r_j, s_j = lm_eval(xj)
+        w1 = dw_dlam1.py_func(s_j, r_j / xj, alpha)
+        D[(2 + m) * np.arange(nseg - 1) + 1] = np.minimum(1.0, xj / (w1 * lam))
+    hs = np.ones(size)
+    hs[m:] = 1.0 / D[:size - m]
+    if w1 is not None:
+        xl = starts[-1]
+        g = math.exp(min(lam * (x_edge - xl), 30.0))
+        c0 = m + (2 + m) * (nseg - 2)
+        hs[c0] = 1.0 / max(1.0, lam * g)
+        hs[c0 + 1] = min(hs[c0 + 1], 1.0 / max(1.0, xl * g / float(w1[-1])))
+    return D, hs
+
+
+FIXED_HISTORY = 3  # fixed-zone states kept for the joint guess (quadratic in p)
+
+
+def _fixed_zone_guess(hist, layout, p, S, m, nseg):
+    """The Newton vector of a fixed-zone state at pressure ``p`` (a deflation step, the full
+    zone between peel pressures) from the last converged states of the same zone and layout
+    (``hist``: ``[(layout, p, y)]``, the last ``FIXED_HISTORY``): extrapolated in ``p`` through
+    them (Lagrange, scalars included) where ``p`` is within two of their spacings of the last;
+    else the last one's joints with the caller's scalars ``S``; None without such a state (then
+    :func:`layer_guess`). The joints are then off by O(dp^3) everywhere, the edge layer
+    included: on a k = 1e6 deflation (0.3, 2, 0.3) the first residual of a step is ~1e-7, where
+    the joint guess from the nodal profile left the clamped-edge rows at ~4e-3 (11 chord steps,
+    now 6). (A peel sweep's next extent with the same layout, its joints taken index by index,
+    edge-relative, started worse than :func:`layer_guess`: k = 1e6, (1, 1, 0.3) took 748
+    solves instead of 478.)"""
+    same = [(pp, yy) for lay, pp, yy in (hist or ()) if lay == layout]
+    if not same:
+        return None
+    ps = np.array([pp for pp, _ in same])
+    gaps = np.abs(np.diff(ps))
+    if ps.size > 1 and np.all(gaps > 0.0) and abs(p - ps[-1]) <= 2.0 * gaps.min():
+        z = np.zeros(same[0][1].size)
+        for i, (pi, yi) in enumerate(same):
+            others = np.delete(ps, i)
+            z += float(np.prod((p - others) / (pi - others))) * yi
+        return z
+    z = same[-1][1].copy()
+    for q in range(nseg):  # the scalar copies of every segment
+        b = 0 if q == 0 else m + (2 + m) * (q - 1) + 2
+        z[b:b + m] = S
+    return z
+
+
 def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, prev_nodes, tol,
                  max_iter, jac=None, lam=0.0, prev_edge=None):
     """Multiple-shooting solve of a locked-zone state. ``S``: the scalar guess (NODE ``(t0, p,
@@ -1243,16 +1308,21 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
         v = np.array([lock_eval(float(xx), h, coef, R, xa, mm)[:2] for xx in np.atleast_1d(x)])
         return (v[:, 0], v[:, 1]) if np.ndim(x) else (v[0, 0], v[0, 1])
 
-    if fr.size == 0:  # joints on nodes: the neighbour's nodal values
-        zj = [prev_nodes[int(round(x / h))] for x in starts]
-    else:
-        zj = layer_guess(starts, kind, x_edge, k, l, lam, alpha, lm_eval,
-                         prev_nodes if prev_edge is not None else None, h, float(S[0]),
-                         prev_edge) if starts else []
-    y = list(map(float, S))
-    for z in zj:
-        y.extend([float(z[0]), float(z[1]), *map(float, S)])
-    y = np.array(y, dtype=float)
+    # a fixed zone solved before on this layout (a deflation, the full zone of a peel sweep):
+    # its states' Newton vectors, and the row scaling and difference steps below
+    layout = (x_edge, nseg, msub, lam, mf) if kind == FIXED and jac is not None else None
+    y = _fixed_zone_guess(jac.get("fixed"), layout, float(pf), S, m, nseg) if layout else None
+    if y is None:
+        if fr.size == 0:  # joints on nodes: the neighbour's nodal values
+            zj = [prev_nodes[int(round(x / h))] for x in starts]
+        else:
+            zj = layer_guess(starts, kind, x_edge, k, l, lam, alpha, lm_eval,
+                             prev_nodes if prev_edge is not None else None, h, float(S[0]),
+                             prev_edge) if starts else []
+        y = list(map(float, S))
+        for z in zj:
+            y.extend([float(z[0]), float(z[1]), *map(float, S)])
+        y = np.array(y, dtype=float)
     none = np.zeros((0, 4))
     # sub-steps: fine near the edge; on split cells coarse on the plateau below x* - FINE/lam
     x_fine = min(xK, x_edge - FINE_DECAYS / lam) if fr.size else -1.0
@@ -1262,36 +1332,19 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     args = (kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R, xa, mf, txs, tss,
             npts, n, x0, msc)
 
-    # Row scaling (sub-stepped cells): a mismatch dY = dV/x^2 of the vertical force at a joint x_j tilts the
-    # meridian by dth = x_j dY / W1 and moves eta by about dth / lam over the next decay length:
-    # the Y rows are measured in those height units (times D = x_j / (W1 lam), at most 1), like
-    # the eta rows and the edge conditions, so the tolerance means one thing on every row.
-    D = np.ones(y.size)
     stiff = bool(fr.size) or msub > 1  # sub-stepped cells: k >~ 1e4 (k <= 1e3 keeps its numbers)
-    if stiff and nseg > 1:
-        xj = np.array(starts)
-        r_j, s_j = lm_eval(xj)
-        w1 = dw_dlam1.py_func(s_j, r_j / xj, alpha)
-        D[(2 + m) * np.arange(nseg - 1) + 1] = np.minimum(1.0, xj / (w1 * lam))
+    kept = jac.get("fixed_scales") if layout else None
+    if kept is not None and kept[0] == layout:
+        D, hs = kept[1], kept[2]
+    else:
+        D, hs = _locked_scales(y.size, m, nseg, starts, x_edge, lam, alpha, stiff, lm_eval)
+        if layout:
+            jac["fixed_scales"] = (layout, D, hs)
     scaled = bool(np.any(D != 1.0))
 
     def F(yy):
         st, r, _, _ = locked_ms_residual(yy, *args, none)
         return st, (r * D if scaled else r)
-
-    # Difference steps. Inside the zone the joint maps are nearly linear: a joint's Y is
-    # perturbed by 1e-7 / D (eta ~ 1e-7). The last segment feeds the edge slope to the free
-    # zone, whose response to it is not linear on that scale: a change d(eta) at the last joint
-    # tilts the edge by about lam e^(lam L) d(eta) (L: the segment's length), dY by
-    # x e^(lam L) / W1 dY; these columns are perturbed by 1e-7 in that edge slope.
-    hs = np.ones(y.size)
-    hs[m:] = 1.0 / D[:y.size - m]
-    if stiff and nseg > 1:
-        xl = starts[-1]
-        g = math.exp(min(lam * (x_edge - xl), 30.0))
-        c0 = m + (2 + m) * (nseg - 2)
-        hs[c0] = 1.0 / max(1.0, lam * g)  # (w1: at the joints, from the row scaling above)
-        hs[c0 + 1] = min(hs[c0 + 1], 1.0 / max(1.0, xl * g / float(w1[-1])))
 
     def J(yy, r, kl, ku):
         ok, ab, ne = locked_ms_jacobian(yy, r, kl, ku, *args, hs)
@@ -1306,6 +1359,10 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     steps = np.full(y.size, float(min(n, cells) * msub if fr.size == 0 else msub))
     steps[y.size - m:] += _tail_steps(x_edge, h, n)
     st, y, it, res, evals = newton_banded(F, J, y, 2, m, tol, max_iter, steps=steps, jac=jac)
+    if st == OK and layout:
+        hist = jac.setdefault("fixed", [])
+        hist.append((layout, float(pf), y.copy()))
+        del hist[:-FIXED_HISTORY]
     out = np.zeros((n + 1, 4))
     if st == BREAKDOWN:  # no state to evaluate (a degenerate trial)
         return (st, y[:m].copy(), it, res, evals / max(1, nseg) + it, nseg, out, 0.0, 0.0, ())
@@ -1474,11 +1531,13 @@ def solve_free_dispatch(solver, fix, z):
     def zones(xe, x_flat):  # x_split: sub-stepped below; x_plateau: coarser again below
         return (xe + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * xe),
                 x_flat - FINE_DECAYS / lam if local and x_flat > 0.0 else 0.0)
-    # the plateau from the predicted edge of neighbours in contact (near the onset a guess's
-    # heights above l are no contact zone)
+    # the zones from the predicted edge of neighbours in contact, so that the first solve is
+    # mostly on the state's own grid (from the neighbour's edge, half the k = 1e6 states were
+    # solved twice); else from the neighbour's edge or, near the onset, the guess's contact zone
+    # (a guess's heights above l there are no plateau)
     x_pred = float(getattr(guess, "x_star", 0.0))
     for _attempt in range(REFINE_ATTEMPTS):
-        x_split, x_flat = zones(x_prev, x_pred)
+        x_split, x_flat = zones(x_pred if x_pred > 0.0 else x_prev, x_pred)
         st, zz, it, res, shots, nseg, out, xs, rs, samples = solve_free(
             fix, zs, solver._args(), solver.nodes, s.n, solver.x0, lam, c.beta, guess,
             s.residual_tol, s.newton_max_iter, jac=rec.jac.setdefault("free", {}),

@@ -267,7 +267,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .continuation import LAM_LIMIT, physical_stop
-from .continuation import adaptive_step as _adaptive
+from .continuation import adaptive_step as _adaptive, secant as _secant
 from .jit import njit
 from .newton import at_roundoff
 from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
@@ -589,16 +589,6 @@ def _typ_p(z, j):
     typ = np.ones(len(z))
     typ[j] = max(1e-12, min(1.0, abs(float(z[j]))))
     return typ
-
-
-def _secant(hist, s):
-    """Linear extrapolation to ``s`` of the history ``[(s_j, z_j), ...]`` (its last two rows)."""
-    if len(hist) < 2:
-        return np.array(hist[-1][1], dtype=float)
-    (s1, z1), (s2, z2) = hist[-2], hist[-1]
-    if s2 == s1:
-        return np.array(z2, dtype=float)
-    return np.asarray(z2) + (np.asarray(z2) - np.asarray(z1)) * ((s - s2) / (s2 - s1))
 
 
 def _stopped(where, profile, step, err, edge_slope=None):

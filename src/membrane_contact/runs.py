@@ -37,7 +37,7 @@ import numpy as np
 from . import datasets, rigid
 from .adhesive import AdhesiveSolver, parent_of
 from .continuation import (adaptive_step as _adaptive, cap_guess, min_principal_stress,
-                           physical_stop, trace_inflation)
+                           physical_stop, secant, trace_inflation)
 from .locked import LockedMap
 from .peel import PeelSolver
 from .solvers import MembraneSolver
@@ -334,10 +334,7 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     listed = set(pressures)
 
     def guess_at(p):
-        if len(hist) < 2:
-            return hist[-1][1] if hist else zz
-        (p1, z1), (p2, z2) = hist[-2], hist[-1]
-        return z2 + (z2 - z1) * ((p - p2) / (p2 - p1))
+        return secant(hist, p) if hist else zz
 
     def solve(p, guess):
         return solver.contact_state(lm, p, guess)
