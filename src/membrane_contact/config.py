@@ -16,7 +16,7 @@ import copy
 import dataclasses
 import math
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Iterable, Mapping
 
 import jsonschema
 import yaml

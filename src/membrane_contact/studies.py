@@ -44,7 +44,7 @@ import hashlib
 import itertools
 import json
 import math
-from typing import Any, Iterable, Mapping
+from typing import Iterable, Mapping
 
 import numpy as np
 import xarray as xr

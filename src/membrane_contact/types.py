@@ -13,6 +13,8 @@ from dataclasses import dataclass, fields
 from enum import IntEnum
 from typing import NamedTuple
 
+import numpy as np
+
 
 class SolveError(RuntimeError):
     """An equilibrium solve failed or a run stopped; the message names the case and the load step.
