@@ -257,6 +257,30 @@ def test_a_stiff_path_in_contact_is_not_stepped_in_the_pole_height():
     assert at_t0 == []
 
 
+def test_a_failed_landing_in_contact_is_halved_not_retried_in_other_parameters():
+    """k = 1e6, (1, 1, 0.3): the step from the free path into contact lands just past the onset
+    at fixed p. Where that fails, the other natural parameters' predictors are the free path's
+    secant deep into the substrate (their trials failed with residuals ~1e3: 0.13 s of the
+    0.18 s the first state in contact cost); the landing is halved instead, so no trial at
+    fixed t0 or lam0 is made from a state out of contact towards one in contact."""
+    c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "landing")
+    s = Settings()
+    sv = MembraneSolver(c, s)
+    last, other = [], []
+    for name in ("solve_at_t0", "solve_at_lam0"):
+        orig = getattr(sv, name)
+
+        def trial(value, guess, orig=orig):
+            if last and last[-1] < c.l < guess[1]:  # from out of contact into it
+                other.append((value, guess))
+            return orig(value, guess)
+        setattr(sv, name, trial)
+    pts = trace_inflation(sv, [1.1 * contact_onset(c, s)],
+                          progress=lambda _i, st: last.append(st.t0))
+    assert pts[-1].state.t0 > c.l and any(t < c.l for t in last)
+    assert other == []
+
+
 def _floor_newton(jac_scale):
     """newton_banded on F(y) = (y - y*) + sign(y - y*) c, whose max-norm is never below c
     (a noise floor of c = 2e-10, under floor_cap = 1e-9), from y* + c/100: no fraction of a

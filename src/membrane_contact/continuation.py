@@ -253,8 +253,12 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                                      f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
             except SolveError as err:
                 # the next natural parameter first, unless the predicted state itself could not
-                # be integrated (every parameter starts from it)
-                if trial + 1 < len(order) and getattr(err, "status", None) != BREAKDOWN:
+                # be integrated (every parameter starts from it), or the step was the landing
+                # just past the onset on a stiff substrate: the other parameters' predictors
+                # are the free path's secant, deep into the substrate (residuals ~1e3, 0.13 s
+                # of trials at k = 1e6); a shorter landing is what works
+                if (trial + 1 < len(order) and not onset_step
+                        and getattr(err, "status", None) != BREAKDOWN):
                     trial += 1
                     continue
                 trial = 0
