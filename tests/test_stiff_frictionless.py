@@ -257,22 +257,27 @@ def test_a_stiff_path_in_contact_is_not_stepped_in_the_pole_height():
     assert at_t0 == []
 
 
-def test_a_failed_landing_in_contact_is_halved_not_retried_in_other_parameters():
-    """k = 1e6, (1, 1, 0.3): the step from the free path into contact lands just past the onset
-    at fixed p. Where that fails, the other natural parameters' predictors are the free path's
-    secant deep into the substrate (their trials failed with residuals ~1e3: 0.13 s of the
-    0.18 s the first state in contact cost); the landing is halved instead, so no trial at
-    fixed t0 or lam0 is made from a state out of contact towards one in contact."""
-    c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "landing")
+@pytest.mark.parametrize("alpha,beta,l", [(1.0, 1.0, 0.3), (0.0, 1.0, 0.1)])
+def test_a_failed_landing_in_contact_is_halved_not_retried_in_other_parameters(alpha, beta, l):
+    """k = 1e6: the step from the free path into contact lands just past the onset at fixed p.
+    Where that fails, the other natural parameters' predictors are the free path's secant deep
+    into the substrate (their trials failed with residuals ~1e3: 0.13 s of the 0.18 s the first
+    state in contact of (1, 1, 0.3) cost); the landing is halved instead. From the landing, the
+    secant is still the free path's: no turn into the pole stretch (lam0 trials there cost 0.2
+    s of (0, 1, 0.1)'s first steps). So no trial at fixed t0 or lam0 is made towards contact
+    from a state out of it, and none at fixed lam0 from the landing."""
+    c = Case(alpha, beta, 1e6, l, "frictionless", "landing")
     s = Settings()
     sv = MembraneSolver(c, s)
     last, other = [], []
     for name in ("solve_at_t0", "solve_at_lam0"):
         orig = getattr(sv, name)
 
-        def trial(value, guess, orig=orig):
-            if last and last[-1] < c.l < guess[1]:  # from out of contact into it
-                other.append((value, guess))
+        def trial(value, guess, orig=orig, name=name):
+            into = last and last[-1] < c.l < guess[1]  # from out of contact into it
+            landed = len(last) > 1 and last[-2] < c.l < last[-1]  # from the landing
+            if into or (landed and name == "solve_at_lam0"):
+                other.append((name, value))
             return orig(value, guess)
         setattr(sv, name, trial)
     pts = trace_inflation(sv, [1.1 * contact_onset(c, s)],

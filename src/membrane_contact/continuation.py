@@ -213,8 +213,11 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                  (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0))
         if stiff_cap and cur.t0 > case.l:
             # in contact on a stiff substrate the pole height is pinned, t0 - l ~ p/k: a step
-            # in t0 is a step in p magnified k times (its trials fail with residuals ~1e4)
-            order = tuple(q for q in order if q != T0)
+            # in t0 is a step in p magnified k times (its trials fail with residuals ~1e4);
+            # and from the landing just past the onset (the state before it out of contact)
+            # the secant is the free path's, no turn into the pole stretch: p only (the lam0
+            # trials there failed with residuals 1e1-1e3, 0.2 s of k = 1e6, (0, 1, 0.1))
+            order = tuple(q for q in order if q != T0 and (q != LAM0 or prev.t0 > case.l))
         new = None
         trial = 0
         while new is None:
