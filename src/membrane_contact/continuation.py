@@ -72,7 +72,7 @@ def physical_stop(where: str, profile, step: str, err: Exception | None = None,
 def secant(hist, s):
     """Linear extrapolation to ``s`` of the history ``[(s_j, z_j), ...]`` (its last two rows;
     the last row alone if there is one, or if the two share ``s``): the predictor of the
-    adaptive steps of deflation, peel sweeps (pressure, contact extent) and the rigid paths."""
+    adaptive steps of deflation and of the rigid paths."""
     if len(hist) < 2:
         return np.array(hist[-1][1], dtype=float)
     (s1, z1), (s2, z2) = hist[-2], hist[-1]
