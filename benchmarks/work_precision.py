@@ -60,7 +60,8 @@ from membrane_contact import datasets  # noqa: E402
 from membrane_contact import Case, Settings, SolveError, deflate, inflate, peel_sweep  # noqa: E402
 from membrane_contact.continuation import trace_inflation  # noqa: E402
 from membrane_contact.locked import LockedMap  # noqa: E402
-from membrane_contact.peel import PeelSolver  # noqa: E402
+from membrane_contact import fixed_zone  # noqa: E402
+from membrane_contact.peel import WinklerLockedZone  # noqa: E402
 from membrane_contact.solvers import MembraneSolver  # noqa: E402
 from membrane_contact.types import Kind  # noqa: E402
 
@@ -115,17 +116,18 @@ def deflation(settings, ds=None):
 def peel_state(settings, ds=None, fd=False):
     """G at (p = 1.2, x* = 0.3): deflate the full zone (dp <= 0.1, as peel_sweep), walk x* down."""
     ds = adhesive_inflation(settings) if ds is None else ds
-    ps = PeelSolver(ds, settings)
-    x_end = ps.lm.x_end
-    zz = np.array([ps.t0_end, float(ps.lm.slope(x_end)[0])])
+    ps = WinklerLockedZone(ds, settings)
+    x_end = ps.x_end
+    st = fixed_zone.FixedState(P_ADH, x_end, ps.start_guess(), float("nan"), 0, 0.0)
     nsub = int(math.ceil((P_ADH - P_PEEL) / 0.1 - 1e-12))
     for pp in np.linspace(P_ADH, P_PEEL, nsub + 1)[1:]:
-        zz, e = ps.state(pp, x_end, zz)
+        st = ps.solve(pp, x_end, st.z)
     for xe in np.linspace(x_end, X_PEEL, 9)[1:]:
-        zz, e = ps.state(P_PEEL, xe, zz)
-    out = {"G": e["G"]}
+        st = ps.solve(P_PEEL, xe, st.z)
+    e = ps.edge(st)
+    out = {"G": e.G}
     if fd:
-        out["G_fd"] = ps.G_difference(P_PEEL, X_PEEL, zz, e)[0]
+        out["G_fd"] = fixed_zone.G_by_energy(ps, st, e)[0]
     return out
 
 

@@ -130,3 +130,30 @@ def fig3_paths():
     """Fig 3 frictionless runs (alpha 0.1, k 50, l 0.5), beta 1 and 2: (solver, points)."""
     return {beta: traced(0.1, beta, "frictionless", max(ps), 100, "fast", ps)
             for beta, ps in FIG3_PRESSURES.items()}
+
+
+class PeelStates:
+    """Fixed-zone states of a Winkler adhesive inflation dataset, through the locked-zone model
+    (``peel.WinklerLockedZone``): ``state(p, x*, guess) -> (z, edge quantities as a dict)`` and
+    ``G_difference`` (``fixed_zone.G_by_energy``, first step ``first`` cells, ``levels`` of it)."""
+
+    def __init__(self, inflation, settings):
+        from membrane_contact.peel import WinklerLockedZone
+
+        self.model = WinklerLockedZone(inflation, settings)
+        self.case, self.lm, self.solver = self.model.case, self.model.locked_map, self.model.solver
+        self.t0_end = self.model.t0_end
+
+    def state(self, p, x_edge, guess):
+        st = self.model.solve(p, x_edge, np.asarray(guess, dtype=float))
+        e = self.model.edge(st)._asdict()
+        e.pop("line_force")
+        return st.z, e
+
+    def G_difference(self, p, x_edge, z, e, first=1 / 8, levels=3):
+        from membrane_contact import fixed_zone
+
+        m = self.model
+        st = m.solve(p, x_edge, np.asarray(z, dtype=float))
+        d = m.fd_step(x_edge) * first / 0.125
+        return fixed_zone.G_by_energy(m, st, d=d, levels=levels)

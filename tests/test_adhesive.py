@@ -186,13 +186,13 @@ def test_paper_bisection_solves_the_same_locked_zone_equations():
     its outer slope, and the peel energy release rate from it. Same grid, so only the root
     finders differ; they agree to round-off times the conditioning, far below the 1e-8
     discretisation error at this n."""
-    from membrane_contact.peel import PeelSolver
+    from conftest import PeelStates
 
     def run(method):
         s = Settings(method, n=16)
         inf = inflate(CASE, s, [P_END], log=quiet)
         dfl = deflate(inf, s, [1.4], P_END, log=quiet)
-        ps = PeelSolver(inf, s)
+        ps = PeelStates(inf, s)
         zz, e = ps.state(1.4, 0.9 * ps.lm.x_end, (float(dfl["t0"].values[-1]),
                                                   float(ps.lm.slope(ps.lm.x_end)[0])))
         return (inf["t0"].values[-1], inf["x_star"].values[-1], inf["rho_star"].values[-1],

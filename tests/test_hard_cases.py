@@ -19,7 +19,7 @@ from membrane_contact import Case, Settings, SolveError, deflate, inflate
 from membrane_contact.adhesive import AdhesiveSolver
 from membrane_contact.continuation import cap_guess, trace_inflation
 from membrane_contact.locked import LockedMap
-from membrane_contact.peel import PeelSolver
+from conftest import PeelStates
 from membrane_contact.solvers import MembraneSolver
 from membrane_contact.types import Kind
 
@@ -232,7 +232,7 @@ def test_deep_deflation_tensile_contact_stress(adh_inflation):
 
 
 def _peel_at(ds, n, rho_target, p=1.2):
-    ps = PeelSolver(ds, Settings(n=n))
+    ps = PeelStates(ds, Settings(n=n))
     lm = ps.lm
     z = np.array([ps.t0_end, float(lm.slope(lm.x_end)[0])])
     for pp in np.linspace(3.477, p, 24)[1:]:
@@ -387,7 +387,7 @@ def _stiff_peel(k, n, p=2.0, path=(0.25, 0.24, 0.23, 0.22, 0.21, 0.2, 0.19, 0.18
     ``{x*: (edge quantities, G_fd)}`` at the extents ``at`` and the solver's shooting record."""
     c = replace(ADH, k=k, name=f"stiff-peel-k{k:g}")
     s = Settings(n=n)
-    ps = PeelSolver(inflate(c, s, [3.0], log=quiet), s)
+    ps = PeelStates(inflate(c, s, [3.0], log=quiet), s)
     lm = ps.lm
     z = np.array([ps.t0_end, float(lm.slope(lm.x_end)[0])])
     for pp in np.linspace(3.0, p, 11)[1:]:

@@ -15,7 +15,7 @@ from scipy.interpolate import CubicSpline
 from membrane_contact import datasets, physics, types
 from membrane_contact import Case, Settings, SolveError, contact_onset, inflate, peel_sweep
 from membrane_contact.adhesive import AdhesiveSolver
-from membrane_contact.peel import PeelSolver
+from conftest import PeelStates
 
 CASE = Case(0.1, 1.0, 50.0, 0.5, "adhesive", "fig11b_inflation")
 
@@ -44,13 +44,13 @@ def test_two_routes_agree(sweep):
 
 def test_G_converges_in_dS(inflation):
     """The plain eq. 25 quotient tends to the edge value at first order in dS."""
-    ps = PeelSolver(inflation, Settings())
+    ps = PeelStates(inflation, Settings())
     z = np.array([ps.t0_end, float(ps.lm.slope(ps.lm.x_end)[0])])
     for p in np.linspace(3.477, 1.2, 24)[1:]:
         z, e = ps.state(p, ps.lm.x_end, z)
     x_edge = 0.3 + 0.5 * ps.solver.h  # mid-cell
     z, e = ps.state(1.2, x_edge, z)
-    _, raw = ps.G_difference(1.2, x_edge, z, e, fractions=(1 / 4, 1 / 8, 1 / 16, 1 / 32))
+    _, raw = ps.G_difference(1.2, x_edge, z, e, first=1 / 4, levels=4)
     err = np.abs(np.array(raw) - e["G"])
     ratios = err[:-1] / err[1:]
     assert np.all((ratios > 1.8) & (ratios < 2.2))  # first order in dS
@@ -84,7 +84,7 @@ def test_pulloff_point_is_the_minimum(sweep, inflation):
     m = sweep["p"].values == 1.2
     assert sweep["q_G"].values[j] <= sweep["G"].values[m].min() + 1e-12
     # a finer local probe around q: G rises on both sides of q
-    ps = PeelSolver(inflation, Settings())
+    ps = PeelStates(inflation, Settings())
     qx = float(sweep["q_x_star"].values[j])
     z = np.array([ps.t0_end, float(ps.lm.slope(ps.lm.x_end)[0])])
     for p in np.linspace(3.477, 1.2, 24)[1:]:
@@ -97,7 +97,7 @@ def test_pulloff_point_is_the_minimum(sweep, inflation):
 
 def test_energy_is_the_integral_of_eq10(inflation):
     """Pi of a peel state equals an independent quadrature of eq. 10 over the computed profile."""
-    ps = PeelSolver(inflation, Settings())
+    ps = PeelStates(inflation, Settings())
     c = ps.case
     z = np.array([ps.t0_end, float(ps.lm.slope(ps.lm.x_end)[0])])
     p = 2.0
@@ -145,7 +145,7 @@ def test_peel_dataset_schema(sweep, tmp_path):
 def peel_states(inflation):
     """Converged peel states ``(p, x*) -> (t0, s+)``: the full zone deflated to p = 1.2 and to
     p = 0.3 (deep: the zone in tension), and a peeled zone at p = 1.2 with x* mid-cell."""
-    ps = PeelSolver(inflation, Settings())
+    ps = PeelStates(inflation, Settings())
     lm = ps.lm
     z = np.array([ps.t0_end, float(lm.slope(lm.x_end)[0])])
     for p in np.linspace(3.477, 1.2, 24)[1:]:

@@ -8,7 +8,8 @@ Independent routes (no code shared with rigid.py beyond the locked map's data):
   uniform-stretch result), the edge conditions as force conditions (``H`` continuous, ``V = 0``);
 - global vertical force balance (pressure on the projected area = flat-zone reaction + edge line
   force + clamp force);
-- G by energy differences (rigid.G_energy, and collocation energies) against the closed form;
+- G by energy differences (fixed_zone.G_by_energy on the rigid model, and collocation energies)
+  against the closed form;
 - the approach k -> inf of the Winkler solver (public API), orders measured.
 """
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_bvp
 
-from membrane_contact import rigid
+from membrane_contact import fixed_zone, rigid
 
 ALPHA, BETA, L = 0.1, 1.0, 0.5
 P_FRIC, P_END, P_DEF = 4.0, 3.477, 1.4
@@ -355,12 +356,19 @@ def test_deflated_state_by_collocation_and_force_balance(case, settings, inflati
     assert abs(0.5 * P_DEF * (1 - st.rho_star**2) - (V_plus - V_clamp)) < 1e-7
 
 
+def _G_energy(inflation, st):
+    """G of the rigid fixed-zone state ``st`` by energy differences (the stage's route)."""
+    model = rigid.RigidLockedZone.from_inflation(inflation)
+    return fixed_zone.G_by_energy(model, model.solve(st.p, st.x_star,
+                                                     (st.lam1_plus, st.th_plus)))
+
+
 def test_G_closed_form_equals_energy_differences(inflation, deflated):
     lm = inflation.locked_map
     for st in (deflated, rigid.fixed_zone_state(lm, P_DEF, (deflated.lam1_plus,
                                                             deflated.th_plus),
                                                 x_edge=0.8 * lm.x_end)):
-        G_fd, raw = rigid.G_energy(lm, st)
+        G_fd, raw = _G_energy(inflation, st)
         assert abs(G_fd - st.G) < 1e-6 * max(1.0, abs(st.G)), (G_fd, st.G, raw)
         # the closed form from the edge state written here
         lam2 = st.rho_star / st.x_star
@@ -399,7 +407,7 @@ def test_G_vanishes_at_the_inflation_edge(inflation):
     lm = inflation.locked_map
     st = rigid.fixed_zone_state(lm, P_END, (float(lm.s[-1]) * 1.01, -0.05))
     assert abs(st.th_plus) < 1e-8 and abs(st.lam1_plus - lm.s[-1]) < 1e-8
-    G_fd, _ = rigid.G_energy(lm, st)
+    G_fd, _ = _G_energy(inflation, st)
     assert abs(G_fd) < 1e-6
 
 
@@ -641,9 +649,11 @@ def test_a_held_zone_shorter_than_the_inflation_edge_would_penetrate(inflation):
     sol = _colloc_fixed(x_in, float(lm(x_in)[0]), P_END, th_guess=0.0)
     l1, th = edge_of(sol, x_in)
     assert th > 1e-3 and abs(th - st.th_plus) < 1e-6 and abs(l1 - st.lam1_plus) < 1e-6
-    path = rigid._FixedPath(lm, end, "x", "rigid-test: peel", 1e-9, lambda q: "the end state")
-    with pytest.raises(rigid.RigidError, match="crosses the substrate plane") as ei:
-        path.to(x_in)
+    model = rigid.RigidLockedZone.from_inflation(inflation)
+    start = model.solve(P_END, lm.x_end, (end.lam1_plus, end.th_plus))
+    with pytest.raises(types.SolveError, match="crosses the substrate plane") as ei:
+        fixed_zone.advance(model, start, x=x_in, floor=1e-9, where="rigid-test: peel",
+                           label=lambda q: "the end state")
     assert ei.value.reason == types.AXIS
     x_c = float(str(ei.value).split("edge, x*=")[1].split(" ")[0])
     assert abs(x_c - lm.x_end) < 1e-6 * lm.x_end

@@ -53,6 +53,11 @@ class AdhesiveSolver:
         c = self.case
         return c.alpha, c.beta, c.k, c.l
 
+    @property
+    def shooting(self) -> str:
+        """``single`` or ``multiple(<segments>)``: how the states were shot (dataset attribute)."""
+        return self._stiff.attr
+
     def fail(self, what, detail, status=None):
         """A numerical failure (no physical reason): what was solved, the kernel status, the
         residual and iterations in ``detail``."""

@@ -124,7 +124,7 @@ deformed contact area) plus the work of the meridional tension through the jump 
 ``lam1^+ = lam1^-``) and, by the convexity argument above, only there. It is the ``k -> inf``
 limit of the Winkler edge formula of :mod:`membrane_contact.peel` (``eta'^- -> 0``, the spring
 energy ``-> 0``), but is checked here directly against energy differences of two rigid
-equilibria (:func:`G_energy`).
+equilibria (:func:`membrane_contact.fixed_zone.G_by_energy` on :class:`RigidLockedZone`).
 
 Admissibility and why a run stops
 ---------------------------------
@@ -217,9 +217,10 @@ rescale either model; a comparison across ``k`` must compare ``G`` with ``G_rigi
 
 Through the public API
 ----------------------
-``contact_onset``, ``inflate`` (frictionless, adhesive), ``deflate`` and ``peel_sweep`` dispatch
-here when ``case.k`` is inf (:func:`inflation_run`, :func:`deflation_run`, :func:`peel_run`;
-``contact: none`` has no substrate and uses the free solver at any ``k``). The datasets have the
+``contact_onset`` and ``inflate`` (frictionless, adhesive) dispatch here when ``case.k`` is inf
+(:func:`inflation_run`; ``contact: none`` has no substrate and uses the free solver at any
+``k``); ``deflate`` and ``peel_sweep`` drive :class:`RigidLockedZone`, this substrate's
+locked-zone model, through the stage drivers of :mod:`membrane_contact.fixed_zone`. The datasets have the
 schema of every run: profiles on the material grid (flat zone in closed form, free zone integrated
 through the grid nodes), ``sigma = -p`` on the contact zone (the distributed reaction; zero
 outside), ``edge_line_force`` (declared variable: ``-t1^+ sin th^+`` per unit deformed edge
@@ -268,6 +269,7 @@ import numpy as np
 
 from .continuation import LAM_LIMIT, physical_stop
 from .continuation import adaptive_step as _adaptive, secant as _secant
+from .fixed_zone import STEP_FLOOR, Edge, FixedState, Step, advance, substeps
 from .jit import njit
 from .newton import at_roundoff
 from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
@@ -277,7 +279,7 @@ __all__ = [
     "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
     "InflationState", "RigidLockedMap", "AdhesiveInflation", "free_state", "onset_state",
     "frictionless_state", "adhesive_inflation", "fixed_zone_state", "adhesive_deflation",
-    "edge_G", "G_energy", "winkler_edge_limit", "free_zone_profile", "is_rigid",
+    "edge_G", "RigidLockedZone", "winkler_edge_limit", "free_zone_profile", "is_rigid",
     "frictionless_path", "edge_at_pressure", "edge_slope", "STEP_FLOOR", "EDGE_GRADE",
 ]
 
@@ -492,7 +494,6 @@ class InflationState(NamedTuple):
 # numerical set-up, Newton, adaptive steps
 
 
-STEP_FLOOR = 1e-6  #: smallest retried step, relative to the run's scale (as runs.DP_FLOOR)
 PATH_DS_FLOOR = 1e-7  #: smallest pseudo-arclength step (as continuation.DS_FLOOR)
 TH_CROSS = 1e-8  #: th+ above this at a held edge: the free part rises above the plane
 
@@ -1325,7 +1326,7 @@ def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> Fixed
 
     ``guess = (lam1^+, th^+)`` (the end of inflation: ``(s_end, 0)``). ``th^+`` is free in
     ``[-pi, pi]``: a solution may be folded (``rho'(x*+) = lam1^+ cos th^+ <= 0``) or rise above
-    the plane (``th^+ > 0``); the runs stop there (:class:`_FixedPath`).
+    the plane (``th^+ > 0``); the runs stop there (:meth:`RigidLockedZone.admissible`).
     """
     lm = locked_map
     case = lm.case
@@ -1359,159 +1360,163 @@ def _fixed_profile(lm, st):
                     (st.rho_star, st.lam1_plus, st.th_plus))
 
 
-class _FixedPath:
-    """States of a fixed locked zone along one parameter: the pressure at a fixed extent
-    (``param = "p"``: deflation) or the extent at a fixed pressure (``"x"``: peeling).
+class RigidLockedZone:
+    """The rigid locked-zone model (the interface of :mod:`membrane_contact.fixed_zone`): the
+    locked zone ``[0, x*]`` flat on the plane at a pressure, unknowns ``z = (lam1^+, th^+)``
+    (:func:`fixed_zone_state`), the closed-form edge ``G`` (:func:`edge_G`) and the edge line
+    force. A state whose free side folds back at the held edge (``rho'(x*+) <= 0``) or rises above
+    the plane (``th^+ > TH_CROSS``) is not admissible: the run stops there with
+    ``meridian_axis`` at the parameter of the crossing (Illinois between the last good and the
+    new state)."""
 
-    :meth:`to` solves at a new value from the last accepted state (secant predictor from the
-    last two), halving a failed step (:func:`_adaptive`, down to ``floor``); where it can go no
-    further the run stops with the reason of the last state (:func:`_stopped`, with its outer
-    slope for the fold test). Every new state is checked: folded at the held edge
-    (``rho'(x*+) <= 0``) or rising above the plane (``th^+ > TH_CROSS``) stops the run with
-    ``meridian_axis`` at the parameter where ``rho'(x*+)`` (or ``th^+``) crosses 0, located by
-    Illinois between the last good and the new state. ``guard=False`` leaves that check out
-    (:func:`G_energy`: the energy differences at an inflation edge probe the other side, where
-    the free part rises above the plane, as a derivative of ``Pi(x*)``, not as states of a run).
-    """
+    line_force = True  #: the edge ring carries a line force (module docstring, "Edge conditions")
 
-    def __init__(self, lm, start: FixedZoneState, param: str, where: str, floor: float, label,
-                 guard=True):
-        self.lm, self.param, self.where, self.floor, self.label = lm, param, where, floor, label
-        self.guard = guard
-        self.last = start
-        self.hist = [(self.s_of(start), _z(start))]
+    def __init__(self, case, settings, lm: RigidLockedMap, p_inflate, p_onset, x_path, p_path):
+        self.case, self.settings, self.locked_map = case, settings, lm
+        self.x_end, self.p_inflate, self.p_onset = lm.x_end, float(p_inflate), float(p_onset)
+        self.lam0 = float(lm.s[0])
+        self._x_path, self._p_path = np.asarray(x_path), np.asarray(p_path)
 
-    def s_of(self, st):
-        return st.p if self.param == "p" else st.x_star
+    @classmethod
+    def from_dataset(cls, inflation, settings, stage="peeling", name=None) -> "RigidLockedZone":
+        """The model of a rigid adhesive inflation dataset (its stored locked map and path) for
+        ``stage``."""
+        case, lm = parent_of(inflation, settings, stage, name)
+        p_onset = float(inflation.attrs["p_onset"])
+        adh = inflation["x_star"].values > 0.0
+        p_path = np.concatenate([[p_onset], inflation["p"].values[adh]])
+        x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
+        order = np.argsort(x_path, kind="stable")  # march order
+        return cls(case, settings, lm, float(inflation.attrs["p_end"]), p_onset, x_path[order],
+                   p_path[order])
 
-    def _solve(self, s, guess):
-        if self.param == "p":
-            return fixed_zone_state(self.lm, s, guess, x_edge=self.last.x_star)
-        return fixed_zone_state(self.lm, self.last.p, guess, x_edge=s)
+    @classmethod
+    def from_inflation(cls, inf: "AdhesiveInflation") -> "RigidLockedZone":
+        lm = inf.locked_map
+        return cls(inf.case, inf.settings, lm, inf.p_end, inf.p_onset,
+                   np.concatenate([[0.0], lm.x]), np.concatenate([[inf.p_onset], inf.nodes_p]))
 
-    def _take(self, s, st):
-        self.hist.append((s, _z(st)))
-        self.last = st
+    def x_inflation(self, p: float) -> float:
+        """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset,
+        ``x_end`` above the path's end): its first crossing of ``p`` along the march
+        (:func:`edge_at_pressure`)."""
+        pp = self._p_path
+        if p <= self.p_onset:
+            return 0.0
+        if p >= pp[-1] and np.all(pp <= pp[-1]):
+            return self.x_end
+        return edge_at_pressure(self.locked_map, p, self._x_path, pp)[0]
 
-    def to(self, s_to, on_sub=None) -> FixedZoneState:
-        """The state at ``s_to``; intermediate (retried) states go to ``on_sub(state)``."""
-        if s_to == self.s_of(self.last):
-            return self.last
+    def start_guess(self) -> np.ndarray:
+        """The inflation's end state: ``th^+ = 0``, ``lam1^+ = r'(x*_end)``."""
+        return np.array([float(self.locked_map.s[-1]), 0.0])
 
-        def solve(s, g):
-            st = self._solve(s, g)
-            if self.guard:
-                self._guard(st)
-            return st
+    def solve(self, p, x_edge, guess) -> FixedState:
+        st = fixed_zone_state(self.locked_map, p, guess, x_edge=x_edge)
+        return FixedState(st.p, st.x_star, np.array([st.lam1_plus, st.th_plus]), st.t0,
+                          st.iterations, st.residual, st)
 
-        def sub(s, st):
-            self._take(s, st)
-            if on_sub is not None:
-                on_sub(st)
+    def edge_slope(self, st: FixedState) -> float:
+        return edge_slope(st.data)
 
-        def why(a, b, err):
-            name = "p" if self.param == "p" else "x*"
-            return _stopped(f"{self.where} from {name}={a:.6g} to {name}={b:.6g}",
-                            lambda: _fixed_profile(self.lm, self.last), self.label(self.last), err,
-                            edge_slope(self.last))
+    def profile(self, st: FixedState):
+        return _fixed_profile(self.locked_map, st.data)
 
-        st = _adaptive(solve, lambda s: _secant(self.hist, s), self.s_of(self.last), s_to, sub,
-                       self.floor, why)
-        self._take(s_to, st)
-        return st
+    def edge(self, st: FixedState) -> Edge:
+        d = st.data
+        prof = self.profile(st)
+        return Edge(d.rho_star, d.t0, edge_slope(d), d.edge.lam1_minus, d.Pi, d.G,
+                    float(min(prof.t1.min(), prof.t2.min())), d.edge.line_force)
 
-    def _guard(self, st):
+    def energy_drop(self, a, edge_a, b, edge_b) -> float:
+        """``Pi(a) - Pi(b)``: the locked-zone energy of ``[x*_b, x*_a]`` plus the difference of
+        the free zones (no cancellation of the whole locked-zone energy)."""
+        n, p, case = _num(self.settings)[0], a.p, self.case
+        free_a = _shoot_from(case, n, a.x_star, a.data.rho_star, a.data.lam1_plus,
+                             a.data.th_plus, p)[3]
+        free_b = _shoot_from(case, n, b.x_star, b.data.rho_star, b.data.lam1_plus,
+                             b.data.th_plus, p)[3]
+        return self.locked_map.energy(b.x_star, a.x_star) + free_a - free_b
+
+    def fd_step(self, x_edge: float) -> float:
+        """A quarter of the march step, kept inside the locked-map piece of ``x_edge`` (the
+        energy is smooth within a piece; across a node its second derivative jumps, which would
+        spoil the Richardson table)."""
+        lm = self.locked_map
+        below = lm.x[lm.x < x_edge * (1.0 - 1e-12)]
+        room = x_edge - (below[-1] if below.size else 0.0)
+        return min(0.25 * lm.h, 0.45 * room, 0.1 * x_edge)
+
+    def attrs(self, stage: str) -> dict:
+        a = {"substrate": "rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge "
+                          "line force in edge_line_force (rigid.py)"}
+        if stage == "peel":
+            a["G_fd_dx"] = "rigid.RigidLockedZone.fd_step: dx* = min(h/4, 0.45 room, x*/10), /2, " \
+                           "/4 with Richardson"
+            a["G_definition"] = ("eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
+                                 "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
+                                 "G cos(th^-), README 'The rigid substrate (k = inf)')")
+        return a
+
+    def admissible(self, prev: FixedState, new: FixedState, where: str, label) -> None:
+        st = new.data
         folded, crossing = edge_slope(st) <= 0.0, st.th_plus > TH_CROSS
         if not (folded or crossing):
             return
-        a, b = self.last, st
+        by_p = new.p != prev.p
         value = edge_slope if folded else (lambda q: TH_CROSS - q.th_plus)
-        sa, sb = self.s_of(a), self.s_of(b)
-        g = {"z": _z(a)}
+        sa, sb = (prev.p, new.p) if by_p else (prev.x_star, new.x_star)
+        g = {"z": prev.z}
 
         def f(s):
-            q = self._solve(s, g["z"])
-            g["z"] = _z(q)
-            return value(q), q
+            q = self.solve(s, new.x_star, g["z"]) if by_p else self.solve(new.p, s, g["z"])
+            g["z"] = q.z
+            return value(q.data), q
 
         try:
-            s_c, _ = _illinois(f, sa, sb, value(a), value(b), 1e-10, max_iter=40)
+            s_c, _ = _illinois(f, sa, sb, value(prev.data), value(st), 1e-10, max_iter=40)
         except RigidError:
             s_c = None
         if s_c is None:
-            at = f"{'p' if self.param == 'p' else 'x*'} between {sa:.6g} and {sb:.6g}"
-        elif self.param == "p":
-            at = f"x*={b.x_star:.6g} at p={s_c:.6g}"
+            at = f"{'p' if by_p else 'x*'} between {sa:.6g} and {sb:.6g}"
+        elif by_p:
+            at = f"x*={new.x_star:.6g} at p={s_c:.6g}"
         else:
-            at = f"x*={s_c:.6g} at p={b.p:.6g}"
+            at = f"x*={s_c:.6g} at p={new.p:.6g}"
+        after = label(prev)
         if folded:
-            raise _stop(AXIS, self.where,
+            raise _stop(AXIS, where,
                         f"the meridian folds back at the held contact edge, {at} (d rho/dx at "
-                        f"x*+ = lam1+ cos th+ -> 0: th+ -> -pi/2), after {self.label(a)}")
-        raise _stop(AXIS, self.where,
+                        f"x*+ = lam1+ cos th+ -> 0: th+ -> -pi/2), after {after}")
+        raise _stop(AXIS, where,
                     f"the free part crosses the substrate plane at the held contact edge, {at} "
-                    f"(th+ -> 0+: it would penetrate the rigid substrate), after "
-                    f"{self.label(a)}")
+                    f"(th+ -> 0+: it would penetrate the rigid substrate), after {after}")
 
 
-def G_energy(locked_map: RigidLockedMap, state: FixedZoneState, d=None, levels=3):
-    """Eq. 25 by energy differences: peel ``state`` by ``dx* = d, d/2, ...`` (``levels``
-    halvings), one-sided quotients ``(Pi(x*) - Pi(x* - dx)) / (rho* lam1^- dx)``, Richardson in
-    powers of ``dx``. Returns ``(G, raw quotients)``."""
-    lm = locked_map
-    case = lm.case
-    n = _num(lm.settings)[0]
-    xe, p = state.x_star, state.p
-    if d is None:
-        d = 0.25 / (case.beta * n)
-    Pi_free_e = _shoot_from(case, n, xe, state.rho_star, state.lam1_plus, state.th_plus, p)[3]
-    rho, lam1m = state.rho_star, state.edge.lam1_minus
-    raw = []
-    for j in range(levels):
-        dx = d / 2**j
-        path = _FixedPath(lm, state, "x", f"{_describe(case)}: G by energy differences at "
-                                          f"p={p:.6g}", STEP_FLOOR * xe,
-                          lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}", guard=False)
-        st = path.to(xe - dx)
-        Pf = _shoot_from(case, n, st.x_star, st.rho_star, st.lam1_plus, st.th_plus, p)[3]
-        dPi = lm.energy(xe - dx, xe) + Pi_free_e - Pf
-        raw.append(dPi / (rho * lam1m * dx))
-    table = list(raw)
-    for order in range(1, len(table)):
-        fac = 2.0 ** order
-        table = [(fac * table[i + 1] - table[i]) / (fac - 1.0) for i in range(len(table) - 1)]
-    return float(table[0]), raw
-
-
-def _substeps(p_from, p_to, dp_max):
-    """Pressures from ``p_from`` (excluded) to ``p_to`` (included), steps of at most ``dp_max``."""
-    nsub = max(1, int(math.ceil((p_from - p_to) / dp_max - 1e-12)))
-    return np.linspace(p_from, p_to, nsub + 1)[1:]
-
-
-def _start_state(lm, p_start):
-    """The fixed-zone state at the inflation's end pressure ``p_start``: the inflation's end
-    state (``th^+ = 0``, ``lam1^+ = r'(x*_end)``)."""
-    return fixed_zone_state(lm, p_start, (float(lm.s[-1]), 0.0))
+def _fixed_label(st: FixedState) -> str:
+    return f"the state p={st.p:.6g}, x*={st.x_star:.6g}"
 
 
 def adhesive_deflation(inflation: AdhesiveInflation, pressures, dp_max=0.1, x_edge=None):
     """Deflation without peeling (or with the zone peeled to ``x_edge``) from the end state of a
-    rigid adhesive inflation through ``pressures`` (decreasing): a list of FixedZoneState."""
-    lm = inflation.locked_map
-    where = f"{_describe(lm.case)}: deflation"
-    path = _FixedPath(lm, _start_state(lm, inflation.p_end), "p", where,
-                      STEP_FLOOR * inflation.p_end, lambda q: f"the state p={q.p:.6g}")
+    rigid adhesive inflation through ``pressures`` (decreasing): a list of FixedZoneState
+    (:func:`membrane_contact.fixed_zone.advance` along the pressures, secant predictor)."""
+    model = RigidLockedZone.from_inflation(inflation)
+    where = f"{_describe(model.case)}: deflation"
+    cur = model.solve(inflation.p_end, model.x_end, model.start_guess())
+    hist = [(cur.p, cur.z)]
     out = []
     for p in sorted((float(q) for q in pressures), reverse=True):
         if p > inflation.p_end:
             raise ValueError("deflation pressures must be <= the inflation's end pressure")
-        for pp in _substeps(path.last.p, p, dp_max) if p < path.last.p else [p]:
-            st = path.to(pp)
+        for pp in substeps(cur.p, p, dp_max) if p < cur.p else [p]:
+            cur = advance(model, cur, p=pp, floor=STEP_FLOOR * inflation.p_end, where=where,
+                          label=_fixed_label, history=hist)
+        st = cur
         if x_edge is not None:
-            st = _FixedPath(lm, st, "x", where, STEP_FLOOR * lm.x_end,
-                            lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}").to(x_edge)
-        out.append(st)
+            st = advance(model, cur, x=x_edge, floor=STEP_FLOOR * model.x_end, where=where,
+                         label=_fixed_label)
+        out.append(st.data)
     return out
 
 
@@ -1535,18 +1540,6 @@ def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
 # solved on n uniform cells of [x*, 1/beta], so the grid profile meets the clamp to the RK4 error
 # of that grid, not to the residual). sigma = -p on the zone (the distributed reaction, q = 0);
 # the edge line force is the declared variable ``edge_line_force``.
-
-
-class RunStep(NamedTuple):
-    """One state of a rigid run, with the fields of ``runs.Step``."""
-
-    kind: Kind
-    p: float
-    t0: float
-    lam0: float
-    iterations: int
-    residual: float
-    profile: Profile
 
 
 class RigidRun(NamedTuple):
@@ -1638,7 +1631,7 @@ def _free_path(case, settings, pressures, p_end, path_step):
 
     Returns ``(steps, onset FreeState or None)``."""
     flat = free_state(case, settings, p=0.0)
-    steps = [RunStep(Kind.LISTED if 0.0 in pressures else Kind.FLAT, 0.0, 0.0, flat.lam0, 0, 0.0,
+    steps = [Step(Kind.LISTED if 0.0 in pressures else Kind.FLAT, 0.0, 0.0, flat.lam0, 0, 0.0,
                      _profile(case, settings, 0.0, 0.0, lam0=flat.lam0))]
     todo = sorted(q for q in pressures if q > 0.0)
     m = max(2, int(math.ceil(1.0 / path_step)))
@@ -1647,7 +1640,7 @@ def _free_path(case, settings, pressures, p_end, path_step):
     hist = [(0.0, np.array([flat.lam0, 0.0]))]
 
     def step(kind, fs, q=None):
-        steps.append(RunStep(kind, fs.p, fs.t0, fs.lam0, fs.iterations, fs.residual,
+        steps.append(Step(kind, fs.p, fs.t0, fs.lam0, fs.iterations, fs.residual,
                              _free_profile(case, settings, fs)))
 
     def accept(cur, kind=Kind.PATH):
@@ -1720,12 +1713,12 @@ def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
         rows.sort(key=lambda r: (r[0], r[5]))
         rows.append((lm.x_end, float(lm.r[-1]), float(lm.s[-1]), p_end, end_kind, 1))
         for xs, rs, ss, p, kind, _ in rows:
-            steps.append(RunStep(kind, p, case.l, inf.lam0_onset, 0,
+            steps.append(Step(kind, p, case.l, inf.lam0_onset, 0,
                                  _residual(case, settings, p, xs, rs, ss, 0.0),
                                  _profile(case, settings, p, case.l, xs, flat, (rs, ss, 0.0))))
     elif on is not None:
         for fs, kind, prof in frictionless_path(case, settings, on, pressures, p_end, path_step):
-            steps.append(RunStep(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual, prof))
+            steps.append(Step(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual, prof))
     extra = {"edge_line_force": np.zeros(len(steps))}
     return RigidRun(case, steps, attrs, lm, extra)
 
@@ -1741,193 +1734,3 @@ def parent_of(inflation, settings, stage, name=None):
         raise ValueError(f"{stage} must use the inflation's grid (solver.n)")
     case = Case.from_attrs(inflation.attrs, name)
     return case, RigidLockedMap.from_dataset(inflation, case, settings)
-
-
-def _fixed_step(case, settings, lm, st, kind):
-    return RunStep(kind, st.p, case.l, float(lm.s[0]), st.iterations, st.residual,
-                   _fixed_profile(lm, st))
-
-
-def deflation_run(inflation, settings, pressures, p_start, dp_max=0.1, peel_dx=None,
-                  name=None) -> RigidRun:
-    """Rigid deflation of the fixed locked zone (runs.deflate's kinds; ``p_start`` the
-    inflation's end pressure and ``pressures`` descending, both checked by runs.deflate): each
-    state :func:`fixed_zone_state`, a failed pressure step retried at half the size (the extra
-    states are path steps; :class:`_FixedPath`, which also stops at a fold of the held edge);
-    with ``peel_dx`` each listed state is followed by its partner peeled to ``x* - peel_dx``
-    (``Kind.PEELED``)."""
-    case, lm = parent_of(inflation, settings, "deflation", name)
-    stops = [p_start]
-    for q in pressures:
-        if q < stops[-1]:
-            stops.extend(_substeps(stops[-1], q, dp_max).tolist())
-    listed = set(pressures)
-    steps, force = [], []
-    where = f"{_describe(case)}: deflation"
-
-    def record(kind, st):
-        steps.append(_fixed_step(case, settings, lm, st, kind))
-        force.append(st.edge.line_force)
-
-    path = _FixedPath(lm, _start_state(lm, p_start), "p", where, STEP_FLOOR * p_start,
-                      lambda q: f"load step {len(steps) - 1} (p={q.p:.6g})")
-    for i, p in enumerate(stops):
-        st = path.last if i == 0 else path.to(p, lambda q: record(Kind.PATH, q))
-        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
-            else Kind.PATH
-        record(kind, st)
-        if peel_dx and kind == Kind.LISTED:
-            xp = lm.x_end - peel_dx
-            if xp <= 0.0:
-                raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
-            sp = _FixedPath(lm, st, "x", f"{where}, peeled partner", STEP_FLOOR * lm.x_end,
-                            lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}").to(xp)
-            record(Kind.PEELED, sp)
-    t0 = case.l
-    attrs = dict(p_onset=float(inflation.attrs["p_onset"]), listed_pressures=pressures,
-                 p_start=p_start, parent_run=str(inflation.attrs["run"]),
-                 parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
-                 parent_git_commit=str(inflation.attrs["git_commit"]),
-                 peel_dx=float(peel_dx or 0.0),
-                 substrate=str(inflation.attrs.get("substrate", "rigid (k = inf)")))
-    return RigidRun(case, steps, attrs, lm, {"edge_line_force": np.array(force)})
-
-
-def inflation_extent(lm, p, p_onset, x_path, p_path):
-    """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset,
-    ``x_end`` above the path's end): its first crossing of ``p`` along the path ``(x_path,
-    p_path)`` in march order (:func:`edge_at_pressure`)."""
-    if p <= p_onset:
-        return 0.0
-    if p >= p_path[-1] and np.all(np.asarray(p_path) <= p_path[-1]):
-        return lm.x_end
-    return edge_at_pressure(lm, p, x_path, p_path)[0]
-
-
-def _pull_off(lm, p, xs, states, G, where):
-    """Interior minimum of ``G`` over the extents (bounded scalar minimisation between the
-    neighbours of the discrete minimum, each state from the nearest curve state): ``(x*, G)`` or
-    None."""
-    from scipy.optimize import minimize_scalar
-
-    i = int(np.argmin(G))
-    if not 0 < i < len(xs) - 1:
-        return None
-    label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
-
-    def g_of(xe):
-        j = int(np.argmin(np.abs(np.asarray(xs) - xe)))
-        return _FixedPath(lm, states[j], "x", where, STEP_FLOOR * lm.x_end, label).to(xe).G
-
-    lo, hi = sorted((xs[i - 1], xs[i + 1]))
-    opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
-    return float(opt.x), float(opt.fun)
-
-
-def fd_step(lm, xe) -> float:
-    """First peel step ``dx*`` of :func:`G_energy` at ``xe``: a quarter of the march step, kept
-    inside the locked-map piece of ``xe`` (the energy is smooth within a piece; across a node its
-    second derivative jumps, which would spoil the Richardson table)."""
-    h = lm.h
-    below = lm.x[lm.x < xe * (1.0 - 1e-12)]
-    room = xe - (below[-1] if below.size else 0.0)
-    return min(0.25 * h, 0.45 * room, 0.1 * xe)
-
-
-def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_max=0.1,
-             name=None, log=None):
-    """Rigid peel sweeps (runs.peel_sweep's arguments): ``G`` by the closed form
-    :func:`edge_G` (eq. 25 per deformed contact length ``lam1^- dx*``) and ``G_fd`` by energy
-    differences (:func:`G_energy`), the pull-off points. Returns ``(case, data, coords, attrs)``
-    for ``runs._dataset`` with ``datasets.PEEL_VARIABLES``.
-
-    As on a Winkler substrate (peel.py) the full zone is deflated to each pressure and the
-    extents are swept from the end extent down, each from the last converged one; a failed
-    pressure or extent step is retried at half the distance (:class:`_FixedPath`), and the
-    sweep stops with a physical reason (a fold of the held edge, a compressive stress) where it
-    can go no further.
-    """
-    case, lm = parent_of(inflation, settings, "peeling", name)
-    p_onset, p_inflate = float(inflation.attrs["p_onset"]), float(inflation.attrs["p_end"])
-    pressures = sorted(float(p) for p in pressures)
-    if pressures and pressures[-1] > p_inflate:
-        raise ValueError(f"peel pressures must be <= the inflation's end pressure {p_inflate}")
-    adh = inflation["x_star"].values > 0.0
-    p_path = np.concatenate([[p_onset], inflation["p"].values[adh]])
-    x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
-    order = np.argsort(x_path, kind="stable")  # march order
-    p_path, x_path = p_path[order], x_path[order]
-    where = f"{_describe(case)}: peel"
-    full = _FixedPath(lm, _start_state(lm, p_inflate), "p", f"{where}, full-zone deflation",
-                      STEP_FLOOR * p_inflate, lambda q: f"the full-zone state at p={q.p:.6g}")
-    label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
-    rows, prow = [], []
-
-    def parts(done=None):
-        from dataclasses import replace
-
-        from . import datasets
-        data, coords = datasets.peel_columns(rows, prow, (
-            "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
-            "edge_line_force", "t_min"))
-        a = inflation.attrs
-        d0 = 0.25 / (case.beta * _num(settings)[0])
-        attrs = dict(p_onset=p_onset, p_inflate=p_inflate, parent_run=str(a["run"]),
-                     parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
-                     G_fd_dx=f"rigid.G_energy: dx* = {d0:.6g}, /2, /4 with Richardson",
-                     G_definition="eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
-                                  "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
-                                  "G cos(th^-), README 'The rigid substrate (k = inf)')",
-                     substrate=str(a.get("substrate", "rigid (k = inf)")))
-        if done is not None:
-            attrs["stopped"] = done
-        return replace(case, name=name or f"{a['run']}_peel"), data, coords, attrs
-
-    try:
-        _peel_pressures(lm, full, pressures, inflation, p_onset, x_path, p_path, x_min_frac,
-                        n_extent, dp_max, where, label, case, rows, prow, log)
-    except SolveError as err:
-        # a physical stop: the pressures completed before it go with the error
-        # (runs.peel_sweep makes them a dataset, err.partial)
-        if err.reason is not None and prow:
-            err.partial = parts(f"{err.reason}: {err}")
-        raise
-    return parts()
-
-
-def _peel_pressures(lm, full, pressures, inflation, p_onset, x_path, p_path, x_min_frac,
-                    n_extent, dp_max, where, label, case, rows, prow, log):
-    """The sweeps of :func:`peel_run` from the highest pressure down; each completed pressure
-    appends its rows (``rows``, one per extent; ``prow``, the pull-off point)."""
-    x_end = lm.x_end
-    for p in sorted(pressures, reverse=True):
-        st = full.last
-        for pp in (_substeps(full.last.p, p, dp_max) if p < full.last.p else []):
-            st = full.to(pp)
-        x_inf = inflation_extent(lm, p, p_onset, x_path, p_path)
-        x_lo = max(x_inf, x_min_frac * x_end)
-        sweep = _FixedPath(lm, st, "x", f"{where} at p={p:.6g}", STEP_FLOOR * x_end, label)
-        curve = []
-        for xe in np.linspace(x_end, x_lo, n_extent):
-            sx = sweep.to(float(xe))
-            curve.append((float(xe), sx, G_energy(lm, sx, d=fd_step(lm, xe))[0]))
-        G = np.array([c[1].G for c in curve])
-        q = _pull_off(lm, p, [c[0] for c in curve], [c[1] for c in curve], G, f"{where} at "
-                                                                               f"p={p:.6g}")
-        has_q = q is not None
-        qx, qG = q if has_q else (0.0, 0.0)
-        qrho = float(lm(qx)[0]) if has_q else 0.0
-        G_inf = rho_inf = 0.0
-        if x_inf > 0.0:
-            si = sweep.to(x_inf)
-            G_inf, rho_inf = si.G, si.rho_star
-        prow.append((p, qx, qrho, qG, int(has_q), int(p > p_onset), rho_inf, G_inf))
-        for xe, sx, G_fd in reversed(curve):
-            prof = _fixed_profile(lm, sx)
-            rows.append((p, xe, sx.rho_star, sx.t0, edge_slope(sx), sx.edge.lam1_minus, sx.Pi,
-                         sx.G, G_fd, sx.edge.line_force,
-                         float(min(prof.t1.min(), prof.t2.min()))))
-        if log is not None:
-            log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
-                f"{x_end:.4f}], min G={G.min():.4g}"
-                + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))

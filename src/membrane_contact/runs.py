@@ -23,25 +23,23 @@ physical reason carries its code in ``err.reason`` (:data:`membrane_contact.type
 records its smallest principal stress ``t_min``: a compressive state (``t_min < 0``) is flagged,
 not stopped; a run stops with ``compressive_stress`` only where its next state cannot be solved
 and the last converged one is compressive. Deflation and peel sweeps halve a failed step (down to
-:data:`DP_FLOOR` of the run's scale, :func:`~.continuation.adaptive_step`) before they stop.
+:data:`~.fixed_zone.STEP_FLOOR` of the run's scale, :func:`~.continuation.adaptive_step`) before they stop.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
-from typing import NamedTuple
 
 import numpy as np
 
-from . import datasets, rigid
-from .adhesive import AdhesiveSolver, parent_of
-from .continuation import (adaptive_step as _adaptive, cap_guess, min_principal_stress,
-                           physical_stop, secant, trace_inflation)
+from . import datasets, fixed_zone, rigid
+from .adhesive import AdhesiveSolver
+from .continuation import cap_guess, min_principal_stress, physical_stop, trace_inflation
+from .fixed_zone import Step
 from .locked import LockedMap
-from .peel import PeelSolver
+from .models import locked_zone_model
 from .solvers import MembraneSolver
-from .types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Case, Kind, Profile, Settings, SolveError, stop
+from .types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Case, Kind, Settings, SolveError, stop
 
 __all__ = ["contact_onset", "inflate", "deflate", "peel_sweep"]
 
@@ -50,18 +48,6 @@ FIELDS = ("rho", "eta", "lam1", "lam2", "t1", "t2", "sigma")
 
 def _quiet(*_):
     pass
-
-
-class Step(NamedTuple):
-    """One state of an inflation or deflation run (a row of its dataset)."""
-
-    kind: Kind
-    p: float
-    t0: float
-    lam0: float
-    iterations: int
-    residual: float
-    profile: Profile
 
 
 def _dataset(case: Case, settings: Settings, stage: str, data: dict, coords: dict, attrs: dict,
@@ -99,25 +85,6 @@ def _steps_dataset(case, settings, stage, steps: list[Step], attrs, lm: LockedMa
         attrs = dict(attrs, lock_h=lm.h)
     coords = {"step": np.arange(len(steps)), "x": x, "X": case.beta * x}
     return _dataset(case, settings, stage, data, coords, attrs)
-
-
-def _substeps(p_from: float, p_to: float, dp_max: float) -> np.ndarray:
-    """Pressures from ``p_from`` (excluded) to ``p_to`` (included) in steps of at most ``dp_max``."""
-    nsub = max(1, int(math.ceil((p_from - p_to) / dp_max - 1e-12)))
-    return np.linspace(p_from, p_to, nsub + 1)[1:]
-
-
-DP_FLOOR = 1e-6  #: adaptive steps: the smallest step, relative to the run's scale (p or x*)
-
-
-def _why_stopped(case, stage, profile, step, what, edge_slope):
-    """``why`` of :func:`_adaptive` for a deflation or peel: the physical reason at the last
-    converged state (``profile()``, load step ``step()``, outer slope ``edge_slope()`` at the
-    contact edge), else the numerical error."""
-    def why(s_last, s_fail, err):
-        where = f"{case.describe()}: {stage} {what(s_last, s_fail)}"
-        return physical_stop(where, profile(), step(), err, edge_slope()) or err
-    return why
 
 
 def _done(log, case, what, n, tic, residual=None):
@@ -177,7 +144,7 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
     attrs = dict(p_onset=onset[0] if onset else -1.0,
                  listed_pressures=list(map(float, pressures)),
                  p_end=float(max(pressures) if p_end is None else p_end),
-                 shooting=solver._stiff.attr)  # single | multiple(<segments>), multishoot.py
+                 shooting=solver.shooting)
     ds = _steps_dataset(case, settings, "inflation", steps, attrs)
     _done(log, case, "inflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
     return ds
@@ -261,7 +228,7 @@ def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
         if j % 20 == 0:
             log(f"[{case.name}] adhesive step {j}: x*={x_new:.4f} p={p:.5f}")
     attrs = dict(p_onset=onset.p, listed_pressures=pressures, p_end=p_end,
-                 shooting=solver._stiff.attr)
+                 shooting=solver.shooting)
     ds = _steps_dataset(case, settings, "inflation", steps, attrs, end_lm)
     _done(log, case, "adhesive inflation", f"{len(steps)} steps ({j} edge steps)", tic,
           max(s.residual for s in steps))
@@ -285,11 +252,6 @@ def _adhesive_stopped(case, last: Step, p_top, p_end, hist, j, err):
 # deflation and peeling: from the end state of an adhesive inflation
 
 
-def _rigid_parent(inflation) -> bool:
-    """The parent inflation dataset is on the rigid substrate (``k = inf``)."""
-    return math.isinf(float(inflation.attrs.get("k", 0.0)))
-
-
 def deflate(inflation, settings: Settings, pressures, p_start: float | None = None, *,
             dp_max: float = 0.1, peel_dx: float | None = None, name: str | None = None,
             log=_quiet):
@@ -299,10 +261,10 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     inflation's end pressure, where its locked map is stored); the pressure is lowered through
     ``pressures`` with intermediate steps no larger than ``dp_max`` (for the material-point
     paths); a failed step is retried at half the size (the extra states are path steps) down to
-    ``DP_FLOOR * p_start``, where the run stops with its physical reason. With ``peel_dx`` each
-    listed state is followed by its peeled partner
-    (``Kind.PEELED``): the same pressure with the contact zone shortened to ``x* - peel_dx`` (a
-    computed peel pair, Fig. 2). ``name`` names the run (default: the inflation's run).
+    ``STEP_FLOOR * p_start``, where the run stops with its physical reason. With ``peel_dx`` each
+    listed state is followed by its peeled partner (``Kind.PEELED``): the same pressure with the
+    contact zone shortened to ``x* - peel_dx`` (a computed peel pair, Fig. 2). ``name`` names
+    the run (default: the inflation's run). Any substrate (:mod:`membrane_contact.fixed_zone`).
     """
     tic = time.perf_counter()
     p_end = float(inflation.attrs["p_end"])
@@ -313,64 +275,17 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     pressures = sorted((float(p) for p in pressures), reverse=True)
     if pressures and pressures[0] > p_start:
         raise ValueError(f"deflation pressures must be <= p_start={p_start}")
-    if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
-        r = rigid.deflation_run(inflation, settings, pressures, p_start, dp_max, peel_dx, name)
-        ds = _steps_dataset(r.case, settings, "deflation", r.steps, r.attrs, r.locked_map, r.extra)
-        _done(log, r.case, "rigid deflation", f"{len(r.steps)} steps", tic)
-        return ds
-    case, lm = parent_of(inflation, settings, "deflation", name)
-    solver = AdhesiveSolver(case, settings)
-    start = inflation.isel(step=-1)
-    lam0 = float(start["lam0"])
-    t0 = float(start["t0"])
-    zz = np.array([t0, float(lm.slope(lm.x_end)[0])])
-    # the path: p_start, intermediate steps, the listed pressures
-    stops = [p_start]
-    for ptarget in pressures:
-        if ptarget < stops[-1]:
-            stops.extend(_substeps(stops[-1], ptarget, dp_max).tolist())
-    steps = []
-    hist = []  # (p, zz) of the full-zone states, the secant predictor's history
-    listed = set(pressures)
-
-    def guess_at(p):
-        return secant(hist, p) if hist else zz
-
-    def solve(p, guess):
-        return solver.contact_state(lm, p, guess)
-
-    def record(kind, p, sol):
-        zz_, it_, res_ = sol
-        hist.append((p, zz_.copy()))
-        steps.append(Step(kind, p, zz_[0], lam0, it_, res_,
-                          solver.profile(lm, zz_[0], p, lm.x_end, 1, zz_[1], lam0)))
-
-    why = _why_stopped(case, "deflation", lambda: steps[-1].profile,
-                       lambda: f"load step {len(steps) - 1} (p={steps[-1].p:.6g})",
-                       lambda a, b: f"from p={a:.6g} to p={b:.6g}", lambda: hist[-1][1][1])
-    for i, p in enumerate(stops):
-        if i == 0:
-            sol = solve(p, guess_at(p))
-        else:
-            sol = _adaptive(solve, guess_at, hist[-1][0], p, lambda q, sl: record(Kind.PATH, q, sl),
-                            DP_FLOOR * p_start, why)
-        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
-            else Kind.PATH
-        record(kind, p, sol)
-        zz = sol[0]
-        if peel_dx and kind == Kind.LISTED:
-            xp = lm.x_end - peel_dx
-            if xp <= 0.0:
-                raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
-            zp, itp, resp = solver.contact_state(lm, p, zz, x_edge=xp)
-            steps.append(Step(Kind.PEELED, p, zp[0], lam0, itp, resp,
-                              solver.profile(lm, zp[0], p, xp, 1, zp[1], lam0)))
+    model = locked_zone_model(inflation, settings, "deflation", name)
+    case = model.case
+    steps, force = fixed_zone.deflation(model, pressures, p_start, dp_max, peel_dx)
+    t0 = float(inflation["t0"].values[-1])
     attrs = dict(p_onset=float(inflation.attrs["p_onset"]), listed_pressures=pressures,
                  p_start=p_start, parent_run=str(inflation.attrs["run"]),
-                 parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
+                 parent_state=f"p={p_start} t0={t0:.12g} x_star={model.x_end:.12g}",
                  parent_git_commit=str(inflation.attrs["git_commit"]),
-                 peel_dx=float(peel_dx or 0.0), shooting=solver._stiff.attr)
-    ds = _steps_dataset(case, settings, "deflation", steps, attrs, lm)
+                 peel_dx=float(peel_dx or 0.0), **model.attrs("deflation"))
+    extra = {"edge_line_force": np.array(force)} if model.line_force else None
+    ds = _steps_dataset(case, settings, "deflation", steps, attrs, model.locked_map, extra)
     _done(log, case, "deflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
     return ds
 
@@ -384,7 +299,8 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     pressure (steps <= ``dp_max``); there ``G`` is evaluated at ``n_extent`` contact extents from
     the inflation's ``x*(p)`` (or ``x_min_frac`` of the end extent below onset) to the end
     extent, by the edge formula and by energy differences, with the pull-off point (the interior
-    minimum of ``G``). ``name`` names the run (default ``<inflation run>_peel``).
+    minimum of ``G``). ``name`` names the run (default ``<inflation run>_peel``). Any substrate
+    (:func:`membrane_contact.fixed_zone.peel_pressures`).
 
     A sweep that stops for a physical reason (the meridian folding at the held edge as the
     full zone is deflated, or when peeling towards the pole) raises :class:`SolveError` with
@@ -392,42 +308,27 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     stop (attribute ``stopped``: the reason and message), or None if there are none.
     """
     tic = time.perf_counter()
-    if _rigid_parent(inflation):  # k = inf (membrane_contact.rigid)
-        try:
-            case, data, coords, attrs = rigid.peel_run(inflation, settings, pressures, n_extent,
-                                                       x_min_frac, dp_max, name, log)
-        except SolveError as err:
-            if isinstance(err.partial, tuple):  # (case, data, coords, attrs) of those done
-                c_, d_, co_, a_ = err.partial
-                err.partial = _dataset(c_, settings, "peel", d_, co_, a_,
-                                       registry=datasets.PEEL_VARIABLES)
-            raise
-        ds = _dataset(case, settings, "peel", data, coords, attrs, registry=datasets.PEEL_VARIABLES)
-        _done(log, case, "rigid peel", f"{len(pressures)} pressures", tic)
-        return ds
-    ps = PeelSolver(inflation, settings, name)
-    case = ps.case
+    model = locked_zone_model(inflation, settings, "peeling", name)
+    case = model.case
     pressures = sorted(float(p) for p in pressures)
-    if pressures and pressures[-1] > ps.p_inflate:
-        raise ValueError(f"peel pressures must be <= the inflation's end pressure {ps.p_inflate}")
+    if pressures and pressures[-1] > model.p_inflate:
+        raise ValueError(f"peel pressures must be <= the inflation's end pressure "
+                         f"{model.p_inflate}")
     rows, prow = [], []
 
     def assemble(done):
-        data, coords = datasets.peel_columns(rows, prow, (
-            "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
-            "t_min"))
+        data, coords = datasets.peel_columns(rows, prow, fixed_zone.point_columns(model))
         a = inflation.attrs
-        attrs = dict(p_onset=ps.p_onset, p_inflate=ps.p_inflate, parent_run=str(a["run"]),
+        attrs = dict(p_onset=model.p_onset, p_inflate=model.p_inflate, parent_run=str(a["run"]),
                      parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
-                     G_fd_dx=f"h/8, h/16, h/32 with Richardson (h = {ps.solver.h:.6g})",
-                     shooting=ps.solver._stiff.attr)
+                     **model.attrs("peel"))
         if done is not None:
             attrs["stopped"] = done
         return _dataset(replace(case, name=name or f"{a['run']}_peel"), settings, "peel", data,
                         coords, attrs, registry=datasets.PEEL_VARIABLES)
 
     try:
-        _peel_pressures(ps, pressures, n_extent, x_min_frac, dp_max, rows, prow, log)
+        fixed_zone.peel_pressures(model, pressures, n_extent, x_min_frac, dp_max, rows, prow, log)
     except SolveError as err:
         # a physical stop (a fold at the held edge on the way down, or peeling towards the
         # pole): the pressures completed before it are kept on the error
@@ -437,64 +338,3 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     ds = assemble(None)
     _done(log, case, "peel", f"{len(pressures)} pressures, {len(rows)} states", tic)
     return ds
-
-
-def _peel_pressures(ps, pressures, n_extent, x_min_frac, dp_max, rows, prow, log):
-    """The sweeps of :func:`peel_sweep`, from the highest pressure down: the full zone deflated
-    to each pressure, then peeled; each completed pressure appends its rows to ``rows`` (one per
-    extent) and ``prow`` (pull-off point)."""
-    case, lm = ps.case, ps.lm
-    x_end = lm.x_end
-    zz = np.array([ps.t0_end, float(lm.slope(x_end)[0])])
-    p_cur = ps.p_inflate
-    # adaptive steps (_adaptive): the last converged full-zone state and the last extent
-    cur = {"p": p_cur, "z": zz, "x": x_end, "zx": zz}
-
-    def full(q, g):
-        return ps.state(q, x_end, g)
-
-    why_p = _why_stopped(
-        case, "peel", lambda: ps.solver.profile(lm, cur["z"][0], cur["p"], x_end, 1, cur["z"][1],
-                                                ps.lam0),
-        lambda: f"the full-zone state at p={cur['p']:.6g}",
-        lambda a, b: f"full-zone deflation from p={a:.6g} to p={b:.6g}", lambda: cur["z"][1])
-    for p in sorted(pressures, reverse=True):
-        for pp in _substeps(p_cur, p, dp_max):
-            zz, _e = _adaptive(full, lambda q: cur["z"], cur["p"], pp,
-                               lambda q, sol: cur.update(p=q, z=sol[0]), DP_FLOOR * ps.p_inflate,
-                               why_p)
-            cur.update(p=pp, z=zz)
-        p_cur = p
-        x_inf = ps.x_inflation(p)
-        x_lo = max(x_inf, x_min_frac * x_end)
-        z = zz.copy()
-        cur.update(x=x_end, zx=z)
-        curve = []
-        why_x = _why_stopped(
-            case, "peel", lambda: ps.solver.profile(lm, cur["zx"][0], p, cur["x"], 1,
-                                                    cur["zx"][1], ps.lam0),
-            lambda: f"the state p={p:.6g}, x*={cur['x']:.6g}",
-            lambda a, b, p=p: f"at p={p:.6g} from x*={a:.6g} to x*={b:.6g}",
-            lambda: cur["zx"][1])
-        for xe in np.linspace(x_end, x_lo, n_extent):
-            z, e = _adaptive(lambda xq, g, p=p: ps.state(p, xq, g), lambda xq: cur["zx"],
-                             cur["x"], xe, lambda xq, sol: cur.update(x=xq, zx=sol[0]),
-                             DP_FLOOR * x_end, why_x)
-            cur.update(x=xe, zx=z)
-            G_fd, _ = ps.G_difference(p, xe, z, e)
-            curve.append((xe, z.copy(), e, G_fd))
-        G = np.array([c[2]["G"] for c in curve])
-        q = ps.pull_off(p, [c[0] for c in curve], [c[1] for c in curve], G)
-        has_q = q is not None
-        qx, qG = q if has_q else (0.0, 0.0)
-        qrho = float(lm(qx)[0]) if has_q else 0.0
-        G_inf = rho_inf = 0.0
-        if x_inf > 0.0:
-            _zi, ei = ps.state(p, x_inf, curve[-1][1])
-            G_inf, rho_inf = ei["G"], ei["rho_star"]
-        prow.append((p, qx, qrho, qG, int(has_q), int(p > ps.p_onset), rho_inf, G_inf))
-        for xe, z, e, G_fd in reversed(curve):
-            rows.append((p, xe, e["rho_star"], e["t0"], e["s_plus"], e["lam1_contact"], e["Pi"],
-                         e["G"], G_fd, e["t_min"]))
-        log(f"[{case.name}] peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, {x_end:.4f}], "
-            f"min G={G.min():.4g}" + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))

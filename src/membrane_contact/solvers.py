@@ -58,6 +58,11 @@ class MembraneSolver:
         self._twin = None  # the same membrane without the substrate (solve_onset)
 
     # -- pieces ---------------------------------------------------------------------------------
+    @property
+    def shooting(self) -> str:
+        """``single`` or ``multiple(<segments>)``: how the states were shot (dataset attribute)."""
+        return self._stiff.attr
+
     def _args(self):
         c = self.case
         return c.alpha, c.beta, c.k, c.l, self._contact
