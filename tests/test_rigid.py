@@ -22,6 +22,7 @@ import pytest
 from scipy.integrate import quad, solve_bvp
 
 from membrane_contact import fixed_zone, rigid
+from membrane_contact.types import State
 
 ALPHA, BETA, L = 0.1, 1.0, 0.5
 P_FRIC, P_END, P_DEF = 4.0, 3.477, 1.4
@@ -243,7 +244,7 @@ def test_frictionless_vertical_balance(case, settings):
 def test_frictionless_below_onset_is_free(case, settings):
     on = rigid.onset_state(case, settings)
     fs = rigid.frictionless_state(case, settings, 0.5 * on.p)
-    assert isinstance(fs, rigid.FreeState) and fs.t0 < L
+    assert isinstance(fs, State) and fs.t0 < L and fs.p == 0.5 * on.p
 
 
 # ----------------------------------------------------------------------------------------------
@@ -770,9 +771,19 @@ def test_api_rigid_listed_states_are_the_rigid_states(api):
     st = datasets.at_pressure(api.f, P_FRIC)
     assert abs(float(st.rho_star) - fr.rho_star) < 1e-9 and float(st.t0) == L
     assert abs(float(st.lam0) - fr.lam0) < 1e-9 and abs(float(st.x_star) - fr.x_star) < 1e-9
+    # below the onset the free membrane, against collocation (its own equations and mesh)
+    from dataclasses import replace
+
+    from membrane_contact import collocation
+
     free = datasets.at_pressure(api.f, 1.0)
-    fs = rigid.free_state(api.fric, s, p=1.0)
-    assert abs(float(free.t0) - fs.t0) < 1e-9 and float(free.x_star) == 0.0
+    sel = api.f.isel(step=int(free.step))
+    prof = SimpleNamespace(x=api.f.x.values, **{v: sel[v].values for v in
+                                                ("rho", "eta", "lam1", "lam2")},
+                           th=np.arctan2(np.gradient(sel["eta"].values, api.f.x.values),
+                                         np.gradient(sel["rho"].values, api.f.x.values)))
+    col = collocation.free_state(replace(api.fric, contact="none"), 1.0, prof, tol=1e-10)
+    assert abs(float(free.t0) - col["t0"]) < 1e-7 and float(free.x_star) == 0.0
     for p in (P_END - 1.0, P_END):
         st = datasets.at_pressure(api.a, p)
         ref = [q for q in api.inf.states if q.p == p][0]

@@ -17,7 +17,7 @@ with ``p >= p_end`` (landed exactly on ``p_end``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -349,3 +349,27 @@ def _numerical(solver, cur: State, err: SolveError) -> SolveError:
                       f"(the penetration is a few ulps of t0 times the contact zone's "
                       f"amplification); a finer grid (solver.n) or the rigid substrate "
                       f"(k: .inf, penetration 0) may go on]")
+
+
+def free_path(case, settings, pressures, p_end, profiles: bool = False):
+    """The free membrane of ``case`` (no substrate, whatever ``case.k``) inflated from the flat
+    state up to the contact onset ``t0 = l`` or ``p_end``, whichever comes first, through the
+    listed ``pressures`` on the way: ``(solver, points)`` (:func:`trace_inflation` with
+    ``stop_at_onset``; the onset is the last point if reached). The start of every contact
+    model's inflation."""
+    free = MembraneSolver(replace(case, contact="none"), settings)
+    return free, trace_inflation(free, pressures, p_end, stop_at_onset=True,
+                                 ds=min(0.03, settings.path_step), ds_max=settings.path_step,
+                                 profiles=profiles)
+
+
+def onset_state(case, settings) -> State:
+    """The contact onset of ``case``: the free membrane whose pole reaches the substrate height
+    ``l`` (:func:`free_path` towards a spherical cap's pressure at that height, twice and 8 and
+    32 times it)."""
+    p_cap = cap_guess(case.beta, case.alpha, case.l)[2]  # a spherical cap at height l
+    for factor in (2.0, 8.0, 32.0):
+        _, pts = free_path(case, settings, [], factor * p_cap)
+        if pts[-1].kind == Kind.ONSET:
+            return pts[-1].state
+    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}")

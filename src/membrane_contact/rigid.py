@@ -262,22 +262,24 @@ Pole heights converge as ``1/k`` (the penetration ``p/k``), contact radii and ed
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
 
+from . import continuation
 from .continuation import LAM_LIMIT, physical_stop
 from .continuation import adaptive_step as _adaptive, secant as _secant
 from .fixed_zone import STEP_FLOOR, Edge, FixedState, Step, advance, substeps
 from .jit import njit
 from .newton import at_roundoff
-from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
-from .types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, Kind, Profile, SolveError, stop
+from .physics import dw_dlam1, rhs_free, strain_energy, stress_resultants
+from .solvers import MembraneSolver
+from .types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, Kind, Profile, SolveError, State, stop
 
 __all__ = [
-    "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
-    "InflationState", "RigidLockedMap", "AdhesiveInflation", "free_state", "onset_state",
+    "RigidError", "FrictionlessState", "EdgeState", "FixedZoneState",
+    "InflationState", "RigidLockedMap", "AdhesiveInflation", "onset_state",
     "frictionless_state", "adhesive_inflation", "fixed_zone_state", "adhesive_deflation",
     "edge_G", "RigidLockedZone", "winkler_edge_limit", "free_zone_profile", "is_rigid",
     "frictionless_path", "edge_at_pressure", "edge_slope", "STEP_FLOOR", "EDGE_GRADE",
@@ -422,17 +424,6 @@ def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out, grade=1.0):
 
 # ----------------------------------------------------------------------------------------------
 # small named results
-
-
-class FreeState(NamedTuple):
-    """A free (no contact) equilibrium."""
-    p: float
-    t0: float
-    lam0: float
-    Pi: float
-    iterations: int
-    residual: float
-    status: str = "ok"
 
 
 class FrictionlessState(NamedTuple):
@@ -618,11 +609,6 @@ def _shoot_from(case, n, xa, rho_a, lam1_a, th_a, p, out=_EMPTY):
                       EDGE_GRADE)
 
 
-def _shoot_pole(case, n, x0, lam0, t0, p, out=_EMPTY):
-    rho, eta, lam1, th = pole_series(x0, lam0, t0, p, case.alpha)
-    return shoot_free(x0, rho / x0, eta, lam1, th / x0, p, case.alpha, case.beta, n, out)
-
-
 def _clamp(r):
     """``(status, residual)`` of a free-zone shot: ``(rho(1/beta) - 1, eta(1/beta))``."""
     return r[0], np.array([r[1] - 1.0, r[2]])
@@ -655,114 +641,6 @@ def _illinois(f, a, b, fa, fb, tol, max_iter=80):
 # free states and onset
 
 
-def _cap_guess(case, t0):
-    """Spherical-cap guess ``(lam0, p)`` for a free membrane of pole height ``t0``: a cap of
-    radius ``R = (1 + t0^2)/(2 t0)`` through the clamp, half-angle ``phi = acos(1 - t0/R)``
-    (``> pi/2`` past the hemisphere, ``t0 > 1``), uniform stretch ``lam = beta R phi`` and
-    Laplace's ``p = 2 t/R`` with ``t = W1(lam, lam)/lam``."""
-    R = (1.0 + t0 * t0) / (2.0 * t0)
-    lam = case.beta * R * math.acos(max(-1.0, min(1.0, 1.0 - t0 / R)))
-    return lam, 2.0 * float(dw_dlam1(lam, lam, case.alpha)) / lam / R
-
-
-def _x0(case, settings):
-    n, x0f = _num(settings)[:2]
-    return x0f / (case.beta * n)
-
-
-def _free_solve(case, settings, t0=None, p=None, guess=None):
-    """Newton on a free state at fixed ``t0`` (unknowns ``lam0, p``) or fixed ``p``
-    (``lam0, t0``); returns :class:`FreeState`."""
-    n, _, tol, mi = _num(settings)
-    x0 = _x0(case, settings)
-    if t0 is not None:
-        z, it, res = _newton(lambda z: _clamp(_shoot_pole(case, n, x0, z[0], t0, z[1])), guess,
-                             tol, mi, f"free state t0={t0:.6g}", case, typ=_typ_p(guess, 1))
-        lam0, tt, pp = z[0], t0, z[1]
-    else:
-        z, it, res = _newton(lambda z: _clamp(_shoot_pole(case, n, x0, z[0], z[1], p)), guess,
-                             tol, mi, f"free state p={p:.6g}", case)
-        lam0, tt, pp = z[0], z[1], p
-    r = _shoot_pole(case, n, x0, lam0, tt, pp)
-    return FreeState(float(pp), float(tt), float(lam0), float(r[3]), it, res)
-
-
-def _free_profile(case, settings, fs):
-    return _profile(case, settings, fs.p, fs.t0, lam0=fs.lam0)
-
-
-def _free_march(case, settings, t0_end, p_target=None):
-    """Free states by continuation in ``t0`` from a small cap (``t0 = min(0.05, t0_end/2)``, where
-    the cap guess is good) up to ``t0_end``, steps of at most ``0.05`` halved where a solve fails
-    (:func:`_adaptive`). Returns the states; with ``p_target``, stops at its first crossing and
-    returns the states up to the bracketing one."""
-    t_a = min(0.05, 0.5 * t0_end)
-    states = [_free_solve(case, settings, t0=t_a, guess=_cap_guess(case, t_a))]
-    where = f"{_describe(case)}: free inflation"
-    hist = [(t_a, np.array([states[0].lam0, states[0].p]))]
-
-    def take(t, fs):
-        states.append(fs)
-        hist.append((t, np.array([fs.lam0, fs.p])))
-
-    def why(a, b, err):
-        fs = states[-1]
-        return _stopped(f"{where} from t0={a:.6g} to t0={b:.6g}",
-                        lambda: _free_profile(case, settings, fs),
-                        f"the free state t0={fs.t0:.6g} (p={fs.p:.6g})", err)
-
-    while states[-1].t0 < t0_end and not (
-            p_target is not None and len(states) > 1
-            and (states[-2].p - p_target) * (states[-1].p - p_target) <= 0.0):
-        t_to = min(t0_end, states[-1].t0 + 0.05)
-        fs = _adaptive(lambda t, g: _free_solve(case, settings, t0=t, guess=g),
-                       lambda t: _secant(hist, t), states[-1].t0, t_to, take,
-                       STEP_FLOOR * t0_end, why)
-        take(t_to, fs)
-    return states
-
-
-def free_state(case, settings, p=None, t0=None, guess=None) -> FreeState:
-    """Free equilibrium at fixed ``p`` (unknowns ``lam0, t0``) or fixed ``t0`` (``lam0, p``).
-
-    With no guess: at fixed ``t0`` the spherical-cap guess, and where that solve fails
-    continuation in ``t0`` from a small cap (:func:`_free_march`); at fixed ``p`` the cap whose
-    pressure first reaches ``p``, and where that fails the free path in ``t0`` up to its first
-    crossing of ``p``.
-    """
-    if (p is None) == (t0 is None):
-        raise ValueError("give exactly one of p, t0")
-    if p is not None and p == 0.0:
-        return FreeState(0.0, 0.0, case.beta, 0.0, 0, 0.0)
-    if t0 is not None:
-        if guess is not None:
-            return _free_solve(case, settings, t0=t0, guess=guess)
-        try:
-            return _free_solve(case, settings, t0=t0, guess=_cap_guess(case, t0))
-        except RigidError as err:
-            if err.reason is not None:
-                raise
-        return _free_march(case, settings, t0)[-1]
-    if guess is not None:
-        return _free_solve(case, settings, p=p, guess=guess)
-    ts = np.linspace(1e-3, 2.0, 400)
-    ps = np.array([_cap_guess(case, tt)[1] for tt in ts])
-    above = np.flatnonzero(ps >= p)
-    i = int(above[0]) if above.size else int(np.argmin(np.abs(ps - p)))
-    try:
-        return _free_solve(case, settings, p=p, guess=(_cap_guess(case, ts[i])[0], ts[i]))
-    except RigidError as err:
-        if err.reason is not None:
-            raise
-    states = _free_march(case, settings, 3.0, p_target=p)
-    a, b = states[-2], states[-1]
-    if (a.p - p) * (b.p - p) > 0.0:
-        raise _stop(PRESSURE_MAXIMUM, _describe(case),
-                    f"p={p:.6g} is not reached on the free path (maximum p="
-                    f"{max(s.p for s in states):.6g} up to t0={b.t0:.4g})")
-    return _free_between(case, settings, a, b, p)
-
-
 def _at_pressure_between(a, b, p, s_name, solve_p, solve_s, where):
     """The state at pressure ``p`` between the states ``a`` and ``b`` of a path (``p`` between
     their pressures; the path parameter ``s`` is the field ``s_name``: ``t0`` of a free path,
@@ -793,18 +671,15 @@ def _at_pressure_between(a, b, p, s_name, solve_p, solve_s, where):
     return st._replace(p=float(p))
 
 
-def _free_between(case, settings, a: FreeState, b: FreeState, p) -> FreeState:
-    """The free state at pressure ``p`` between the free states ``a`` and ``b`` of a path
-    (:func:`_at_pressure_between` in ``t0``)."""
-    return _at_pressure_between(
-        a, b, p, "t0", lambda g: _free_solve(case, settings, p=p, guess=g),
-        lambda t, g: _free_solve(case, settings, t0=t, guess=g),
-        f"{_describe(case)}: free state p={p:.6g}")
+def onset_state(case, settings) -> State:
+    """The contact onset: the free membrane whose pole touches the plane (``t0 = l``; the free
+    membrane does not see the substrate, :func:`membrane_contact.continuation.onset_state`)."""
+    return continuation.onset_state(case, settings)
 
 
-def onset_state(case, settings) -> FreeState:
-    """The contact onset: the free membrane whose pole touches the plane (``t0 = l``)."""
-    return free_state(case, settings, t0=case.l)
+def _onset_profile(case, settings, on: State) -> Profile:
+    """The profile of the onset (a free state) on the material grid."""
+    return MembraneSolver(replace(case, contact="none"), settings).profile(on)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -876,7 +751,7 @@ def _fric_profile(case, settings, fs):
                     lambda x: (lam0 * x, np.full_like(x, lam0)), (fs.rho_star, lam0, 0.0))
 
 
-def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_step=0.02):
+def frictionless_path(case, settings, onset: State, pressures, p_end, path_step=0.02):
     """The rigid frictionless contact path from the onset to ``p_end``: ``[(state, kind,
     profile)]`` in path order (``Kind.PATH`` steps, ``Kind.LISTED`` at the first crossing of each
     listed pressure above the onset; the last entry is the state at ``p_end``; ``profile`` on the
@@ -897,7 +772,7 @@ def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_s
     todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
     listed = {float(q) for q in pressures}
     scale = np.array([onset.lam0, xb, max(float(p_end), onset.p)])
-    on = FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, onset.Pi,
+    on = FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, math.nan,
                            onset.iterations, onset.residual)
     path = [on]
     out = []
@@ -907,7 +782,7 @@ def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_s
         return f"path step {len(path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, lam0={fs.lam0:.6g})"
 
     def profile_of(fs):
-        return _free_profile(case, settings, onset) if fs.x_star == 0.0 else \
+        return _onset_profile(case, settings, onset) if fs.x_star == 0.0 else \
             _fric_profile(case, settings, fs)
 
     def maximum_stop(fs, what):
@@ -996,10 +871,10 @@ def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_s
         ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
 
 
-def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | FreeState:
+def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | State:
     """Rigid frictionless equilibrium at pressure ``p``; ``guess = (lam0, x*)``.
 
-    Below the onset pressure the membrane does not touch: a :class:`FreeState` is returned. With
+    Below the onset pressure the membrane does not touch: the free state is returned. With
     no guess the contact path is followed from the onset to the first crossing of ``p``
     (:func:`frictionless_path`; a :class:`RigidError` with its reason where it stops first).
     """
@@ -1007,7 +882,7 @@ def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | Fre
         return _fric_at_p(case, settings, p, guess)
     on = onset_state(case, settings)
     if p <= on.p:
-        return free_state(case, settings, p=p)
+        return continuation.free_path(case, settings, [p], p)[1][-1].state
     return frictionless_path(case, settings, on, [p], p)[-1][0]
 
 
@@ -1167,8 +1042,11 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
     return float(x), float(s)
 
 
-def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) -> AdhesiveInflation:
-    """Rigid adhesive inflation through the listed ``pressures`` up to ``p_end``.
+def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None,
+                       onset: State | None = None) -> AdhesiveInflation:
+    """Rigid adhesive inflation through the listed ``pressures`` above the onset up to ``p_end``
+    (``onset``: the contact onset, default :func:`onset_state`; the listed pressures below it
+    are states of the free path).
 
     The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
     ``settings.n``; a step whose stage solves fail is retried at half the length, the extra node
@@ -1183,14 +1061,10 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) ->
     p_end = float(max(pressures) if p_end is None else p_end)
     if pressures and pressures[-1] > p_end:
         raise ValueError("listed pressures must be <= p_end")
-    on = onset_state(case, settings)
+    on = onset_state(case, settings) if onset is None else onset
     xb = 1.0 / case.beta
     hx = xb / int(n_lock or n)
     states = []
-    for p in pressures:
-        if p < on.p:
-            fs = free_state(case, settings, p=p)
-            states.append(InflationState(p, 0.0, 0.0, fs.lam0, fs.t0, "free"))
     if p_end <= on.p:
         raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
                          f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
@@ -1241,7 +1115,7 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) ->
             return maximum_stop("its last solvable edge step")
         def prof():
             if len(X) == 1:
-                return _free_profile(case, settings, on)
+                return _onset_profile(case, settings, on)
             lm_ = RigidLockedMap(case, settings, X, R, S)
             return _profile(case, settings, P[-1], case.l, X[-1], _locked_flat(lm_),
                             (R[-1], S[-1], 0.0))
@@ -1560,35 +1434,24 @@ def _grid(case, settings) -> np.ndarray:
     return np.arange(n + 1, dtype=float) / (case.beta * n)
 
 
-def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None):
-    """A state on the material grid. Free: ``lam0`` and ``t0`` (pole series at ``x0``).
-    Contact: ``flat(x) -> (rho, lam1)`` on ``[0, x*]`` and ``edge = (rho*, lam1+, th+)``."""
+def _profile(case, settings, p, t0, x_star, flat, edge):
+    """A contact state on the material grid: ``flat(x) -> (rho, lam1)`` on ``[0, x*]`` and
+    ``edge = (rho*, lam1+, th+)`` the start of the free zone (integrated through the grid nodes
+    above ``x*``)."""
     x = _grid(case, settings)
-    n, x0f = _num(settings)[:2]
+    n = _num(settings)[0]
     rho, eta, lam1, th = (np.zeros_like(x) for _ in range(4))
-    if x_star <= 0.0 and p == 0.0:  # the flat (pre-stretched) start
-        lam = np.full_like(x, case.beta)
-        t1, t2 = stress_resultants.py_func(lam, lam, case.alpha)
-        return Profile(x, case.beta * x, np.zeros_like(x), lam, lam.copy(), np.zeros_like(x),
-                       t1, t2, np.zeros_like(x), 0.0, 0.0, 0.0)
-    if x_star <= 0.0:
-        x0 = x0f / (case.beta * n)
-        r0, e0, l0, th0 = pole_series(x0, lam0, t0, p, case.alpha)
-        xa, start, above = x0, (r0 / x0, e0, l0, th0 / x0), np.arange(1, n + 1)
-        rho[0], eta[0], lam1[0] = 0.0, t0, lam0
-    else:
-        above = np.flatnonzero(x > x_star * (1.0 + 1e-14))
-        on = np.setdiff1d(np.arange(n + 1), above)
-        rho[on], lam1[on] = flat(x[on])
-        eta[on] = case.l
-        rs, l1, tp = edge
-        xa, start = x_star, (rs / x_star, case.l, l1, tp / x_star)
+    above = np.flatnonzero(x > x_star * (1.0 + 1e-14))
+    on = np.setdiff1d(np.arange(n + 1), above)
+    rho[on], lam1[on] = flat(x[on])
+    eta[on] = case.l
+    rs, l1, tp = edge
     out = np.zeros((len(above) + 1, 5))
-    st = shoot_nodes(xa, x[above], *start, p, case.alpha, out,
-                     EDGE_GRADE if x_star > 0.0 else 1.0)[0]
+    st = shoot_nodes(x_star, x[above], rs / x_star, case.l, l1, tp / x_star, p, case.alpha, out,
+                     EDGE_GRADE)[0]
     if st != OK:
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[st]}")
-    if x_star > 0.0 and above.size and np.max(out[1:, 2]) > case.l + ETA_CROSS:
+    if above.size and np.max(out[1:, 2]) > case.l + ETA_CROSS:
         i = int(np.argmax(out[1:, 2]))
         raise _stop(AXIS, f"{_describe(case)}: the state p={p:.6g}, x*={x_star:.6g}",
                     f"the free part crosses the substrate plane (eta = {out[1 + i, 2]:.6g} > "
@@ -1601,11 +1464,8 @@ def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None)
     lam2[0] = lam1[0]
     t1, t2 = stress_resultants.py_func(lam1, lam2, case.alpha)
     sigma = np.zeros_like(x)
-    if x_star > 0.0:
-        sigma[x <= x_star * (1.0 + 1e-14)] = -p
-        return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, x_star, float(edge[0]),
-                       case.l)
-    return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, 0.0, 0.0, 0.0)
+    sigma[x <= x_star * (1.0 + 1e-14)] = -p
+    return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, x_star, float(edge[0]), case.l)
 
 
 def _residual(case, settings, p, xs, rs, l1, tp):
@@ -1623,77 +1483,14 @@ def _locked_flat(lm):
 
 
 
-def _free_path(case, settings, pressures, p_end, path_step):
-    """Free states from the flat start, in pole height ``t0`` up to ``l`` (the onset; uniform
-    steps ``l / ceil(1/path_step)``, a failed one retried at half the distance), through the
-    listed pressures below the onset (first crossing, :func:`_free_between`); stops at ``p_end``
-    if the path reaches it first.
-
-    Returns ``(steps, onset FreeState or None)``."""
-    flat = free_state(case, settings, p=0.0)
-    steps = [Step(Kind.LISTED if 0.0 in pressures else Kind.FLAT, 0.0, 0.0, flat.lam0, 0, 0.0,
-                     _profile(case, settings, 0.0, 0.0, lam0=flat.lam0))]
-    todo = sorted(q for q in pressures if q > 0.0)
-    m = max(2, int(math.ceil(1.0 / path_step)))
-    where = f"{_describe(case)}: free inflation"
-    path = [flat]
-    hist = [(0.0, np.array([flat.lam0, 0.0]))]
-
-    def step(kind, fs, q=None):
-        steps.append(Step(kind, fs.p, fs.t0, fs.lam0, fs.iterations, fs.residual,
-                             _free_profile(case, settings, fs)))
-
-    def accept(cur, kind=Kind.PATH):
-        """Record ``cur`` after the crossings since the last state; True at ``p_end``."""
-        prev = path[-1]
-        for q in [q for q in todo + [p_end] if prev.p < q <= cur.p]:
-            fs = _free_between(case, settings, prev, cur, q)
-            listed = q in todo
-            step(Kind.LISTED if listed else Kind.PATH, fs)
-            if listed:
-                todo.remove(q)
-            if q == p_end:
-                return True
-        step(kind, cur)
-        path.append(cur)
-        hist.append((cur.t0, np.array([cur.lam0, cur.p])))
-        return False
-
-    def why(a, b, err):
-        fs = path[-1]
-        return _stopped(f"{where} from t0={a:.6g} to t0={b:.6g}",
-                        lambda: _free_profile(case, settings, fs),
-                        f"load step {len(steps) - 1} (p={fs.p:.6g}, t0={fs.t0:.6g})", err)
-
-    class _Done(Exception):
-        pass
-
-    def sub(t, fs):
-        if accept(fs):
-            raise _Done
-
-    for j in range(1, m + 1):
-        t0 = case.l * j / m
-        try:
-            cur = _adaptive(lambda t, g: free_state(case, settings, t0=t, guess=g),
-                            lambda t: None if len(hist) < 2 else tuple(_secant(hist, t)),
-                            path[-1].t0, t0, sub, STEP_FLOOR * case.l, why)
-        except _Done:
-            return steps, None
-        if accept(cur, Kind.ONSET if j == m else Kind.PATH):
-            return steps, None
-    return steps, path[-1]
-
-
-def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
-    """Rigid inflation (``contact`` frictionless or adhesive): the free path to the onset, then
-    the contact path (frictionless: :func:`frictionless_path`, pseudo-arclength from the onset;
-    adhesive: the history march of :func:`adhesive_inflation`, whose nodes are the path states).
-    Stops with a reason code where the path does (module docstring)."""
-    pressures = sorted(float(p) for p in pressures)
-    p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
-    path_step = float(getattr(settings, "path_step", 0.02))
-    steps, on = _free_path(case, settings, pressures, p_end, path_step)
+def inflation_run(case, settings, onset: State | None, steps, pressures, p_end) -> RigidRun:
+    """The contact part of a rigid inflation (``contact`` frictionless or adhesive) after the
+    free path ``steps`` (:func:`membrane_contact.continuation.free_path`), which ends at the
+    contact ``onset`` (None: at ``p_end`` before it): frictionless, :func:`frictionless_path`
+    (pseudo-arclength from the onset); adhesive, the history march of
+    :func:`adhesive_inflation`, whose nodes are the path states. Stops with a reason code where
+    the path does (module docstring)."""
+    on, path_step = onset, settings.path_step
     attrs = dict(p_onset=on.p if on else -1.0, listed_pressures=pressures, p_end=p_end,
                  substrate="rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge "
                            "line force in edge_line_force (rigid.py)")
@@ -1702,7 +1499,7 @@ def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
         if on is None:
             raise RigidError(f"{_describe(case)}: adhesive run ends at p={p_end} before contact "
                              f"onset")
-        inf = adhesive_inflation(case, settings, pressures, p_end)
+        inf = adhesive_inflation(case, settings, pressures, p_end, onset=on)
         lm = inf.locked_map
         flat = _locked_flat(lm)
         rows = [(x, r, s, p, Kind.PATH, 0) for x, r, s, p in

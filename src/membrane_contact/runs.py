@@ -34,7 +34,8 @@ import numpy as np
 
 from . import datasets, fixed_zone, rigid
 from .adhesive import AdhesiveSolver
-from .continuation import cap_guess, min_principal_stress, physical_stop, trace_inflation
+from .continuation import (free_path, min_principal_stress, onset_state, physical_stop,
+                           trace_inflation)
 from .fixed_zone import Step
 from .locked import LockedMap
 from .models import locked_zone_model
@@ -97,18 +98,9 @@ def _done(log, case, what, n, tic, residual=None):
 
 
 def contact_onset(case: Case, settings: Settings | None = None) -> float:
-    """Pressure at which the pole of the free membrane reaches the substrate (``t0 = l``)."""
-    settings = settings or Settings()
-    if rigid.is_rigid(case):  # k = inf: the rigid substrate (membrane_contact.rigid)
-        return float(rigid.onset_state(case, settings).p)
-    free = MembraneSolver(replace(case, contact="none"), settings)
-    p_cap = cap_guess(case.beta, case.alpha, case.l)[2]  # a spherical cap at height l
-    for factor in (2.0, 8.0, 32.0):
-        pts = trace_inflation(free, [], factor * p_cap, stop_at_onset=True,
-                              ds=min(0.03, settings.path_step), ds_max=settings.path_step)
-        if pts[-1].kind == Kind.ONSET:
-            return float(pts[-1].state.p)
-    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}")
+    """Pressure at which the pole of the free membrane reaches the substrate (``t0 = l``); any
+    substrate (:func:`membrane_contact.continuation.onset_state`)."""
+    return float(onset_state(case, settings or Settings()).p)
 
 
 def inflate(case: Case, settings: Settings, pressures, p_end: float | None = None, log=_quiet):
@@ -122,7 +114,13 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
     """
     if rigid.is_rigid(case) and case.contact != "none":  # k = inf (membrane_contact.rigid)
         tic = time.perf_counter()
-        r = rigid.inflation_run(case, settings, pressures, p_end)
+        pressures = sorted(float(p) for p in pressures)
+        p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures)))
+        _, pts = free_path(case, settings, pressures, p_end, profiles=True)
+        steps = [Step(pp.kind, pp.state.p, pp.state.t0, pp.state.lam0, pp.state.iterations,
+                      pp.state.residual, pp.profile) for pp in pts]
+        onset = pts[-1].state if pts[-1].kind == Kind.ONSET else None
+        r = rigid.inflation_run(case, settings, onset, steps, pressures, p_end)
         ds = _steps_dataset(case, settings, "inflation", r.steps, r.attrs, r.locked_map, r.extra)
         _done(log, case, "rigid inflation", f"{len(r.steps)} steps", tic)
         return ds
@@ -170,9 +168,7 @@ def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
     tic = time.perf_counter()
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures)))
-    free = MembraneSolver(replace(case, contact="none"), settings)
-    pts = trace_inflation(free, pressures, p_end, stop_at_onset=True,
-                          ds=min(0.03, settings.path_step), ds_max=settings.path_step)
+    free, pts = free_path(case, settings, pressures, p_end)
     if pts[-1].kind != Kind.ONSET:
         raise SolveError(f"{case.describe()}: adhesive run ends at p={p_end} before contact onset")
     onset = pts[-1].state
