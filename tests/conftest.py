@@ -2,7 +2,7 @@
 
 Everything here is independent of the code under test except where it is the object of a test:
 the reference integrator below uses scipy's DOP853 on x-form equations written out here from
-PHYSICS.md sec. 2 (its own material law, right-hand side and pole start; nothing from
+docs/physics.md, 'The x-form' (its own material law, right-hand side and pole start; nothing from
 ``membrane_contact.physics`` or the compiled u-form RK4), with its own event handling at the
 contact edge.
 """
@@ -56,7 +56,8 @@ def continue_to_t0(solver, state, t0, steps=8):
 
 
 def _w_derivs(l1, l2, a):
-    """``W1, W2, W11, W12`` of the Mooney-Rivlin energy (PHYSICS.md sec. 1), written out here."""
+    """``W1, W2, W11, W12`` of the Mooney-Rivlin energy (docs/physics.md, 'Mooney-Rivlin energy and
+    stress resultants'), written out here."""
     W1 = 2 * l1 - 2 / (l1**3 * l2**2) + a * (2 * l1 * l2**2 - 2 / l1**3)
     W2 = 2 * l2 - 2 / (l1**2 * l2**3) + a * (2 * l1**2 * l2 - 2 / l2**3)
     W11 = 2 + 6 / (l1**4 * l2**2) + a * (6 / l1**4 + 2 * l2**2)

@@ -1,5 +1,6 @@
 """Adhesive contact: locking, equilibrium in the locked zone, edge continuity, independent check,
-convergence order of the history (PHYSICS.md section 4)."""
+convergence order of the history (docs/physics.md, 'Winkler contact: adhesive' and 'The locked
+map')."""
 import math
 
 import numpy as np

@@ -163,7 +163,8 @@ def peel_states(inflation):
 
 
 def W1_ref(l1, l2, a):
-    """dw/dlam1 of the Mooney-Rivlin energy, written out here (PHYSICS.md sec. 1)."""
+    """dw/dlam1 of the Mooney-Rivlin energy, written out here (docs/physics.md, 'Mooney-Rivlin
+    energy and stress resultants')."""
     return 2 * l1 - 2 / (l1**3 * l2**2) + a * (-2 / l1**3 + 2 * l1 * l2**2)
 
 

@@ -1,4 +1,5 @@
-"""Physics checks that hold whatever the numerical method (PHYSICS.md sections 1, 2, 6).
+"""Physics checks that hold whatever the numerical method (docs/physics.md, 'Checks that hold
+whatever the method').
 
 1. material law: derivatives of ``w`` against finite differences, eq. 3 of the paper;
 2. the state equations against the Euler-Lagrange equations of ``Pi`` (symbolic), and a computed
@@ -33,7 +34,8 @@ STRETCHES = [(0.7, 0.8), (1.0, 1.0), (1.3, 1.1), (0.9, 1.6), (2.2, 1.4), (1.7, 2
 
 
 def w_ref(l1, l2, a):
-    """Mooney-Rivlin energy, written out from PHYSICS.md sec. 1 (works on complex arrays)."""
+    """Mooney-Rivlin energy, written out from docs/physics.md, 'Mooney-Rivlin energy and stress
+    resultants' (works on complex arrays)."""
     return (l1**2 + l2**2 + 1 / (l1**2 * l2**2) - 3) + a * (1 / l1**2 + 1 / l2**2 + l1**2 * l2**2 - 3)
 
 

@@ -2,7 +2,7 @@ r"""States with a locked zone (adhesive contact): :class:`AdhesiveSolver`, both 
 
 What is integrated, and the locked map, are in :mod:`membrane_contact.locked`; the root finders in
 :mod:`~membrane_contact.newton` (``fast``) and :mod:`~membrane_contact.bisection` (``paper``). Three
-kinds of state (PHYSICS.md section 4):
+kinds of state (docs/physics.md, 'Unknowns of the adhesive states'):
 
 - an inflation *node state*: the edge on a new grid node ``x* = x_j``, unknowns ``(t0, p, s_j)``;
 - an inflation *pressure state*: a listed pressure between two nodes, unknowns ``(t0, x*, s*)``

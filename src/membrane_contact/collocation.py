@@ -3,9 +3,9 @@
 Used by the work-precision benchmark and by the tests as an independent check of the shooting.
 
 A different discretisation and root finder from the package's shooting: x-form equations (not the
-u = x^2 form), vectorised numpy right-hand sides written here from PHYSICS.md sec. 2 (only the
-material law ``physics.dw_*`` is shared), 4th-order Lobatto collocation with mesh adaptation to a
-residual tolerance ``tol``.
+u = x^2 form), vectorised numpy right-hand sides written here from docs/physics.md, 'The x-form'
+(only the material law ``physics.dw_*`` is shared), 4th-order Lobatto collocation with mesh
+adaptation to a residual tolerance ``tol``.
 
 * :func:`free_state`  - free membrane or frictionless contact at a given pressure ``p``.
   Unknown parameters ``(lam0, t0)`` (+ the contact radius ``x*`` for frictionless contact: two
@@ -26,7 +26,7 @@ X0 = 1e-4  # pole start of the collocation (series truncation O(x0^4) in eta)
 
 
 def _rhs_x(x, y, p, alpha, k, l, spring):
-    """x-form dy/dx of y = (rho, eta, lam1, th), vectorised (PHYSICS.md sec. 2)."""
+    """x-form dy/dx of y = (rho, eta, lam1, th), vectorised (docs/physics.md, 'The x-form')."""
     rho, eta, lam1, th = y
     lam2 = rho / x
     c, s = np.cos(th), np.sin(th)

@@ -1,8 +1,9 @@
 r"""The locked map and the integration of a state with a locked zone (adhesive contact).
 
-The reading of PHYSICS.md section 4 (not the paper's rigid-translation step). The solvers of such
-states are in :mod:`membrane_contact.adhesive` (their root finders in :mod:`~membrane_contact.newton`
-and :mod:`~membrane_contact.bisection`); this module holds what they integrate.
+The reading of docs/physics.md, 'Winkler contact: adhesive' (not the paper's rigid-translation
+step: docs/physics.md, 'The rigid-translation step of the paper'). The solvers of such states are
+in :mod:`membrane_contact.adhesive` (their root finders in :mod:`~membrane_contact.newton` and
+:mod:`~membrane_contact.bisection`); this module holds what they integrate.
 
 Locked zone
 -----------
@@ -30,8 +31,8 @@ unknown and ``th+`` follows from ``V`` continuity (a scalar Newton solve); durin
 advancing edge carries no tangential line load, so ``rho'`` is continuous too and the outer slope is
 the slope of the locked map at its growing end, ``s(x*) = r'(x*)``.
 
-History: the locked map
------------------------
+History: the locked map (docs/physics.md, 'The locked map')
+------------------------------------------------------------
 ``r`` is stored through its slope ``s = r'`` at nodes ``x_0 = 0, x_1 = h, ...`` (the material grid),
 ``s_j`` being the outer slope of the state whose edge is at ``x_j``. On each interval
 ``[x_i, x_{i+1}]`` the slope is the polynomial through the nodes ``max(0, i+2-m) .. i+1``

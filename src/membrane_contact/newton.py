@@ -32,9 +32,9 @@ when it sits at the round-off floor of the problem (:func:`at_roundoff`): the re
 |J_ij| |z_j|``, or the Newton update is within ``ROUNDOFF_ULPS`` ulps of every unknown,
 ``|d_j| <= ROUNDOFF_ULPS eps |z_j|``; either only below ``ROUNDOFF_CAP tol``, so an
 ill-conditioned shot (a huge Jacobian) never passes a large residual. A stiff substrate
-(``|dr/dt0| ~ 1e4`` at ``k = 1e3``) has a floor of a few ``1e-12``: such states were rejected by
-the absolute test alone. The round-off test runs only where the absolute one has failed, so
-every state that converged before converges to the same numbers in the same iterations.
+(``|dr/dt0| ~ 1e4`` at ``k = 1e3``) has a floor of a few ``1e-12``, which the absolute test
+alone would reject. The round-off test runs only where the absolute one has failed, so a state
+the absolute test accepts keeps the same numbers and the same iterations.
 """
 from __future__ import annotations
 

@@ -2,7 +2,8 @@ r"""Physics of an axisymmetric Mooney-Rivlin membrane against a Winkler substrat
 
 Everything is non-dimensional (Patil, DasGupta & Eriksson 2015, eq. 14): lengths over the stretched
 radius ``Rf``, pressure ``p = P Rf / (C1 h)``, substrate stiffness ``k = K Rf^2 / (C1 h)``, stress
-resultants ``t_i = T_i / (C1 h)``.
+resultants ``t_i = T_i / (C1 h)``. The derivations are in docs/physics.md, 'Equilibrium equations',
+'The x-form' and 'The pole start'.
 
 Kinematics (eqs. 1, 11)
 -----------------------
@@ -55,8 +56,8 @@ The pole ``x = 0`` is a regular singular point. With ``lam1 = lam2 = lam0`` ther
 The numerics start at a small ``x0`` from this series; tests check that results do not depend on
 ``x0``.
 
-Adhesive (locked) zone: PHYSICS.md section 4
---------------------------------------------
+Adhesive (locked) zone (docs/physics.md, 'The locked zone')
+-----------------------------------------------------------
 On ``[0, x*]`` the deformed radius is prescribed, ``rho = rho_lock(x)``, and only the vertical
 equation holds, with the spring acting in tension and compression (``q = p - k (eta - l)``)::
 
