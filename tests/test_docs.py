@@ -28,7 +28,6 @@ THIS = Path("tests") / "test_docs.py"
 # covers only that (not "shared/"), and only these files. When a file no longer cites it,
 # test_allow_list_is_not_stale fails: delete its entry then; delete the set when it is empty.
 ALLOWED_OLD_NOTES = {
-    "src/membrane_contact/rigid.py",
     "src/membrane_contact/multishoot.py",
 }
 

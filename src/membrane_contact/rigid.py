@@ -1,263 +1,49 @@
 r"""The rigid substrate as an exact model (``k = inf``): frictionless and adhesive contact.
 
 ``Case(k=math.inf)`` (``k: .inf`` in the configuration) is a rigid flat substrate at height ``l``:
-``eta = l`` on the contact zone ``[0, x*]``, the substrate supplies whatever normal reaction (and,
-for no-slip contact, tangential traction) equilibrium asks, and nothing of it is stored as energy
-(the Winkler term ``(k/2)(eta - l)^2 rho rho'`` vanishes with the penetration ``p/k``). Notation as
-in PHYSICS.md and :mod:`membrane_contact.physics`: ``rho' = lam1 cos th``, ``eta' = lam1 sin th``,
-``lam2 = rho/x``, ``w = w(lam1, lam2)``, ``W1 = dw/dlam1``, ``t1 = W1/lam2`` (meridional stress
-resultant per unit deformed length), and for the free part
+``eta = l`` on the contact zone ``[0, x*]``; the substrate supplies whatever normal reaction (and,
+with no slip, tangential traction) equilibrium asks and stores no energy. The derivations are in
+docs/physics.md, 'Rigid substrate' (the flat zone, 'Rigid frictionless contact' and 'Rigid
+adhesive contact'; the edge, 'Rigid edge conditions'; the unknowns of each state, 'Unknowns of the
+rigid states'), 'G on a rigid substrate' (the closed-form :func:`edge_G`) and 'The Winkler edge
+layer and the limit of G' (:func:`winkler_edge_limit`). In short:
 
-    H = x W1 rho'/lam1 = x W1 cos th,   V = x W1 eta'/lam1 = x W1 sin th
+* frictionless: the zone is stretched uniformly, ``rho = lam0 x``; the free zone leaves the plane
+  tangentially (``th^+ = 0``, ``lam1`` continuous); state unknowns ``(lam0, x*)`` at fixed ``p``;
+* adhesive inflation: ``rho = r(x)`` (the locked map) and the advancing edge is smooth as well, so
+  the history is the scalar ODE ``dr/dx* = s(x*, r)`` (:func:`adhesive_inflation`, RK4 in ``x*``,
+  a cubic Hermite locked map); unknowns ``(s, p)`` at an edge;
+* fixed zone (deflation, peeling, :class:`RigidLockedZone`): the outer slope ``th^+`` is free;
+  unknowns ``(lam1^+, th^+)``; the edge ring carries the line force ``-t1^+ sin th^+``
+  (``edge_line_force``, tensile > 0), and ``G`` has the closed form of :func:`edge_G`;
+* the pole height is ``t0 = l`` in every contact state, and ``sigma = -p`` on the zone.
 
-the radial and vertical membrane forces per radian (``H`` and ``V`` are the momenta
-``dL/drho'``, ``dL/deta' - (p/2) rho^2`` of ``L = w x + (p/2) rho^2 eta'``).
+The free membrane (no contact, up to the onset) is the same at any ``k``: it is the free path of
+:mod:`membrane_contact.continuation`. Here only the contact zones and their free parts are
+integrated: RK4 in ``u = x^2`` on ``(lam2, eta, lam1, T = th/x)`` plus the energy, on ``n``
+uniform cells of ``[x*, 1/beta]`` (smooth in ``x*``, as energy differences need), with a graded
+entry from the edge (steps ``H <= EDGE_GRADE u``: the free zone of a small zone varies on the
+scale ``x*`` itself). Each state is a small Newton (:func:`_newton`: forward-difference
+Jacobian, backtracking, accepted at ``residual_tol`` or at its round-off floor,
+:func:`membrane_contact.newton.at_roundoff`). The frictionless contact path is followed by
+pseudo-arclength in ``(lam0, x*, p)``, which passes maxima of ``p`` and turning points of
+``x*``; a listed pressure is landed on by Newton at fixed ``p`` or by Illinois on the path
+parameter.
 
-Energy
-------
-With the contact zone flat (``eta' = 0`` there, so no pressure term)::
+Why a run stops (docs/physics.md, 'Physical stops and reason codes'): ``pressure_maximum`` (a
+listed pressure above the path's maximum; ``lam0 > continuation.LAM_LIMIT``),
+``compressive_stress``, ``meridian_axis`` (a stretch at the axis; at a held edge the meridian
+folding back, ``rho'(x*+) = lam1^+ cos th^+ -> 0``, or the free part rising above the plane,
+``th^+ > 0`` or ``eta > l`` on the free zone), ``contact_at_edge`` (the zone reaches the clamp).
+A state that fails numerically is retried at half the step down to
+:data:`~membrane_contact.fixed_zone.STEP_FLOOR` of the run's scale; only there does the run stop,
+with the physical reason of its last converged state or the numerical error.
 
-    Pi = int_0^{x*} w(rho', rho/x) x dx + int_{x*}^{1/beta} [w x + (p/2) rho^2 eta'] dx.
-
-Flat zone, frictionless contact
--------------------------------
-No shear traction: ``rho`` is free on the zone and only the radial equation holds, with
-``eta' = 0`` (so ``lam1 = rho'``, ``th = 0``)::
-
-    (x W1(rho', rho/x))' = W2(rho', rho/x)        [ d(rho t1)/d rho = t2 ]
-
-The vertical equation ``(x W1 eta'/lam1)' = -q rho rho'`` with ``eta' = 0`` gives ``q = 0``: the
-contact stress is ``sigma = -p`` (compressive, eq. 26 sign) everywhere on the zone. The regular
-solution at the pole is the one-parameter family ``rho = lam0 x`` (``W1 = W2`` at equal
-stretches makes ``(x W1)' = W1 = W2`` hold identically; the other solution is singular), so *the
-frictionless contact zone is stretched uniformly and equibiaxially*, ``lam1 = lam2 = lam0``, and
-only the free zone needs integrating.
-
-Flat zone, adhesive (no-slip) contact
--------------------------------------
-``rho = r(x)`` (the locked map), ``eta = l``: both are prescribed, no equation is left on the zone
-(the radial equation's imbalance ``(x W1)' - W2`` is the tangential traction the substrate supplies,
-and ``q = 0`` again gives the distributed contact stress ``-p``). ``lam1 = r'``, ``lam2 = r/x``.
-The free zone sees the locked zone only through ``rho(x*) = r(x*)``.
-
-Edge conditions
----------------
-``rho`` is continuous (a membrane), ``eta(x*) = l``. Across the edge ring the substrate can exert
-a line force (per radian) ``(F_H, F_V)``; ring equilibrium gives ``F_H = H^- - H^+`` and
-``F_V = V^- - V^+ = -V^+`` (``V^- = 0`` on the flat side). Reported as ``line_force = -t1^+ sin th^+``
-per unit deformed edge length, positive when the substrate pulls the membrane towards itself
-(tensile, adhesive).
-
-* Frictionless, edge position free: ``F_H = 0`` (no friction) and stationarity of ``Pi`` in ``x*``
-  (Weierstrass-Erdmann: the "Hamiltonian" ``rho' H + eta' P - L`` continuous, the pressure terms
-  cancel) give::
-
-      W1^- = W1^+ cos th^+,     lam1^- W1^- - w^- = lam1^+ W1^+ - w^+.
-
-  With ``a = lam1^-``, ``b = lam1^+``, ``c = cos th^+``: the first gives ``a <= b`` (``W11 > 0``);
-  eliminating ``W1^-``, ``w(b) - w(a) = W1(b) (b - a c)``, while convexity of ``w`` in ``lam1``
-  gives ``w(b) - w(a) <= W1(b) (b - a)``, so ``c >= 1``: ``th^+ = 0``, ``a = b``. Everything is
-  continuous: ``rho, rho', lam1, eta' = 0`` and ``V = 0`` (no line force). The membrane leaves the
-  plane tangentially. (Unilateral reading, same result: ``th^+ > 0`` penetrates the plane, ``th^+ < 0``
-  needs a tensile line force.)
-* Adhesive inflation (the edge advances, locking points as they touch): in the limit of small load
-  steps the advancing edge carries no tangential line load, ``rho'`` is continuous
-  (``lam1^- = lam1^+ cos th^+``, PHYSICS.md sec. 4), and with no work of adhesion the edge position
-  is stationary (``G = 0`` below, unilateral contact). With ``a = b c``: ``w(b) - w(bc) =
-  W1(b) b (1 - c^2) >= W1(b) b (1 - c)``, against convexity ``<= W1(b) b (1 - c)``: ``c = 1``. So
-  ``th^+ = 0``, ``lam1`` continuous, no line force, as in the frictionless case; what differs is that
-  the zone keeps the history ``r(x)``.
-* Deflation and peeling (fixed locked zone): the edge is not free to move, ``rho'`` may jump and the
-  outer slope ``th^+`` is free (an unknown); the line force ``-V^+`` is what the adhesion carries.
-
-Unknowns and conditions of each state (conditions always ``rho(1/beta) = 1``, ``eta(1/beta) = 0``)
-------------------------------------------------------------------------------------------------
-==============================  ==========================  ====================================
-state                           unknowns                    free-zone start at ``x*``
-==============================  ==========================  ====================================
-free (no contact), fixed ``p``  ``(lam0, t0)``              pole series at ``x0``
-free, fixed ``t0`` (onset t0=l) ``(lam0, p)``               pole series at ``x0``
-frictionless at ``p``           ``(lam0, x*)``              ``(lam0 x*, l, lam0, 0)``
-adhesive inflation at ``x*``    ``(s, p)``                  ``(r(x*), l, s, 0)``
-fixed zone at ``(p, x*)``       ``(lam1^+, th^+)``          ``(r(x*), l, lam1^+, th^+)``
-==============================  ==========================  ====================================
-
-(state = ``(rho, eta, lam1, th)``.) The pole height is ``t0 = l`` in every contact state.
-
-Adhesive inflation history
---------------------------
-A point locks with the slope of the state whose edge passes it: ``r'(x*) = s(x*)``, where
-``(s, p) = S(x*, r(x*))`` solves the adhesive-inflation state above. Since the free zone depends on
-the locked zone only through ``r(x*)``, the history is a *scalar* ODE::
-
-    dr/dx* = S_1(x*, r),   r(0) = 0,   S(0, 0) = (lam0_onset, p_onset)
-
-(the onset: the free membrane with ``t0 = l``). It is marched by classical RK4 in ``x*`` (steps
-``1/(beta n)``, each stage one 2x2 Newton solve; a step whose stages fail is halved, the extra
-node kept); the locked map is the cubic Hermite interpolant of the nodes ``(x_j, r_j, s_j)``
-(fourth order, ``C^1``). A listed pressure is reached by root finding on ``x*`` along the Hermite
-interpolant inside the step of its first crossing (:func:`edge_at_pressure`; ``p(x*)`` may pass a
-maximum, the march goes on past it).
-
-Energy release rate at the edge (rigid, no slip)
-------------------------------------------------
-Peel at fixed ``p``: ``Pi(x*)`` with ``rho(x*+) = r(x*)``, ``eta(x*+) = l``. Differentiating at
-equilibrium leaves the edge terms (the moving end point of the free zone contributes
-``-L^+ - H^+ (r' - rho'^+) + P^+ eta'^+`` with ``P^+ = V^+ + (p/2) rho^2``)::
-
-    dPi/dx* = x w^- - [x w^+ + (p/2) rho^2 eta'^+] - x W1^+ cos th (lam1^- - lam1^+ cos th)
-              + (x W1^+ sin th + (p/2) rho^2) lam1^+ sin th
-            = x [ w^- - w^+ + W1^+ (lam1^+ - lam1^- cos th^+) ]
-
-(the pressure terms cancel). Per unit deformed area of the contact zone (eq. 25,
-``G = dPi/dx* / (rho* lam1^-)``, ``rho* = x lam2``)::
-
-    G = (w^- - w^+) / (lam1^- lam2) + t1^+ (lam1^+ / lam1^- - cos th^+)
-
-with ``w^-  = w(lam1^-, lam2)`` (contact side, ``lam1^- = r'(x*)``), ``w^+ = w(lam1^+, lam2)``,
-``t1^+ = W1(lam1^+, lam2)/lam2`` the meridional stress resultant and ``th^+`` the slope angle on the
-free side (``lam2`` is continuous). This is the counterpart, for this model (strain energy per
-reference area, a Mooney-Rivlin sheet, locked positions from the inflation history), of the
-Long-Shull-Hui (2010) rigid no-slip edge formula: the jump of the strain energy density (per
-deformed contact area) plus the work of the meridional tension through the jump of the tangent
-(the "1 - cos" term) and of the stretch. It vanishes at an adhesive-inflation edge (``th = 0``,
-``lam1^+ = lam1^-``) and, by the convexity argument above, only there. It is the ``k -> inf``
-limit of the Winkler edge formula of :mod:`membrane_contact.peel` (``eta'^- -> 0``, the spring
-energy ``-> 0``), but is checked here directly against energy differences of two rigid
-equilibria (:func:`membrane_contact.fixed_zone.G_by_energy` on :class:`RigidLockedZone`).
-
-Admissibility and why a run stops
----------------------------------
-A trial shot is rejected only where the integration breaks down: ``lam1 <= 0``, ``lam2 <= 0``
-or a non-finite state (as :func:`membrane_contact.integrator.bad_state` for Winkler). A free
-meridian past the vertical (``th < -pi/2``, ``rho' < 0`` towards the clamp: a balloon bulging
-beyond a hemisphere, as at ``l = 1``) is a physical state, not a fold: nothing in the free-zone
-equations is singular there (``rho = x lam2 > 0`` still). Every rigid run in the box
-(README, "Robustness") converges or raises :class:`RigidError` with a physical reason code
-(``err.reason``, :data:`membrane_contact.types.REASONS`); one without a code is a numerical
-failure:
-
-* ``pressure_maximum``: a listed pressure above the maximum of the load path. The free path is
-  followed in ``t0`` (displacement control passes its maxima) up to the onset ``t0 = l``; the
-  frictionless contact path by pseudo-arclength in ``(lam0, x*, p)`` past its maxima (``p`` and
-  ``x*`` may both turn back, ``lam0`` grows: at ``alpha = 0``, ``l = 1`` the maximum is near
-  ``lam0 = 2.9``) up to ``lam0 = 25`` (``continuation.LAM_LIMIT``) or the clamp; the adhesive
-  march in ``x*`` up to the clamp (or its last solvable edge step). The message gives the maximum
-  and how far the path was followed.
-* ``compressive_stress``: a principal stress resultant turned negative (``W1 < 0`` or
-  ``W2 < 0``: membrane theory stops, the sheet would wrinkle) at the last converged state where
-  the next one cannot be solved. Compressive converged states are *flagged, not stopped*, as on a
-  Winkler substrate: each state records ``t_min = min(t1, t2)`` (the run datasets' ``t_min``);
-  the locked zone keeps the stresses of the inflation states that locked it.
-* ``meridian_axis``: a principal stretch below ``continuation.LAM_AXIS`` where the next state
-  cannot be solved, or the meridian *folding back at a held contact edge*: on a fixed locked zone
-  (deflation, peeling) the free side leaves the edge at the free angle ``th^+``; when the outer
-  slope ``rho'(x*+) = lam1^+ cos th^+`` reaches 0 the meridian turns back under the contact zone.
-  A deflation or peel run stops there and names the pressure (or extent) of the fold, located by
-  root finding on ``rho'(x*+) = 0`` between the last unfolded and the first folded state. Also
-  here: the free part crossing the substrate plane (``th^+ > 0`` at a held edge, or ``eta > l``
-  anywhere on the free zone of a contact state): it would penetrate the rigid substrate.
-* ``contact_at_edge``: the contact zone reached the clamped edge (within two grid cells,
-  ``x* >= 1/beta - 2/(beta n)``) before the pressure.
-
-Numerics
---------
-The free zone ``[x_a, 1/beta]`` is integrated by classical RK4 in ``u = x^2`` on the state
-``(lam2, eta, lam1, T = th/x)`` (the right-hand side is :func:`physics.rhs_free` with ``k = 0``)
-plus the energy ``Pi``; ``n`` uniform cells in ``x`` whatever ``x_a`` (so the discrete solution is
-smooth in ``x*``, as energy differences need), with a graded entry: steps ``H <= u`` from the pole
-series (the solution is a power series in ``u`` there) and ``H <= EDGE_GRADE u`` (0.1, steps of
-~5 % in ``x``) from a contact edge, where the free zone of a small zone varies on the scale ``x*``
-itself (``lam1^+ -> inf`` as ``x* -> 0`` under a finite line force): with ``H <= u`` the error
-of ``G`` (= 3.12) at ``x* = 0.0046`` (alpha = 0.1, beta = 1, l = 0.3, p = 0.3 p_onset) is 8e-2
-whatever ``n``, with 0.1 it is 2.6e-5 at ``n = 100`` (falling as about ``EDGE_GRADE^4``); zones
-wider than ``20/(beta n)`` are not affected. Newton with
-a forward-difference Jacobian and backtracking solves each system (:func:`_newton`: 2 unknowns,
-3 on the pseudo-arclength path). A state is accepted when the max-norm of its clamp residual
-``(rho(1/beta) - 1, eta(1/beta))`` (both of order one) is below ``residual_tol``, or, when the
-line search can lower it no further, when it sits at its round-off floor
-(:func:`membrane_contact.newton.at_roundoff`, the Winkler code's test: each residual within 16 ulps
-of the unknowns' effect on it, or the Newton update within 16 ulps of every unknown, and below
-``1e3 residual_tol``). Every step of a run that fails is retried at half the distance from the
-last converged state (free path in ``t0``, adhesive march in ``x*``, deflation in ``p``, peel
-extents in ``x*``; the pseudo-arclength step), down to ``STEP_FLOOR`` of the run's scale; only
-there does the run stop, with the physical reason of its last converged state (above) or, if none
-holds, the numerical error. Where nothing fails the steps are the uniform ones and the states are
-those of a plain march. A free state at given ``t0`` whose direct solve from the spherical-cap
-guess fails (a tall cap, ``t0 >= 1``) is reached by continuation in ``t0`` from a small cap.
-
-The Winkler edge layer and the limit of its G
----------------------------------------------
-On a Winkler zone with no slip only ``rho`` is locked; in a layer of width ``sqrt(T/k)`` inside
-the edge the membrane tilts (``rho' = r'`` held, ``lam1 = r'/cos th``) and the springs carry the
-line force of the rigid model as a distributed tension. With ``V = f(th) = x W1(r'/cos th) sin th``
-the layer obeys ``V' = k (eta - l) r r'``, ``eta' = r' tan th``, so the spring energy density at
-the edge is ``(k/2)(eta - l)^2 r r' = r' int_0^{th^-} tan(th) f'(th) dth`` (finite as
-``k -> inf``) and ``V`` continuity fixes ``f(th^-) = V^+``. Inserting this in the Winkler edge
-formula of :mod:`membrane_contact.peel` and integrating by parts (``r' int f sec^2 = int W1 dlam1``)
-the layer terms cancel exactly: ``dPi/dx*`` tends to the rigid ``dPi/dx*``. But eq. 25 divides by
-the deformed length ``lam1^- dx*`` on the contact side, and the layer keeps its tilt ``th^-`` at
-the edge as ``k -> inf``: the Winkler ``G`` tends to ``G_rigid cos th^-``, not to ``G_rigid``
-(:func:`winkler_edge_limit`). Per unit substrate (projected) area the two agree.
-
-Which G is reported (decision, issue 12 item 4)
------------------------------------------------
-Every ``G`` the package reports (``peel_sweep``'s ``G`` and ``G_fd``, the figures, claims and
-studies) is eq. 25 as the paper defines it: the energy released per unit *deformed contact area*,
-``dPi/dx* / (rho* lam1^-)`` with ``lam1^-`` the meridional stretch on the contact side of the edge.
-At ``k = inf`` that is the closed form above (``G_rigid``). For a stiff Winkler substrate the same
-definition tends to ``G_rigid cos th^-``, *not* to ``G_rigid``: at the deflated state below
-(p = 1.4) ``G_winkler -> 0.2411`` while ``G_rigid = 0.2599`` (``th^- = -0.3821``,
-``cos th^- = 0.928``), because the Winkler contact-side length ``lam1^- dx*`` is measured on the
-tilted edge layer (``lam1^- -> r'/cos th^- = 1.3679`` against the rigid ``r' = 1.2692``), while
-``dPi/dx*`` itself converges (0.3298 per ``rho*`` on both sides). The two are the same energy
-release per unit *projected* (substrate) area. We keep the paper's definition and do not
-rescale either model; a comparison across ``k`` must compare ``G`` with ``G_rigid cos th^-``
-(:func:`winkler_edge_limit`) or compare ``dPi/dx*``. README, "The rigid substrate (k = inf)".
-
-Through the public API
-----------------------
-``contact_onset`` and ``inflate`` (frictionless, adhesive) dispatch here when ``case.k`` is inf
-(:func:`inflation_run`; ``contact: none`` has no substrate and uses the free solver at any
-``k``); ``deflate`` and ``peel_sweep`` drive :class:`RigidLockedZone`, this substrate's
-locked-zone model, through the stage drivers of :mod:`membrane_contact.fixed_zone`. The datasets have the
-schema of every run: profiles on the material grid (flat zone in closed form, free zone integrated
-through the grid nodes), ``sigma = -p`` on the contact zone (the distributed reaction; zero
-outside), ``edge_line_force`` (declared variable: ``-t1^+ sin th^+`` per unit deformed edge
-length, tensile > 0; 0 during inflation and frictionless contact), the locked map of an adhesive
-inflation as its Hermite nodes (``lock_x``, ``rho_lock``, ``lock_s``; rebuilt exactly by
-:meth:`RigidLockedMap.from_dataset`), the inflation path as the free path in ``t0`` up to the
-onset and then the contact path (frictionless: the pseudo-arclength states of
-:func:`frictionless_path`; adhesive: the nodes of the edge march).
-Near the pole (``x*`` of a few grid cells) the free zone of a contact state varies on the scale
-``x*``, finer than its ``n`` uniform cells; the graded entry (``EDGE_GRADE``, "Numerics") keeps
-its error small (same case: at ``x* = 0.09``, ``n = 60``, 6e-7 in ``G``, against 4e-5 with
-steps ``H <= u``).
-
-The approach ``k -> inf`` (measured, tests/test_rigid.py; MR alpha = 0.1, beta = 1, l = 0.5)
-----------------------------------------------------------------------------------------------
-Winkler: the package's shooting solver (public ``inflate``/``peel_sweep``), n = 200, residual
-1e-10 (n = 400 agrees to 2e-8); it does not converge at k >= 2e3 (single shooting). Rigid: this
-module, n = 120-200. Orders between successive k (100 -> 300, 300 -> 1000) of the difference from
-the k = inf value.
-
-==========================================  ========  ========  ========  ========  ==============
-quantity                                    k = 1e2   k = 3e2   k = 1e3   k = inf   orders
-==========================================  ========  ========  ========  ========  ==============
-frictionless p = 4: t0                      0.536913  0.513227  0.504000  0.5       0.93, 0.99
-frictionless p = 4: rho*                    0.551710  0.509175  0.479400  0.439744  0.44, 0.47
-adhesive inflation p = 3.477: t0            0.530782  0.511408  0.503476  0.5       0.90, 0.99
-adhesive inflation p = 3.477: rho*          0.460716  0.426580  0.401106  0.365135  0.40, 0.45
-deflated to p = 1.4: t0                     0.506610  0.504102  0.501394  0.5       0.43, 0.90
-deflated p = 1.4: dPi/dx* / rho* (G lam1-)  0.291294  0.308425  0.318425  0.329841  0.54, 0.52
-deflated p = 1.4: lam1 at x*-               1.346770  1.357075  1.362435  1.367885  0.61, 0.56
-deflated p = 1.4: G (eq. 25)                0.216289  0.227271  0.233721  0.241133  0.53, 0.52
-==========================================  ========  ========  ========  ========  ==============
-
-(``k = inf`` of the last two rows: the layer limit ``r'/cos th^-`` and ``G_rigid cos th^-`` with
-``th^- = -0.3821``; the rigid model itself has ``lam1^- = r' = 1.269218``, ``G = 0.259879``.)
-Pole heights converge as ``1/k`` (the penetration ``p/k``), contact radii and edge quantities as
-``k^(-1/2)`` (the layer width).
+Through the public API: ``inflate`` (frictionless, adhesive) runs the free path and then
+:func:`inflation_run` here; ``deflate`` and ``peel_sweep`` drive :class:`RigidLockedZone`, this
+substrate's locked-zone model, through the stage drivers of :mod:`membrane_contact.fixed_zone`.
+The datasets have the schema of every run (README, "The rigid substrate (k = inf)", with the
+measured approach ``k -> inf`` of the Winkler model).
 """
 from __future__ import annotations
 
