@@ -47,8 +47,10 @@ def _text_files(root: Path, *tops: str):
         paths = [base] if base.is_file() else sorted(base.rglob("*")) if base.is_dir() else []
         for f in paths:
             rel = f.relative_to(root)
+            # generated, untracked: bytecode, the egg-info of an editable install (its PKG-INFO
+            # copies the README)
             if (not f.is_file() or f.suffix in BINARY or "__pycache__" in rel.parts
-                    or rel == THIS):
+                    or any(part.endswith(".egg-info") for part in rel.parts) or rel == THIS):
                 continue
             try:
                 yield rel.as_posix(), f.read_text(encoding="utf-8")

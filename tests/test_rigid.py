@@ -161,13 +161,12 @@ def free_energy(sol, xa, p, m=400):
 
 @pytest.fixture(scope="module")
 def case():
-    return SimpleNamespace(alpha=ALPHA, beta=BETA, k=math.inf, l=L, contact="adhesive",
-                           name="rigid-test", describe=lambda: "rigid-test")
+    return _case(BETA, L, name="rigid-test")
 
 
 @pytest.fixture(scope="module")
 def settings():
-    return SimpleNamespace(n=120, x0_frac=1e-2, residual_tol=1e-12, newton_max_iter=40)
+    return _settings(120)
 
 
 @pytest.fixture(scope="module")

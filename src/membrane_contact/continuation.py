@@ -30,9 +30,6 @@ LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passe
 LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
 DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its reason
 FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
-STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
-PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
-ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 LAM0, T0, P = 0, 1, 2  #: the natural parameters of the corrector (indices of (lam0, t0, p))
 
 
@@ -154,8 +151,6 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     if p_end <= 0.0:
         raise SolveError(f"{case.describe()}: nothing to trace (p_end = {p_end})")
     fixed_t0_only = solver.settings.method == "paper"
-    # a stiff frictionless substrate: predictors of t0 are bounded by the penetration p/k
-    stiff_cap = case.contact == "frictionless" and not fixed_t0_only and case.k >= STIFF_K
     ds_limit = math.inf  # below the last step that failed (recovering slowly)
     tscale, pscale = case.l, p_end
 
@@ -211,13 +206,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
         # that moved on in lam0 keeps it first
         order = ((T0,) if fixed_t0_only else
                  (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0))
-        if stiff_cap and cur.t0 > case.l:
-            # in contact on a stiff substrate the pole height is pinned, t0 - l ~ p/k: a step
-            # in t0 is a step in p magnified k times (its trials fail with residuals ~1e4);
-            # and from the landing just past the onset (the state before it out of contact)
-            # the secant is the free path's, no turn into the pole stretch: p only (the lam0
-            # trials there failed with residuals 1e1-1e3, 0.2 s of k = 1e6, (0, 1, 0.1))
-            order = tuple(q for q in order if q != T0 and (q != LAM0 or prev.t0 > case.l))
+        order = solver.natural_parameters(order, z(prev), z(cur))
         new = None
         trial = 0
         while new is None:
@@ -227,21 +216,13 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                 f = min(f, ds * cur.lam0 / abs(step[0]))
             guess = z(cur) + step * f
             onset_step = False
-            if (stiff_cap and trial == 0
-                    and guess[1] > case.l + PENETRATION_BOUND * abs(guess[2]) / case.k):
-                # the secant of the free path runs deep into a stiff substrate: in contact the
-                # spring carries the pressure at the pole plus the membrane's push, k (t0 - l)
-                # = p + O(T curvature), a penetration of order p/k (1-2 p/k measured), not the
-                # free path's slope; predict p/k and land on the pressure
-                if cur.t0 < case.l < guess[1]:
-                    # from out of contact: land just past the onset. The contact zone grows
-                    # like sqrt(p - p_on) there (by many cells in one step of the free path's
-                    # length); the steps after it grow from this one (ds below)
-                    f_on = (case.l - cur.t0) / (guess[1] - cur.t0)
-                    guess = z(cur) + step * f * (f_on + ONSET_OVERSHOOT * (1.0 - f_on))
-                    onset_step = True
-                guess[1] = case.l + abs(guess[2]) / case.k
-                fix = P
+            if trial == 0:
+                # the model may bound the secant (a stiff substrate: the penetration p/k), and
+                # land at fixed p
+                capped = solver.bounded_predictor(z(cur), step, f, guess)
+                if capped is not None:
+                    guess, onset_step = capped
+                    fix = P
             try:
                 if fix == P:
                     new = solver.solve_at_p(guess[2], tuple(guess))
@@ -331,24 +312,9 @@ def _stopped(solver, cur: State, p_max: float, remaining, p_end: float, n_step: 
     try:
         prof = solver.profile(cur)
     except SolveError:
-        return _numerical(solver, cur, err)
+        return solver.numerical_limit(cur, err)
     return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, t0={cur.t0:.6g})",
-                         err) or _numerical(solver, cur, err)
-
-
-def _numerical(solver, cur: State, err: SolveError) -> SolveError:
-    """The numerical failure ``err`` of a path, with what the user can do about it on a very stiff
-    frictionless substrate: there the penetration ``t0 - l`` is a few ulps of ``t0`` times the
-    contact zone's amplification (README, "Acceptance"), and the rigid model is the limit."""
-    case = solver.case
-    if case.contact != "frictionless" or not case.k >= STIFF_K or math.isinf(case.k):
-        return err
-    pen = cur.t0 - case.l
-    return SolveError(f"{err} [the path stopped at p={cur.p:.6g} with a penetration t0 - l = "
-                      f"{pen:.3g} on k={case.k:g}: the residual there stays above residual_tol "
-                      f"(the penetration is a few ulps of t0 times the contact zone's "
-                      f"amplification); a finer grid (solver.n) or the rigid substrate "
-                      f"(k: .inf, penetration 0) may go on]")
+                         err) or solver.numerical_limit(cur, err)
 
 
 def free_path(case, settings, pressures, p_end, profiles: bool = False):

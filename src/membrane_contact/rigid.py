@@ -94,10 +94,7 @@ def is_rigid(case) -> bool:
 
 
 def _describe(case) -> str:
-    d = getattr(case, "describe", None)
-    if callable(d):
-        return d()
-    return f"case (alpha={case.alpha}, beta={case.beta}, k={case.k}, l={case.l})"
+    return case.describe()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -276,16 +273,8 @@ TH_CROSS = 1e-8  #: th+ above this at a held edge: the free part rises above the
 
 
 def _num(settings):
-    """``(n, x0_frac, residual tolerance, Newton iterations)`` of a Settings object (either the
-    ``residual_tol``/``newton_max_iter`` or the older ``tol``/``max_iter`` names)."""
-    def get(names, default):
-        for nm in names:
-            if getattr(settings, nm, None) is not None:
-                return getattr(settings, nm)
-        return default
-    return (int(get(("n",), 100)), float(get(("x0_frac",), 1e-2)),
-            float(get(("residual_tol", "tol"), 1e-12)),
-            int(get(("newton_max_iter", "max_iter"), 40)))
+    """``(n, x0_frac, residual tolerance, Newton iterations)`` of the :class:`Settings`."""
+    return settings.n, settings.x0_frac, settings.residual_tol, settings.newton_max_iter
 
 
 def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None, typ=None):

@@ -35,6 +35,9 @@ from .physics import stress_resultants
 from .types import OK, Case, Profile, Settings, SolveError, State, status_message
 
 CONTACTS = {"none": itg.CONTACT_NONE, "frictionless": itg.CONTACT_FRICTIONLESS}
+STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
+PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
+ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 T0_HALVINGS = 200  # paper method: cap on the bisection on t0 that lands on a pressure
 
 
@@ -82,6 +85,60 @@ class MembraneSolver:
                          f"found no state ({detail})")
         err.status = status
         raise err
+
+    # -- what the continuation asks of the model ----------------------------------------------
+    @property
+    def stiff(self) -> bool:
+        """Frictionless contact on a stiff substrate (``k >= STIFF_K``, fast method): in contact
+        the pole height is pinned by the penetration ``t0 - l ~ p/k``."""
+        c = self.case
+        return c.contact == "frictionless" and self.settings.method != "paper" and c.k >= STIFF_K
+
+    def natural_parameters(self, order, z_prev, z_cur):
+        """The natural parameters (indices of ``z = (lam0, t0, p)``) of the continuation's
+        ``order`` that the model can be solved at from ``z_cur`` (the state before: ``z_prev``).
+        In contact on a stiff substrate not ``t0``: a step in ``t0`` is a step in ``p``
+        magnified ``k`` times (its trials fail with residuals ~1e4); and from the landing just
+        past the onset (the state before it out of contact) not ``lam0`` either: the secant
+        there is the free path's (its ``lam0`` trials failed with residuals 1e1-1e3)."""
+        l = self.case.l
+        if not (self.stiff and z_cur[1] > l):
+            return order
+        return tuple(q for q in order if q != 1 and (q != 0 or z_prev[1] > l))
+
+    def bounded_predictor(self, z_cur, step, f, guess):
+        """``(guess, onset_step)`` where the secant predictor ``guess = z_cur + f step`` runs
+        deep into a stiff substrate (``t0 - l`` beyond ``PENETRATION_BOUND p/k``), else None.
+        In contact the spring carries the pressure at the pole plus the membrane's push,
+        ``k (t0 - l) = p + O(T curvature)``: a penetration of order ``p/k`` (1-2 ``p/k``
+        measured), not the free path's slope; the pole height is predicted at ``l + p/k`` and
+        the state landed on at fixed ``p``. From out of contact (``onset_step``) the step lands
+        ``ONSET_OVERSHOOT`` of the rest of the secant past the onset: the contact zone grows like
+        ``sqrt(p - p_on)`` there, by many cells in one step of the free path's length."""
+        c = self.case
+        if not (self.stiff and guess[1] > c.l + PENETRATION_BOUND * abs(guess[2]) / c.k):
+            return None
+        onset_step = False
+        if z_cur[1] < c.l < guess[1]:
+            f_on = (c.l - z_cur[1]) / (guess[1] - z_cur[1])
+            guess = z_cur + step * f * (f_on + ONSET_OVERSHOOT * (1.0 - f_on))
+            onset_step = True
+        guess[1] = c.l + abs(guess[2]) / c.k
+        return guess, onset_step
+
+    def numerical_limit(self, cur: State, err: SolveError) -> SolveError:
+        """The numerical failure ``err`` of a path at ``cur``, with what the user can do about
+        it on a very stiff frictionless substrate: there the penetration ``t0 - l`` is a few ulps
+        of ``t0`` times the contact zone's amplification, and the rigid model is the limit."""
+        c = self.case
+        if c.contact != "frictionless" or not c.k >= STIFF_K or math.isinf(c.k):
+            return err
+        pen = cur.t0 - c.l
+        return SolveError(f"{err} [the path stopped at p={cur.p:.6g} with a penetration t0 - l = "
+                          f"{pen:.3g} on k={c.k:g}: the residual there stays above residual_tol "
+                          f"(the penetration is a few ulps of t0 times the contact zone's "
+                          f"amplification); a finer grid (solver.n) or the rigid substrate "
+                          f"(k: .inf, penetration 0) may go on]")
 
     # -- solves ---------------------------------------------------------------------------------
     def _newton(self, fix: int, z: np.ndarray):
