@@ -145,81 +145,88 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     while it is recent (``multishoot.StiffState``), and a single shot through a stiff zone
     cannot rebuild it.
     """
-    case = solver.case
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
     if p_end <= 0.0:
-        raise SolveError(f"{case.describe()}: nothing to trace (p_end = {p_end})")
-    fixed_t0_only = solver.settings.method == "paper"
-    ds_limit = math.inf  # below the last step that failed (recovering slowly)
-    tscale, pscale = case.l, p_end
+        raise SolveError(f"{solver.case.describe()}: nothing to trace (p_end = {p_end})")
+    return _Tracer(solver, pressures, p_end, ds, ds_max, profiles).run(
+        max_points, t0_limit, progress, stop_at_onset)
 
-    def point(state: State, kind: Kind, target: float | None = None) -> PathPoint:
-        return PathPoint(state, kind, target, solver.profile(state) if profiles else None)
 
-    remaining = [p for p in pressures if p > 0.0]
-    pts = [point(State(case.beta, 0.0, 0.0, OK, 0, 0.0),
-                 Kind.LISTED if any(p == 0.0 for p in pressures) else Kind.FLAT)]
-    onset_done = False
+def _z(s: State) -> np.ndarray:
+    return np.array([s.lam0, s.t0, s.p])
 
-    t0 = min(0.02, 0.1 * case.l)
-    cur = solver.solve_at_t0(t0, cap_guess(case.beta, case.alpha, t0))
-    prev = pts[0].state
 
-    def z(s):
-        return np.array([s.lam0, s.t0, s.p])
+class _Tracer:
+    """The state of one :func:`trace_inflation`: the points so far, the listed pressures still
+    to land on, the step ``ds`` and its limit after a failure."""
 
-    def crossings(a: State, b: State):
+    def __init__(self, solver, pressures, p_end, ds, ds_max, profiles):
+        self.solver, self.case, self.p_end = solver, solver.case, p_end
+        self.ds, self.ds_max, self.profiles = ds, ds_max, profiles
+        self.ds_limit = math.inf  # below the last step that failed (recovering slowly)
+        self.tscale, self.pscale = self.case.l, p_end
+        self.fixed_t0_only = solver.settings.method == "paper"
+        self.remaining = [p for p in pressures if p > 0.0]
+        self.onset_done = False
+        flat = State(self.case.beta, 0.0, 0.0, OK, 0, 0.0)
+        self.pts = [self.point(flat, Kind.LISTED if any(p == 0.0 for p in pressures)
+                               else Kind.FLAT)]
+
+    def point(self, state: State, kind: Kind, target: float | None = None) -> PathPoint:
+        return PathPoint(state, kind, target,
+                         self.solver.profile(state) if self.profiles else None)
+
+    def dist(self, a: State, b: State) -> float:
+        return math.hypot((b.t0 - a.t0) / self.tscale, (b.p - a.p) / self.pscale)
+
+    def crossings(self, a: State, b: State):
         """Exact states between accepted neighbours a -> b, in path order."""
-        found = []
-        for p in list(remaining):
+        found, l = [], self.case.l
+        for p in list(self.remaining):
             if (a.p - p) * (b.p - p) <= 0.0 and a.p != b.p:
                 f = (p - a.p) / (b.p - a.p)
-                g = tuple(z(a) + f * (z(b) - z(a)))
-                st = solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
-                found.append((f, point(st, Kind.LISTED, p)))
-                remaining.remove(p)
-        nonlocal onset_done
-        if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
-            f = (case.l - a.t0) / (b.t0 - a.t0)
-            g = tuple(z(a) + f * (z(b) - z(a)))
-            found.append((f, point(solver.solve_onset(g), Kind.ONSET)))
-            onset_done = True
+                g = tuple(_z(a) + f * (_z(b) - _z(a)))
+                st = self.solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
+                found.append((f, self.point(st, Kind.LISTED, p)))
+                self.remaining.remove(p)
+        if not self.onset_done and (a.t0 - l) * (b.t0 - l) <= 0.0 and a.t0 != b.t0:
+            f = (l - a.t0) / (b.t0 - a.t0)
+            g = tuple(_z(a) + f * (_z(b) - _z(a)))
+            found.append((f, self.point(self.solver.solve_onset(g), Kind.ONSET)))
+            self.onset_done = True
         return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
 
-    def dist(a: State, b: State):
-        return math.hypot((b.t0 - a.t0) / tscale, (b.p - a.p) / pscale)
+    def order(self, prev: State, cur: State, lam0_mode: bool):
+        """The natural parameters in the order tried before a halving: the faster of ``p`` and
+        ``t0`` in the scaled plane, the other, then ``lam0`` (both stationary: the pole stretch
+        runs at fixed ``p`` and ``t0``); a path that moved on in ``lam0`` keeps it first; only
+        ``t0`` for the paper's method; as the model allows (``solver.natural_parameters``)."""
+        step = _z(cur) - _z(prev)
+        if self.fixed_t0_only:
+            order = (T0,)
+        else:
+            first = P if abs(step[2] / self.pscale) > abs(step[1] / self.tscale) else T0
+            order = (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0)
+        return self.solver.natural_parameters(order, _z(prev), _z(cur))
 
-    pts.extend(crossings(prev, cur))
-    pts.append(point(cur, Kind.PATH))
-    p_max = cur.p
-    lam0_mode = False
-    while len(pts) < max_points:
-        if cur.p >= p_end and not remaining:
-            break
-        d_prev = dist(prev, cur)
-        step = z(cur) - z(prev)
-        dt_hat, dp_hat = step[1] / tscale, step[2] / pscale
-        first = P if (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat) else T0
-        # natural parameters in the order tried before a halving: the faster of p and t0, the
-        # other, then lam0 (both stationary: the pole stretch runs at fixed p and t0); a path
-        # that moved on in lam0 keeps it first
-        order = ((T0,) if fixed_t0_only else
-                 (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0))
-        order = solver.natural_parameters(order, z(prev), z(cur))
-        new = None
+    def correct(self, prev: State, cur: State, order, p_max: float):
+        """The next state from ``cur`` (secant from ``prev``): each natural parameter of
+        ``order`` in turn, then the step halved, down to ``DS_FLOOR`` (then the run stops with
+        its reason, :func:`_stopped`). Returns ``(state, guess, fix, onset_step)``."""
+        solver, d_prev, step = self.solver, self.dist(prev, cur), _z(cur) - _z(prev)
         trial = 0
-        while new is None:
+        while True:
             fix = order[trial]
-            f = ds / d_prev
+            f = self.ds / d_prev
             if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
-                f = min(f, ds * cur.lam0 / abs(step[0]))
-            guess = z(cur) + step * f
+                f = min(f, self.ds * cur.lam0 / abs(step[0]))
+            guess = _z(cur) + step * f
             onset_step = False
             if trial == 0:
                 # the model may bound the secant (a stiff substrate: the penetration p/k), and
                 # land at fixed p
-                capped = solver.bounded_predictor(z(cur), step, f, guess)
+                capped = solver.bounded_predictor(_z(cur), step, f, guess)
                 if capped is not None:
                     guess, onset_step = capped
                     fix = P
@@ -230,63 +237,87 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                     new = solver.solve_at_t0(guess[1], tuple(guess))
                 else:
                     new = solver.solve_at_lam0(guess[0], tuple(guess))
-                if _jumped(new, guess, step, f, tscale, pscale, ds):
-                    new = None
+                if _jumped(new, guess, step, f, self.tscale, self.pscale, self.ds):
                     solver.discard_last()  # not the next solve's neighbour
-                    raise SolveError(f"{case.describe()}: the corrector left the path at "
+                    raise SolveError(f"{self.case.describe()}: the corrector left the path at "
                                      f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
+                return new, guess, fix, onset_step
             except SolveError as err:
                 # the next natural parameter first, unless the predicted state itself could not
                 # be integrated (every parameter starts from it), or the step was the landing
                 # just past the onset on a stiff substrate: the other parameters' predictors
-                # are the free path's secant, deep into the substrate (residuals ~1e3, 0.13 s
-                # of trials at k = 1e6); a shorter landing is what works
+                # are the free path's secant, deep into the substrate; a shorter landing is what
+                # works
                 if (trial + 1 < len(order) and not onset_step
                         and getattr(err, "status", None) != BREAKDOWN):
                     trial += 1
                     continue
                 trial = 0
-                ds_limit = 0.7 * ds
-                ds *= 0.5
-                if ds < DS_FLOOR:
-                    raise _stopped(solver, cur, p_max, remaining, p_end, len(pts), err) from err
-        lam0_mode = fix == LAM0
-        if new.t0 > t0_limit or new.lam0 > LAM_LIMIT:
-            break
-        pts.extend(crossings(cur, new))
-        if stop_at_onset and onset_done:
-            return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
-        pts.append(point(new, Kind.PATH))
-        prev, cur = cur, new
-        p_max = max(p_max, cur.p)
-        # step control from the predictor error (method independent)
-        err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
+                self.ds_limit = 0.7 * self.ds
+                self.ds *= 0.5
+                if self.ds < DS_FLOOR:
+                    raise _stopped(solver, cur, p_max, self.remaining, self.p_end,
+                                   len(self.pts), err) from err
+
+    def adapt(self, prev: State, cur: State, guess, onset_step: bool) -> None:
+        """Step control from the predictor error (method independent)."""
+        err = math.hypot((cur.t0 - guess[1]) / self.tscale, (cur.p - guess[2]) / self.pscale)
+        ds = self.ds
         if onset_step:  # the short step into contact: the next ones grow from it
-            ds = dist(prev, cur)
-        ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
-        if ds_limit < math.inf:  # grow back towards a step that failed only slowly
-            ds_limit *= 1.05
-            ds = min(ds, ds_limit)
-        if progress is not None:
-            progress(len(pts), cur)
-    if remaining:
-        raise stop(PRESSURE_MAXIMUM, case.describe(),
-                   f"p={remaining[0]:.6g} is not reached on the inflation path (maximum "
-                   f"p={p_max:.6g} up to t0={cur.t0:.4g}, lam0={cur.lam0:.4g}); lower it below "
-                   f"the maximum")
-    # trim the overshoot beyond p_end: the path ends exactly at p_end
-    out = []
-    for pp in pts:
-        out.append(pp)
-        if pp.kind == Kind.LISTED and pp.target == p_end:
-            break
-        if pp.state.p > p_end:
-            out.pop()
-            out.append(point(solver.solve_at_p(p_end, tuple(z(out[-1].state)),
-                                               t0_bracket=(out[-1].state.t0, pp.state.t0)),
-                             Kind.PATH))
-            break
-    return out
+            ds = self.dist(prev, cur)
+        ds = min(self.ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+        if self.ds_limit < math.inf:  # grow back towards a step that failed only slowly
+            self.ds_limit *= 1.05
+            ds = min(ds, self.ds_limit)
+        self.ds = ds
+
+    def run(self, max_points, t0_limit, progress, stop_at_onset) -> list[PathPoint]:
+        case, solver, pts = self.case, self.solver, self.pts
+        t0 = min(0.02, 0.1 * case.l)
+        cur = solver.solve_at_t0(t0, cap_guess(case.beta, case.alpha, t0))
+        prev = pts[0].state
+        pts.extend(self.crossings(prev, cur))
+        pts.append(self.point(cur, Kind.PATH))
+        p_max = cur.p
+        lam0_mode = False
+        while len(pts) < max_points:
+            if cur.p >= self.p_end and not self.remaining:
+                break
+            new, guess, fix, onset_step = self.correct(prev, cur,
+                                                       self.order(prev, cur, lam0_mode), p_max)
+            lam0_mode = fix == LAM0
+            if new.t0 > t0_limit or new.lam0 > LAM_LIMIT:
+                break
+            pts.extend(self.crossings(cur, new))
+            if stop_at_onset and self.onset_done:
+                return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
+            pts.append(self.point(new, Kind.PATH))
+            prev, cur = cur, new
+            p_max = max(p_max, cur.p)
+            self.adapt(prev, cur, guess, onset_step)
+            if progress is not None:
+                progress(len(pts), cur)
+        if self.remaining:
+            raise stop(PRESSURE_MAXIMUM, case.describe(),
+                       f"p={self.remaining[0]:.6g} is not reached on the inflation path (maximum "
+                       f"p={p_max:.6g} up to t0={cur.t0:.4g}, lam0={cur.lam0:.4g}); lower it "
+                       f"below the maximum")
+        return self.trim()
+
+    def trim(self) -> list[PathPoint]:
+        """The points up to ``p_end``: the overshoot beyond it replaced by the state at it."""
+        out, p_end = [], self.p_end
+        for pp in self.pts:
+            out.append(pp)
+            if pp.kind == Kind.LISTED and pp.target == p_end:
+                break
+            if pp.state.p > p_end:
+                out.pop()
+                out.append(self.point(self.solver.solve_at_p(
+                    p_end, tuple(_z(out[-1].state)), t0_bracket=(out[-1].state.t0, pp.state.t0)),
+                    Kind.PATH))
+                break
+        return out
 
 
 def _jumped(new: State, guess, step, f, tscale, pscale, ds) -> bool:
