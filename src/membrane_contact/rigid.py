@@ -541,109 +541,127 @@ def frictionless_path(case, settings, onset: State, pressures, p_end, path_step=
     ``LAM_LIMIT`` or the path, past its maximum, cannot be followed further;
     ``contact_at_edge`` at ``x* >= 1/beta - 2/(beta n)``; else the reason of the last state.
     """
-    n = _num(settings)[0]
-    xb = 1.0 / case.beta
-    where = f"{_describe(case)}: frictionless inflation"
-    todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
-    listed = {float(q) for q in pressures}
-    scale = np.array([onset.lam0, xb, max(float(p_end), onset.p)])
-    on = FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, math.nan,
-                           onset.iterations, onset.residual)
-    path = [on]
-    out = []
-    hist = [(0.0, np.array([onset.lam0, onset.p]))]
+    return _FrictionlessPath(case, settings, onset, pressures, p_end).run(path_step)
 
-    def step_of(fs):
-        return f"path step {len(path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, lam0={fs.lam0:.6g})"
 
-    def profile_of(fs):
-        return _onset_profile(case, settings, onset) if fs.x_star == 0.0 else \
-            _fric_profile(case, settings, fs)
+class _FrictionlessPath:
+    """The states of one :func:`frictionless_path`: the path so far, the pressures still to land
+    on, and the points (state, kind, profile) it returns."""
 
-    def maximum_stop(fs, what):
-        p_max = max(s.p for s in path)
+    def __init__(self, case, settings, onset: State, pressures, p_end):
+        self.case, self.settings, self.onset, self.p_end = case, settings, onset, float(p_end)
+        self.n, self.xb = _num(settings)[0], 1.0 / case.beta
+        self.where = f"{_describe(case)}: frictionless inflation"
+        self.todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
+        self.listed = {float(q) for q in pressures}
+        self.scale = np.array([onset.lam0, self.xb, max(float(p_end), onset.p)])
+        self.path = [FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, math.nan,
+                                       onset.iterations, onset.residual)]
+        self.out = []
+
+    def step_of(self, fs):
+        return (f"path step {len(self.path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, "
+                f"lam0={fs.lam0:.6g})")
+
+    def profile_of(self, fs):
+        return _onset_profile(self.case, self.settings, self.onset) if fs.x_star == 0.0 else \
+            _fric_profile(self.case, self.settings, fs)
+
+    def maximum_stop(self, fs, what):
+        p_max = max(s.p for s in self.path)
         how = (f"followed beyond it to {what}" if fs.p < p_max else
                f"the highest pressure of the path followed up to {what}")
-        return _stop(PRESSURE_MAXIMUM, where,
-                     f"p={todo[0]:.6g} is not reached on the frictionless contact path (maximum "
-                     f"p={p_max:.6g}; {how} at p={fs.p:.6g}, x*={fs.x_star:.6g}, "
+        return _stop(PRESSURE_MAXIMUM, self.where,
+                     f"p={self.todo[0]:.6g} is not reached on the frictionless contact path "
+                     f"(maximum p={p_max:.6g}; {how} at p={fs.p:.6g}, x*={fs.x_star:.6g}, "
                      f"lam0={fs.lam0:.6g}); lower it below the maximum")
 
-    def accept(fs):
+    def accept(self, fs) -> bool:
         """Record ``fs`` after the crossings since the last state; True at ``p_end``."""
-        a = path[-1]
+        case, settings, todo, a = self.case, self.settings, self.todo, self.path[-1]
         found = []
         for q in list(todo):
             if (a.p - q) * (fs.p - q) <= 0.0 and a.p != fs.p:
                 found.append(((q - a.p) / (fs.p - a.p), q, _fric_between(case, settings, a, fs, q)))
         for _, q, st in sorted(found):
             todo.remove(q)
-            out.append((st, Kind.LISTED if q in listed else Kind.PATH,
-                        _fric_profile(case, settings, st)))
-            if q == p_end:
+            self.out.append((st, Kind.LISTED if q in self.listed else Kind.PATH,
+                             _fric_profile(case, settings, st)))
+            if q == self.p_end:
                 return True
-        out.append((fs, Kind.PATH, _fric_profile(case, settings, fs)))
-        path.append(fs)
-        if fs.x_star >= xb - 2.0 * xb / n:
-            p_max = max(s.p for s in path)
+        self.out.append((fs, Kind.PATH, _fric_profile(case, settings, fs)))
+        self.path.append(fs)
+        xb = self.xb
+        if fs.x_star >= xb - 2.0 * xb / self.n:
+            p_max = max(s.p for s in self.path)
             if todo[0] > p_max and fs.p < (1.0 - 1e-3) * p_max:
-                raise maximum_stop(fs, "the clamp")
-            raise _stop(CLAMPED_EDGE, where, f"x*={fs.x_star:.6g} (rho*={fs.rho_star:.6g}) at "
-                                             f"p={fs.p:.6g}, before p={todo[0]:.6g}")
+                raise self.maximum_stop(fs, "the clamp")
+            raise _stop(CLAMPED_EDGE, self.where, f"x*={fs.x_star:.6g} (rho*={fs.rho_star:.6g}) "
+                                                  f"at p={fs.p:.6g}, before p={todo[0]:.6g}")
         if fs.lam0 > LAM_LIMIT:
-            raise maximum_stop(fs, f"lam0 > {LAM_LIMIT:g}")
+            raise self.maximum_stop(fs, f"lam0 > {LAM_LIMIT:g}")
         return False
 
-    # first step: fixed x*
-    x1 = path_step * xb
+    def first_step(self, path_step) -> bool:
+        """The first step, at fixed ``x* = path_step / beta``; True if the path ended in it."""
+        case, settings, onset = self.case, self.settings, self.onset
+        hist = [(0.0, np.array([onset.lam0, onset.p]))]
 
-    def why_first(a, b, err):
-        return _stopped(f"{where} from x*={a:.6g} to x*={b:.6g}", lambda: profile_of(path[-1]),
-                        step_of(path[-1]), err)
+        def why(a, b, err):
+            return _stopped(f"{self.where} from x*={a:.6g} to x*={b:.6g}",
+                            lambda: self.profile_of(self.path[-1]), self.step_of(self.path[-1]),
+                            err)
 
-    def take_first(xs, fs):
-        hist.append((xs, np.array([fs.lam0, fs.p])))
-        if accept(fs):
-            raise StopIteration
+        def take(xs, fs):
+            hist.append((xs, np.array([fs.lam0, fs.p])))
+            if self.accept(fs):
+                raise StopIteration
 
-    try:
-        fs = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g), lambda xs: _secant(hist, xs),
-                       0.0, x1, take_first, STEP_FLOOR * xb, why_first)
-        if accept(fs):
-            return out
-    except StopIteration:
-        return out
-    # pseudo-arclength
-    ds_max = path_step
-    ds = ds_max
-    while True:
-        a, b = path[-2], path[-1]
+        try:
+            fs = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g),
+                           lambda xs: _secant(hist, xs), 0.0, path_step * self.xb, take,
+                           STEP_FLOOR * self.xb, why)
+            return self.accept(fs)
+        except StopIteration:
+            return True
+
+    def arc_step(self, ds):
+        """One pseudo-arclength step of at most ``ds`` from the last two states (the step
+        halved where the corrector fails): ``(state, y_new, y_pred, ds)``."""
+        a, b, scale = self.path[-2], self.path[-1], self.scale
         ya = np.array([a.lam0, a.x_star, a.p]) / scale
         yb = np.array([b.lam0, b.x_star, b.p]) / scale
         tangent = (yb - ya) / np.linalg.norm(yb - ya)
-        new = None
-        while new is None:
+        while True:
             y_pred = yb + ds * tangent
             try:
-                new = _fric_arc(case, settings, y_pred, tangent, scale)
+                new = _fric_arc(self.case, self.settings, y_pred, tangent, scale)
                 y_new = np.array([new.lam0, new.x_star, new.p]) / scale
                 if np.linalg.norm(y_new - y_pred) > ds:
-                    new = None
-                    raise RigidError(f"{where}: the corrector left the path near "
-                                     f"x*={y_pred[1] * xb:.6g} (branch jump)")
+                    raise RigidError(f"{self.where}: the corrector left the path near "
+                                     f"x*={y_pred[1] * self.xb:.6g} (branch jump)")
+                return new, y_new, y_pred, ds
             except RigidError as err:
                 if err.reason is not None:
                     raise
                 ds *= 0.5
                 if ds < PATH_DS_FLOOR:
-                    p_max = max(s.p for s in path)
-                    if todo[0] > p_max and b.p < (1.0 - 1e-3) * p_max:
-                        raise maximum_stop(b, "its last solvable state") from err
-                    raise _stopped(where, lambda: profile_of(b), step_of(b), err) from err
-        if accept(new):
-            return out
-        err = float(np.linalg.norm(y_new - y_pred))
-        ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+                    p_max = max(s.p for s in self.path)
+                    if self.todo[0] > p_max and b.p < (1.0 - 1e-3) * p_max:
+                        raise self.maximum_stop(b, "its last solvable state") from err
+                    raise _stopped(self.where, lambda: self.profile_of(b), self.step_of(b),
+                                   err) from err
+
+    def run(self, path_step):
+        if self.first_step(path_step):
+            return self.out
+        ds_max = ds = path_step
+        while True:
+            new, y_new, y_pred, ds = self.arc_step(ds)
+            if self.accept(new):
+                return self.out
+            err = float(np.linalg.norm(y_new - y_pred))
+            ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
 
 
 def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | State:
@@ -817,32 +835,11 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
     return float(x), float(s)
 
 
-def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None,
-                       onset: State | None = None) -> AdhesiveInflation:
-    """Rigid adhesive inflation through the listed ``pressures`` above the onset up to ``p_end``
-    (``onset``: the contact onset, default :func:`onset_state`; the listed pressures below it
-    are states of the free path).
-
-    The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
-    ``settings.n``; a step whose stage solves fail is retried at half the length, the extra node
-    kept in the locked map); the locked map ends exactly at the state of pressure ``p_end`` (its
-    first crossing). Past a maximum of ``p(x*)`` the march goes on (the path may rise again); it
-    stops with ``pressure_maximum`` where it cannot (the clamp, or no solvable step) and the
-    pressure has fallen, ``contact_at_edge`` at the clamp otherwise, or the reason of the last
-    state (module docstring).
-    """
-    n, _, tol, mi = _num(settings)
-    pressures = sorted(float(p) for p in pressures)
-    p_end = float(max(pressures) if p_end is None else p_end)
-    if pressures and pressures[-1] > p_end:
-        raise ValueError("listed pressures must be <= p_end")
-    on = onset_state(case, settings) if onset is None else onset
+def _edge_march(case, settings, on: State, p_end: float, hx: float):
+    """The nodes ``(x*, r, s, p)`` of the rigid adhesive edge march from the onset ``on`` (steps
+    of ``hx``, RK4 in ``x*`` on ``dr/dx* = s(x*, r)``, a failed step halved with the extra node
+    kept) up to the first node with ``p >= p_end``; the stops of :func:`adhesive_inflation`."""
     xb = 1.0 / case.beta
-    hx = xb / int(n_lock or n)
-    states = []
-    if p_end <= on.p:
-        raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
-                         f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
     where = f"{_describe(case)}: adhesive inflation"
     X, R, S, P = [0.0], [0.0], [on.lam0], [on.p]
     g = np.array([on.lam0, on.p])
@@ -907,7 +904,36 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None,
             raise _stop(CLAMPED_EDGE, where, f"x*={X[-1]:.6g} at p={P[-1]:.6g}, before "
                                              f"p={p_end:.6g}")
         take(x1, _adaptive(rk4, lambda x: None, X[-1], x1, take, STEP_FLOOR * xb, why))
-    X, R, S, P = map(np.array, (X, R, S, P))
+    return tuple(map(np.array, (X, R, S, P)))
+
+
+def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None,
+                       onset: State | None = None) -> AdhesiveInflation:
+    """Rigid adhesive inflation through the listed ``pressures`` above the onset up to ``p_end``
+    (``onset``: the contact onset, default :func:`onset_state`; the listed pressures below it
+    are states of the free path).
+
+    The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
+    ``settings.n``; a step whose stage solves fail is retried at half the length, the extra node
+    kept in the locked map); the locked map ends exactly at the state of pressure ``p_end`` (its
+    first crossing). Past a maximum of ``p(x*)`` the march goes on (the path may rise again); it
+    stops with ``pressure_maximum`` where it cannot (the clamp, or no solvable step) and the
+    pressure has fallen, ``contact_at_edge`` at the clamp otherwise, or the reason of the last
+    state (module docstring).
+    """
+    n, _, tol, mi = _num(settings)
+    pressures = sorted(float(p) for p in pressures)
+    p_end = float(max(pressures) if p_end is None else p_end)
+    if pressures and pressures[-1] > p_end:
+        raise ValueError("listed pressures must be <= p_end")
+    on = onset_state(case, settings) if onset is None else onset
+    xb = 1.0 / case.beta
+    hx = xb / int(n_lock or n)
+    states = []
+    if p_end <= on.p:
+        raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
+                         f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
+    X, R, S, P = _edge_march(case, settings, on, p_end, hx)
     lm_all = RigidLockedMap(case, settings, X, R, S)
 
     def state_at(p):
