@@ -114,7 +114,7 @@ def test_missing_variable_fails(tmp_path, capsys):
 def test_nan_placement_mismatch_differs(tmp_path, capsys):
     def move_nan(ds):
         v = ds["rho_star"].values.copy()
-        v[4], v[5] = 0.3, np.nan  # same finite values elsewhere
+        v[4], v[5] = v[5], np.nan  # the finite values, in order, are unchanged
         ds["rho_star"] = ("pressure", v)
     rc, rows, _ = run(tmp_path, capsys, edit=move_nan)
     assert rc == 1 and rows[("runs/a.nc", "rho_star")][5] == "DIFFERS"
