@@ -84,10 +84,29 @@ def compare_arrays(a: np.ndarray, b: np.ndarray, rtol: float):
                                                              else "")
 
 
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def compare_text(x: str, y: str, rtol: float) -> str:
+    """Strings exactly, except the numbers printed in them (e.g. ``parent_state``, 'p=3.477
+    t0=0.552183652346'): within rtol, or one unit of the last printed decimal (integers exactly)."""
+    if x == y:
+        return EQUAL
+    if NUMBER.split(x) != NUMBER.split(y):
+        return DIFFERS
+    for u, v in zip(NUMBER.findall(x), NUMBER.findall(y)):
+        mant, _, exp = v.lower().partition("e")
+        last = 10.0 ** (int(exp or 0) - len(mant.partition(".")[2])) if "." in mant else 0.0
+        if abs(float(u) - float(v)) > rtol * abs(float(v)) + last:
+            return DIFFERS
+    return WITHIN
+
+
 def compare_attr(x, y, rtol: float) -> str:
-    """Verdict for two attribute values: strings exactly, numbers (arrays) with rtol."""
+    """Verdict for two attribute values: strings exactly (but their numbers within rtol),
+    numbers (arrays) with rtol."""
     if isinstance(x, str) or isinstance(y, str):
-        return EQUAL if str(x) == str(y) else DIFFERS
+        return compare_text(str(x), str(y), rtol)
     ax, ay = np.atleast_1d(np.asarray(x)), np.atleast_1d(np.asarray(y))
     if ax.dtype.kind not in "iufcb" or ay.dtype.kind not in "iufcb":
         return EQUAL if np.array_equal(ax, ay) else DIFFERS

@@ -23,6 +23,7 @@ def dataset(commit="aaaa", created="2025-01-01T00:00:00+00:00"):
          "wall_time": ("pressure", np.full(6, 0.01))},
         coords={"pressure": p},
         attrs={"alpha": 0.1, "contact": "adhesive", "shooting": "single", "p_onset": 1.234,
+               "parent_state": "p=3.477 t0=0.552183652346",
                "git_commit": commit, "package_version": "0.1.0", "created": created})
 
 
@@ -97,6 +98,11 @@ def test_change_in_other_attribute_differs(tmp_path, capsys):
     assert rc == 1 and rows[("runs/a.nc", "@contact")][5] == "DIFFERS"
     rc, rows, _ = run(tmp_path / "2", capsys, edit=lambda ds: ds.attrs.update(p_onset=1.2341))
     assert rc == 1 and rows[("runs/a.nc", "@p_onset")][5] == "DIFFERS"
+    state = lambda t0: (lambda ds: ds.attrs.update(parent_state=f"p=3.477 t0={t0}"))
+    rc, rows, _ = run(tmp_path / "3", capsys, edit=state("0.552183652347"))  # last digit
+    assert rc == 0 and ("runs/a.nc", "@parent_state") not in rows
+    rc, rows, _ = run(tmp_path / "4", capsys, edit=state("0.552183652446"))
+    assert rc == 1 and rows[("runs/a.nc", "@parent_state")][5] == "DIFFERS"
 
 
 def test_missing_file_fails(tmp_path, capsys):
