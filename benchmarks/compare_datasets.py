@@ -4,9 +4,10 @@
 
 Pairs every ``*.nc`` under BASE and NEW by relative path and compares, per file, every data
 variable and coordinate: floats by ``max|a-b| <= rtol * max|b|`` (NaN/inf at the same places with
-the same values), integers, booleans and strings exactly; dims and shapes must match (a mismatch
-is reported, not raised). Global and per-variable attributes are compared too (strings exactly,
-floats with the same rtol); only those that differ (or are exempt) get a row.
+the same values), integers and booleans exactly, strings exactly except the numbers printed in
+them (within rtol or one unit of the last printed decimal); dims and shapes must match (a mismatch
+is reported, not raised). Global and per-variable attributes are compared too (strings the same
+way, numbers with the same rtol); only those that differ (or are exempt) get a row.
 
 Exempt (reported as ``exempt``, never failing), because they legitimately change from run to
 run or from revision to revision without the physics changing:
@@ -78,10 +79,13 @@ def compare_arrays(a: np.ndarray, b: np.ndarray, rtol: float):
         scale = float(np.max(np.abs(ib), initial=0))
         ok = np.array_equal(a, b)
         return diff, scale, (diff / scale if scale else 0.0), (EQUAL if ok else DIFFERS), ""
-    # strings, objects, datetimes: elementwise equality
-    neq = int(np.sum(a.astype(str) != b.astype(str))) if a.size else 0
-    return "-", "-", "-", (EQUAL if neq == 0 else DIFFERS), (f"{neq} element(s) differ" if neq
-                                                             else "")
+    # strings (e.g. the robustness map's messages), objects: elementwise, numbers in them by rtol
+    sa, sb = a.astype(str).ravel(), b.astype(str).ravel()
+    idx = np.flatnonzero(sa != sb)
+    bad = sum(compare_text(sa[i], sb[i], rtol) == DIFFERS for i in idx)
+    verdict = EQUAL if not idx.size else (DIFFERS if bad else WITHIN)
+    return "-", "-", "-", verdict, (f"{bad or idx.size} of {sa.size} element(s) differ"
+                                    if idx.size else "")
 
 
 NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")

@@ -20,7 +20,8 @@ def dataset(commit="aaaa", created="2025-01-01T00:00:00+00:00"):
         {"t0": ("pressure", 1.0 + np.sqrt(p)), "rho_star": ("pressure", [0, 0, .1, .2, np.nan, .4]),
          "iterations": ("pressure", np.array([3, 4, 4, 5, 6, 7])),
          "status": ("pressure", np.array([0, 0, 0, 0, 1, 0], dtype=np.int8)),
-         "wall_time": ("pressure", np.full(6, 0.01))},
+         "wall_time": ("pressure", np.full(6, 0.01)),
+         "message": ("pressure", np.array(["", "", "", "", "x*=0.5858 at step 38", ""]))},
         coords={"pressure": p},
         attrs={"alpha": 0.1, "contact": "adhesive", "shooting": "single", "p_onset": 1.234,
                "parent_state": "p=3.477 t0=0.552183652346",
@@ -142,3 +143,16 @@ def test_shape_mismatch_is_reported_not_raised(tmp_path, capsys):
         xr.Dataset({"v": ("x", np.arange(float(n)))}).to_netcdf(root / "f.nc")
     assert cmp.main([str(base), str(new)]) == 1
     assert "shape (3,) vs (4,)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("text, verdict", [("x*=0.5859 at step 38", "within rtol"),
+                                           ("x*=0.5868 at step 38", "DIFFERS"),
+                                           ("x*=0.5858 at step 39", "DIFFERS"),
+                                           ("x*=0.5858 at load 38", "DIFFERS")])
+def test_string_variables_exact_but_printed_numbers(tmp_path, capsys, text, verdict):
+    def edit(ds):
+        v = ds["message"].values.copy()
+        v[4] = text
+        ds["message"] = ("pressure", v)
+    rc, rows, _ = run(tmp_path, capsys, edit=edit)
+    assert rows[("runs/a.nc", "message")][5] == verdict and rc == (verdict == "DIFFERS")
