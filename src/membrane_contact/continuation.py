@@ -23,8 +23,8 @@ import numpy as np
 
 from .physics import dw_dlam1
 from .solvers import MembraneSolver
-from .types import (AXIS, BREAKDOWN, COMPRESSIVE, OK, PRESSURE_MAXIMUM, Kind, SolveError,
-                    State, stop)
+from .types import (AXIS, BREAKDOWN, COMPRESSIVE, PRESSURE_MAXIMUM, Kind, SolveError, State,
+                    stop)
 
 LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passes this
 LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
@@ -131,7 +131,9 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                     ds: float = 0.03, ds_max: float = 0.06, max_points: int = 20000,
                     t0_limit: float = 3.0, progress=None,
                     stop_at_onset: bool = False, profiles: bool = False) -> list[PathPoint]:
-    """Trace the inflation path of ``solver.case`` up to ``p_end`` (default: max of pressures).
+    """Trace the inflation path of ``solver.case`` from the flat state up to ``p_end`` (default:
+    max of pressures): :func:`trace` of the free/frictionless model ``solver``, ending where
+    the pole passes ``t0_limit`` or its stretch ``LAM_LIMIT``.
 
     Returns path points in path order, including one exact state per listed pressure (first
     crossing), the contact onset ``t0 = l`` and the flat start. Raises :class:`SolveError` naming
@@ -145,104 +147,114 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     while it is recent (``multishoot.StiffState``), and a single shot through a stiff zone
     cannot rebuild it.
     """
+    return trace(solver, pressures, p_end, ds=ds, ds_max=ds_max, max_points=max_points,
+                 beyond=lambda st: st.t0 > t0_limit or st.lam0 > LAM_LIMIT, progress=progress,
+                 stop_at_onset=stop_at_onset, profiles=profiles)
+
+
+def trace(model, pressures, p_end: float | None = None, *, ds: float = 0.03,
+          ds_max: float = 0.06, max_points: int = 20000, beyond=None, progress=None,
+          stop_at_onset: bool = False, profiles: bool = False) -> list[PathPoint]:
+    """The load path of a path model (module docstring) up to ``p_end`` (default: the largest
+    listed pressure), through the listed ``pressures``; ``beyond(state)``: the path ends before
+    that state (its listed pressures not reached then stop it with ``pressure_maximum``)."""
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
     if p_end <= 0.0:
-        raise SolveError(f"{solver.case.describe()}: nothing to trace (p_end = {p_end})")
-    return _Tracer(solver, pressures, p_end, ds, ds_max, profiles).run(
-        max_points, t0_limit, progress, stop_at_onset)
-
-
-def _z(s: State) -> np.ndarray:
-    return np.array([s.lam0, s.t0, s.p])
+        raise SolveError(f"{model.case.describe()}: nothing to trace (p_end = {p_end})")
+    return _Tracer(model, pressures, p_end, ds, ds_max, profiles).run(
+        max_points, beyond or (lambda st: False), progress, stop_at_onset)
 
 
 class _Tracer:
-    """The state of one :func:`trace_inflation`: the points so far, the listed pressures still
-    to land on, the step ``ds`` and its limit after a failure."""
+    """The state of one :func:`trace`: the points so far, the listed pressures still to land
+    on, the step ``ds`` and its limit after a failure. ``z`` is the model's unknown vector
+    ``(lam0, q, p)``; the step is measured in the scaled plane of ``q`` and ``p``."""
 
-    def __init__(self, solver, pressures, p_end, ds, ds_max, profiles):
-        self.solver, self.case, self.p_end = solver, solver.case, p_end
+    def __init__(self, model, pressures, p_end, ds, ds_max, profiles):
+        self.model, self.case, self.p_end = model, model.case, p_end
         self.ds, self.ds_max, self.profiles = ds, ds_max, profiles
         self.ds_limit = math.inf  # below the last step that failed (recovering slowly)
-        self.tscale, self.pscale = self.case.l, p_end
-        self.fixed_t0_only = solver.settings.method == "paper"
+        self.tscale, self.pscale = model.path_scale, p_end
+        self.q_name = model.unknowns[1]
+        self.pressures = pressures
         self.remaining = [p for p in pressures if p > 0.0]
         self.onset_done = False
-        flat = State(self.case.beta, 0.0, 0.0, OK, 0, 0.0)
-        self.pts = [self.point(flat, Kind.LISTED if any(p == 0.0 for p in pressures)
-                               else Kind.FLAT)]
+        self.pts = []
 
-    def point(self, state: State, kind: Kind, target: float | None = None) -> PathPoint:
+    def z(self, st) -> np.ndarray:
+        return self.model.vector(st)
+
+    def point(self, state, kind: Kind, target: float | None = None) -> PathPoint:
         return PathPoint(state, kind, target,
-                         self.solver.profile(state) if self.profiles else None)
+                         self.model.profile(state) if self.profiles else None)
 
-    def dist(self, a: State, b: State) -> float:
-        return math.hypot((b.t0 - a.t0) / self.tscale, (b.p - a.p) / self.pscale)
+    def dist(self, a, b) -> float:
+        za, zb = self.z(a), self.z(b)
+        return math.hypot((zb[1] - za[1]) / self.tscale, (zb[2] - za[2]) / self.pscale)
 
-    def crossings(self, a: State, b: State):
-        """Exact states between accepted neighbours a -> b, in path order."""
-        found, l = [], self.case.l
+    def crossings(self, a, b):
+        """Exact states between accepted neighbours a -> b, in path order: the listed pressures
+        and the model's onset event (``model.onset_height``: ``q`` crossing it)."""
+        found, za, zb = [], self.z(a), self.z(b)
         for p in list(self.remaining):
             if (a.p - p) * (b.p - p) <= 0.0 and a.p != b.p:
                 f = (p - a.p) / (b.p - a.p)
-                g = tuple(_z(a) + f * (_z(b) - _z(a)))
-                st = self.solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
+                g = tuple(za + f * (zb - za))
+                st = self.model.solve_between(p, g, a, b)
                 found.append((f, self.point(st, Kind.LISTED, p)))
                 self.remaining.remove(p)
-        if not self.onset_done and (a.t0 - l) * (b.t0 - l) <= 0.0 and a.t0 != b.t0:
-            f = (l - a.t0) / (b.t0 - a.t0)
-            g = tuple(_z(a) + f * (_z(b) - _z(a)))
-            found.append((f, self.point(self.solver.solve_onset(g), Kind.ONSET)))
+        l = self.model.onset_height
+        if (l is not None and not self.onset_done and (za[1] - l) * (zb[1] - l) <= 0.0
+                and za[1] != zb[1]):
+            f = (l - za[1]) / (zb[1] - za[1])
+            g = tuple(za + f * (zb - za))
+            found.append((f, self.point(self.model.solve_onset(g), Kind.ONSET)))
             self.onset_done = True
         return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
 
-    def order(self, prev: State, cur: State, lam0_mode: bool):
+    def order(self, prev, cur, lam0_mode: bool):
         """The natural parameters in the order tried before a halving: the faster of ``p`` and
-        ``t0`` in the scaled plane, the other, then ``lam0`` (both stationary: the pole stretch
-        runs at fixed ``p`` and ``t0``); a path that moved on in ``lam0`` keeps it first; only
-        ``t0`` for the paper's method; as the model allows (``solver.natural_parameters``)."""
-        step = _z(cur) - _z(prev)
-        if self.fixed_t0_only:
-            order = (T0,)
-        else:
-            first = P if abs(step[2] / self.pscale) > abs(step[1] / self.tscale) else T0
-            order = (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0)
-        return self.solver.natural_parameters(order, _z(prev), _z(cur))
+        ``q`` in the scaled plane, the other, then ``lam0`` (both stationary: the pole stretch
+        runs at fixed ``p`` and ``q``); a path that moved on in ``lam0`` keeps it first; as the
+        model allows (``model.natural_parameters``: the paper's method only ``t0``)."""
+        step = self.z(cur) - self.z(prev)
+        first = P if abs(step[2] / self.pscale) > abs(step[1] / self.tscale) else T0
+        order = (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0)
+        return self.model.natural_parameters(order, self.z(prev), self.z(cur))
 
-    def correct(self, prev: State, cur: State, order, p_max: float):
+    def correct(self, prev, cur, order, p_max: float):
         """The next state from ``cur`` (secant from ``prev``): each natural parameter of
         ``order`` in turn, then the step halved, down to ``DS_FLOOR`` (then the run stops with
-        its reason, :func:`_stopped`). Returns ``(state, guess, fix, onset_step)``."""
-        solver, d_prev, step = self.solver, self.dist(prev, cur), _z(cur) - _z(prev)
+        its reason, :meth:`stopped`). Returns ``(state, guess, fix, onset_step)``."""
+        model, d_prev, zc = self.model, self.dist(prev, cur), self.z(cur)
+        step = zc - self.z(prev)
         trial = 0
         while True:
             fix = order[trial]
             f = self.ds / d_prev
             if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
-                f = min(f, self.ds * cur.lam0 / abs(step[0]))
-            guess = _z(cur) + step * f
+                f = min(f, self.ds * zc[0] / abs(step[0]))
+            guess = self.z(cur) + step * f
             onset_step = False
             if trial == 0:
                 # the model may bound the secant (a stiff substrate: the penetration p/k), and
                 # land at fixed p
-                capped = solver.bounded_predictor(_z(cur), step, f, guess)
+                capped = model.bounded_predictor(self.z(cur), step, f, guess)
                 if capped is not None:
                     guess, onset_step = capped
                     fix = P
             try:
-                if fix == P:
-                    new = solver.solve_at_p(guess[2], tuple(guess))
-                elif fix == T0:
-                    new = solver.solve_at_t0(guess[1], tuple(guess))
-                else:
-                    new = solver.solve_at_lam0(guess[0], tuple(guess))
-                if _jumped(new, guess, step, f, self.tscale, self.pscale, self.ds):
-                    solver.discard_last()  # not the next solve's neighbour
+                new = model.solve_at(fix, guess[fix], tuple(guess))
+                if self.jumped(new, guess, step, f):
+                    model.discard_last()  # not the next solve's neighbour
                     raise SolveError(f"{self.case.describe()}: the corrector left the path at "
-                                     f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
+                                     f"p={guess[2]:.6g}, {self.q_name}={guess[1]:.6g} (branch "
+                                     f"jump)")
                 return new, guess, fix, onset_step
             except SolveError as err:
+                if err.reason is not None:
+                    raise
                 # the next natural parameter first, unless the predicted state itself could not
                 # be integrated (every parameter starts from it), or the step was the landing
                 # just past the onset on a stiff substrate: the other parameters' predictors
@@ -256,12 +268,21 @@ class _Tracer:
                 self.ds_limit = 0.7 * self.ds
                 self.ds *= 0.5
                 if self.ds < DS_FLOOR:
-                    raise _stopped(solver, cur, p_max, self.remaining, self.p_end,
-                                   len(self.pts), err) from err
+                    raise self.stopped(cur, p_max, len(self.pts), err) from err
 
-    def adapt(self, prev: State, cur: State, guess, onset_step: bool) -> None:
+    def jumped(self, new, guess, step, f) -> bool:
+        """The corrector jumped to another branch: it moved farther from the predictor than the
+        step itself (in the scaled plane), or the pole stretch moved by more than 5 % plus twice
+        the predicted change."""
+        zn = self.z(new)
+        err = math.hypot((zn[1] - guess[1]) / self.tscale, (zn[2] - guess[2]) / self.pscale)
+        return (err > 2.0 * self.ds
+                or abs(zn[0] - guess[0]) > 0.05 * abs(guess[0]) + 2.0 * abs(f * step[0]))
+
+    def adapt(self, prev, cur, guess, onset_step: bool) -> None:
         """Step control from the predictor error (method independent)."""
-        err = math.hypot((cur.t0 - guess[1]) / self.tscale, (cur.p - guess[2]) / self.pscale)
+        zc = self.z(cur)
+        err = math.hypot((zc[1] - guess[1]) / self.tscale, (zc[2] - guess[2]) / self.pscale)
         ds = self.ds
         if onset_step:  # the short step into contact: the next ones grow from it
             ds = self.dist(prev, cur)
@@ -271,11 +292,10 @@ class _Tracer:
             ds = min(ds, self.ds_limit)
         self.ds = ds
 
-    def run(self, max_points, t0_limit, progress, stop_at_onset) -> list[PathPoint]:
-        case, solver, pts = self.case, self.solver, self.pts
-        t0 = min(0.02, 0.1 * case.l)
-        cur = solver.solve_at_t0(t0, cap_guess(case.beta, case.alpha, t0))
-        prev = pts[0].state
+    def run(self, max_points, beyond, progress, stop_at_onset) -> list[PathPoint]:
+        model, pts = self.model, self.pts
+        head, prev, cur = model.path_start(self.pressures)
+        pts.extend(self.point(st, kind) for st, kind in head)
         pts.extend(self.crossings(prev, cur))
         pts.append(self.point(cur, Kind.PATH))
         p_max = cur.p
@@ -286,11 +306,13 @@ class _Tracer:
             new, guess, fix, onset_step = self.correct(prev, cur,
                                                        self.order(prev, cur, lam0_mode), p_max)
             lam0_mode = fix == LAM0
-            if new.t0 > t0_limit or new.lam0 > LAM_LIMIT:
+            if beyond(new):
                 break
             pts.extend(self.crossings(cur, new))
             if stop_at_onset and self.onset_done:
                 return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
+            if self.remaining or new.p < self.p_end:  # the path goes on past ``new``: may it?
+                model.admit(new, max(p_max, new.p), self.remaining or [self.p_end])
             pts.append(self.point(new, Kind.PATH))
             prev, cur = cur, new
             p_max = max(p_max, cur.p)
@@ -298,10 +320,11 @@ class _Tracer:
             if progress is not None:
                 progress(len(pts), cur)
         if self.remaining:
-            raise stop(PRESSURE_MAXIMUM, case.describe(),
+            zc = self.z(cur)
+            raise stop(PRESSURE_MAXIMUM, self.case.describe(),
                        f"p={self.remaining[0]:.6g} is not reached on the inflation path (maximum "
-                       f"p={p_max:.6g} up to t0={cur.t0:.4g}, lam0={cur.lam0:.4g}); lower it "
-                       f"below the maximum")
+                       f"p={p_max:.6g} up to {self.q_name}={zc[1]:.4g}, lam0={zc[0]:.4g}); "
+                       f"lower it below the maximum")
         return self.trim()
 
     def trim(self) -> list[PathPoint]:
@@ -313,39 +336,31 @@ class _Tracer:
                 break
             if pp.state.p > p_end:
                 out.pop()
-                out.append(self.point(self.solver.solve_at_p(
-                    p_end, tuple(_z(out[-1].state)), t0_bracket=(out[-1].state.t0, pp.state.t0)),
-                    Kind.PATH))
+                a = out[-1].state
+                out.append(self.point(self.model.solve_between(p_end, tuple(self.z(a)), a,
+                                                               pp.state), Kind.PATH))
                 break
         return out
 
-
-def _jumped(new: State, guess, step, f, tscale, pscale, ds) -> bool:
-    """The corrector jumped to another branch: it moved farther from the predictor than the
-    step itself (in the scaled plane), or the pole stretch moved by more than 5 % plus twice the
-    predicted change."""
-    err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
-    return err > 2.0 * ds or abs(new.lam0 - guess[0]) > 0.05 * abs(guess[0]) + 2.0 * abs(f * step[0])
-
-
-def _stopped(solver, cur: State, p_max: float, remaining, p_end: float, n_step: int, err):
-    """Why a path stops at ``cur`` (its next state is not solved at the smallest step): the
-    listed pressure beyond the path's maximum, a compressive stress or the meridian at the axis;
-    else the numerical failure ``err`` itself."""
-    case = solver.case
-    target = remaining[0] if remaining else p_end
-    where = case.describe()
-    if target > p_max and cur.p < (1.0 - 1e-3) * p_max:  # past the maximum, descending
-        return stop(PRESSURE_MAXIMUM, where,
-                    f"p={target:.6g} is not reached on the inflation path (maximum p={p_max:.6g}; "
-                    f"followed beyond it to t0={cur.t0:.4g}, p={cur.p:.4g}); lower it below the "
-                    f"maximum")
-    try:
-        prof = solver.profile(cur)
-    except SolveError:
-        return solver.numerical_limit(cur, err)
-    return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, t0={cur.t0:.6g})",
-                         err) or solver.numerical_limit(cur, err)
+    def stopped(self, cur, p_max: float, n_step: int, err):
+        """Why a path stops at ``cur`` (its next state is not solved at the smallest step): the
+        listed pressure beyond the path's maximum, a compressive stress or the meridian at the
+        axis; else the numerical failure ``err`` itself (with the model's remedy,
+        ``model.numerical_limit``)."""
+        model = self.model
+        target = self.remaining[0] if self.remaining else self.p_end
+        where, zc, q = self.case.describe(), self.z(cur), self.q_name
+        if target > p_max and cur.p < (1.0 - 1e-3) * p_max:  # past the maximum, descending
+            return stop(PRESSURE_MAXIMUM, where,
+                        f"p={target:.6g} is not reached on the inflation path (maximum "
+                        f"p={p_max:.6g}; followed beyond it to {q}={zc[1]:.4g}, p={cur.p:.4g}); "
+                        f"lower it below the maximum")
+        try:
+            prof = model.profile(cur)
+        except SolveError as e:
+            return e if e.reason is not None else model.numerical_limit(cur, err)
+        return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, {q}={zc[1]:.6g})",
+                             err) or model.numerical_limit(cur, err)
 
 
 def free_path(case, settings, pressures, p_end, profiles: bool = False):

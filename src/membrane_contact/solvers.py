@@ -32,7 +32,7 @@ from . import multishoot
 from .bisection import paper_free
 from .newton import free_residual, newton_free
 from .physics import stress_resultants
-from .types import OK, Case, Profile, Settings, SolveError, State, status_message
+from .types import OK, Case, Kind, Profile, Settings, SolveError, State, status_message
 
 CONTACTS = {"none": itg.CONTACT_NONE, "frictionless": itg.CONTACT_FRICTIONLESS}
 STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
@@ -94,13 +94,59 @@ class MembraneSolver:
         c = self.case
         return c.contact == "frictionless" and self.settings.method != "paper" and c.k >= STIFF_K
 
+    #: the path model of :func:`membrane_contact.continuation.trace`: its unknowns, the scale of
+    #: the pole height in the step metric, the height of the onset event
+    unknowns = ("lam0", "t0", "p")
+
+    @property
+    def path_scale(self) -> float:
+        return self.case.l
+
+    @property
+    def onset_height(self) -> float:
+        return self.case.l
+
+    @staticmethod
+    def vector(st: State) -> np.ndarray:
+        return np.array([st.lam0, st.t0, st.p])
+
+    def path_start(self, pressures):
+        """``(head, prev, cur)`` of a path from the flat state: the flat state (listed if
+        ``p = 0`` is), then the spherical cap of pole height ``min(0.02, l/10)``."""
+        from .continuation import cap_guess
+
+        c = self.case
+        flat = State(c.beta, 0.0, 0.0, OK, 0, 0.0)
+        t0 = min(0.02, 0.1 * c.l)
+        cur = self.solve_at_t0(t0, cap_guess(c.beta, c.alpha, t0))
+        return [(flat, Kind.LISTED if any(p == 0.0 for p in pressures) else Kind.FLAT)], flat, cur
+
+    def solve_at(self, i: int, value: float, guess) -> State:
+        """The state with the unknown ``i`` of ``(lam0, t0, p)`` fixed at ``value``."""
+        if i == 2:
+            return self.solve_at_p(value, guess)
+        if i == 1:
+            return self.solve_at_t0(value, guess)
+        return self.solve_at_lam0(value, guess)
+
+    def solve_between(self, p: float, guess, a: State, b: State) -> State:
+        """The state at ``p`` between the path states ``a`` and ``b`` (the paper method bisects
+        on ``t0`` between them)."""
+        return self.solve_at_p(p, guess, t0_bracket=(a.t0, b.t0))
+
+    def admit(self, st: State, p_max: float, targets) -> None:
+        """Every state of a free or frictionless path may be followed by more."""
+
     def natural_parameters(self, order, z_prev, z_cur):
         """The natural parameters (indices of ``z = (lam0, t0, p)``) of the continuation's
         ``order`` that the model can be solved at from ``z_cur`` (the state before: ``z_prev``).
-        In contact on a stiff substrate not ``t0``: a step in ``t0`` is a step in ``p``
+        The paper's method: only ``t0``, as the paper does. In contact on a stiff substrate not
+        ``t0``: a step in ``t0`` is a step in ``p``
         magnified ``k`` times (its trials fail with residuals ~1e4); and from the landing just
         past the onset (the state before it out of contact) not ``lam0`` either: the secant
         there is the free path's (its ``lam0`` trials failed with residuals 1e1-1e3)."""
+        if self.settings.method == "paper":  # the paper's method: always at fixed t0
+            return (1,)
         l = self.case.l
         if not (self.stiff and z_cur[1] > l):
             return order
