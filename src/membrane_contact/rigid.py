@@ -268,7 +268,6 @@ class InflationState(NamedTuple):
 # numerical set-up, Newton, adaptive steps
 
 
-PATH_DS_FLOOR = 1e-7  #: smallest pseudo-arclength step (as continuation.DS_FLOOR)
 TH_CROSS = 1e-8  #: th+ above this at a held edge: the free part rises above the plane
 
 
@@ -493,21 +492,15 @@ def _fric_at_x(case, settings, xs, guess):
     return _fric_state(case, settings, z[0], xs, z[1], it, res)
 
 
-def _fric_arc(case, settings, y_pred, tangent, scale):
-    """Pseudo-arclength corrector: ``(lam0, x*, p)`` on the hyperplane through the scaled
-    predictor ``y_pred`` normal to the unit ``tangent`` (scaled by ``scale``)."""
+def _fric_at_lam0(case, settings, lam0, guess):
+    """Frictionless state with the pole stretch ``lam0``: unknowns ``(x*, p)``."""
     n, _, tol, mi = _num(settings)
-
-    def fun(z):
-        if not z[1] > 0.0:
-            return BREAKDOWN, np.zeros(3)
-        st, r = _clamp(_fric_shot(case, n, z[0], z[1], z[2]))
-        return st, np.array([r[0], r[1], float(np.dot(tangent, z / scale - y_pred))])
-
-    z, it, res = _newton(fun, y_pred * scale, tol, mi,
-                         f"frictionless path near x*={y_pred[1] * scale[1]:.6g}", case,
-                         typ=_typ_p(y_pred * scale, 2))
-    return _fric_state(case, settings, z[0], z[1], z[2], it, res)
+    xb = 1.0 / case.beta
+    z, it, res = _newton(lambda z: _clamp(_fric_shot(case, n, lam0, z[0], z[1])), guess, tol, mi,
+                         f"frictionless state lam0={lam0:.6g}", case, typ=_typ_p(guess, 1),
+                         lower=np.array([1e-9 * xb, -np.inf]),
+                         upper=np.array([xb * 0.999, np.inf]))
+    return _fric_state(case, settings, lam0, z[0], z[1], it, res)
 
 
 def _fric_between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
@@ -533,135 +526,104 @@ def frictionless_path(case, settings, onset: State, pressures, p_end, path_step=
     material grid, built as each state is accepted, which stops the path where the free part
     would cross the substrate plane).
 
-    The first step is at fixed ``x* = path_step / beta`` (unknowns ``lam0, p``; the onset is
-    ``x* = 0``), then pseudo-arclength continuation in the scaled unknowns ``(lam0/lam0_onset,
-    x* beta, p/p_end)`` (a 3x3 Newton, secant tangent, steps ``<= path_step`` adapted to the
-    predictor error and halved where a corrector fails), which passes maxima of ``p`` and turning
-    points of ``x*``. Stops (module docstring): ``pressure_maximum`` once ``lam0`` passes
-    ``LAM_LIMIT`` or the path, past its maximum, cannot be followed further;
-    ``contact_at_edge`` at ``x* >= 1/beta - 2/(beta n)``; else the reason of the last state.
+    The continuation of every load path (:func:`membrane_contact.continuation.trace`) on the
+    unknowns ``(lam0, x*, p)`` of :class:`RigidFrictionlessPath`: natural-parameter switching
+    between ``x*`` and ``p`` (in the plane of ``x* beta`` and ``p/p_end``) and the pole stretch,
+    which passes maxima of ``p`` and turning points of ``x*``. Stops (module docstring):
+    ``pressure_maximum`` once ``lam0`` passes ``LAM_LIMIT`` or the path, past its maximum,
+    cannot be followed further; ``contact_at_edge`` at ``x* >= 1/beta - 2/(beta n)``; else the
+    reason of the last state.
     """
-    return _FrictionlessPath(case, settings, onset, pressures, p_end).run(path_step)
+    model = RigidFrictionlessPath(case, settings, onset, path_step)
+    pts = continuation.trace(model, [q for q in pressures if q > onset.p], p_end,
+                             ds=min(0.03, path_step), ds_max=path_step, profiles=True)
+    return [(pp.state, pp.kind, pp.profile) for pp in pts]
 
 
-class _FrictionlessPath:
-    """The states of one :func:`frictionless_path`: the path so far, the pressures still to land
-    on, and the points (state, kind, profile) it returns."""
+class RigidFrictionlessPath:
+    """The rigid frictionless contact path as a path model of
+    :func:`membrane_contact.continuation.trace`: unknowns ``(lam0, x*, p)``, states
+    :class:`FrictionlessState`, starting at the onset (``x* = 0``) with a first step at fixed
+    ``x* = path_step / beta``."""
 
-    def __init__(self, case, settings, onset: State, pressures, p_end):
-        self.case, self.settings, self.onset, self.p_end = case, settings, onset, float(p_end)
+    unknowns = ("lam0", "x*", "p")
+    onset_height = None  # the path starts at the onset
+
+    def __init__(self, case, settings, onset: State, path_step: float):
+        self.case, self.settings, self.onset, self.path_step = case, settings, onset, path_step
         self.n, self.xb = _num(settings)[0], 1.0 / case.beta
+        self.path_scale = self.xb
         self.where = f"{_describe(case)}: frictionless inflation"
-        self.todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
-        self.listed = {float(q) for q in pressures}
-        self.scale = np.array([onset.lam0, self.xb, max(float(p_end), onset.p)])
-        self.path = [FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, math.nan,
-                                       onset.iterations, onset.residual)]
-        self.out = []
 
-    def step_of(self, fs):
-        return (f"path step {len(self.path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, "
-                f"lam0={fs.lam0:.6g})")
+    @staticmethod
+    def vector(st) -> np.ndarray:
+        return np.array([st.lam0, st.x_star, st.p])
 
-    def profile_of(self, fs):
-        return _onset_profile(self.case, self.settings, self.onset) if fs.x_star == 0.0 else \
-            _fric_profile(self.case, self.settings, fs)
+    def profile(self, st) -> Profile:
+        return _onset_profile(self.case, self.settings, self.onset) if st.x_star == 0.0 else \
+            _fric_profile(self.case, self.settings, st)
 
-    def maximum_stop(self, fs, what):
-        p_max = max(s.p for s in self.path)
-        how = (f"followed beyond it to {what}" if fs.p < p_max else
-               f"the highest pressure of the path followed up to {what}")
-        return _stop(PRESSURE_MAXIMUM, self.where,
-                     f"p={self.todo[0]:.6g} is not reached on the frictionless contact path "
-                     f"(maximum p={p_max:.6g}; {how} at p={fs.p:.6g}, x*={fs.x_star:.6g}, "
-                     f"lam0={fs.lam0:.6g}); lower it below the maximum")
-
-    def accept(self, fs) -> bool:
-        """Record ``fs`` after the crossings since the last state; True at ``p_end``."""
-        case, settings, todo, a = self.case, self.settings, self.todo, self.path[-1]
-        found = []
-        for q in list(todo):
-            if (a.p - q) * (fs.p - q) <= 0.0 and a.p != fs.p:
-                found.append(((q - a.p) / (fs.p - a.p), q, _fric_between(case, settings, a, fs, q)))
-        for _, q, st in sorted(found):
-            todo.remove(q)
-            self.out.append((st, Kind.LISTED if q in self.listed else Kind.PATH,
-                             _fric_profile(case, settings, st)))
-            if q == self.p_end:
-                return True
-        self.out.append((fs, Kind.PATH, _fric_profile(case, settings, fs)))
-        self.path.append(fs)
-        xb = self.xb
-        if fs.x_star >= xb - 2.0 * xb / self.n:
-            p_max = max(s.p for s in self.path)
-            if todo[0] > p_max and fs.p < (1.0 - 1e-3) * p_max:
-                raise self.maximum_stop(fs, "the clamp")
-            raise _stop(CLAMPED_EDGE, self.where, f"x*={fs.x_star:.6g} (rho*={fs.rho_star:.6g}) "
-                                                  f"at p={fs.p:.6g}, before p={todo[0]:.6g}")
-        if fs.lam0 > LAM_LIMIT:
-            raise self.maximum_stop(fs, f"lam0 > {LAM_LIMIT:g}")
-        return False
-
-    def first_step(self, path_step) -> bool:
-        """The first step, at fixed ``x* = path_step / beta``; True if the path ended in it."""
-        case, settings, onset = self.case, self.settings, self.onset
-        hist = [(0.0, np.array([onset.lam0, onset.p]))]
+    def path_start(self, pressures):
+        """The onset (as a contact state of zero extent) and the first state, at fixed
+        ``x* = path_step / beta`` (a failed step halved from the onset)."""
+        case, settings, on = self.case, self.settings, self.onset
+        start = FrictionlessState(on.p, on.lam0, 0.0, 0.0, case.l, -on.p, math.nan,
+                                  on.iterations, on.residual)
+        hist = [(0.0, np.array([on.lam0, on.p]))]
 
         def why(a, b, err):
             return _stopped(f"{self.where} from x*={a:.6g} to x*={b:.6g}",
-                            lambda: self.profile_of(self.path[-1]), self.step_of(self.path[-1]),
-                            err)
+                            lambda: self.profile(start), "the contact onset", err)
 
-        def take(xs, fs):
-            hist.append((xs, np.array([fs.lam0, fs.p])))
-            if self.accept(fs):
-                raise StopIteration
+        cur = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g),
+                        lambda xs: _secant(hist, xs), 0.0, self.path_step * self.xb,
+                        lambda xs, fs: hist.append((xs, np.array([fs.lam0, fs.p]))),
+                        STEP_FLOOR * self.xb, why)
+        return [], start, cur
 
-        try:
-            fs = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g),
-                           lambda xs: _secant(hist, xs), 0.0, path_step * self.xb, take,
-                           STEP_FLOOR * self.xb, why)
-            return self.accept(fs)
-        except StopIteration:
-            return True
+    def solve_at(self, i: int, value: float, guess) -> FrictionlessState:
+        """The state with the unknown ``i`` of ``(lam0, x*, p)`` fixed at ``value``."""
+        if i == 2:
+            return _fric_at_p(self.case, self.settings, value, (guess[0], guess[1]))
+        if i == 1:
+            return _fric_at_x(self.case, self.settings, value, (guess[0], guess[2]))
+        return _fric_at_lam0(self.case, self.settings, value, (guess[1], guess[2]))
 
-    def arc_step(self, ds):
-        """One pseudo-arclength step of at most ``ds`` from the last two states (the step
-        halved where the corrector fails): ``(state, y_new, y_pred, ds)``."""
-        a, b, scale = self.path[-2], self.path[-1], self.scale
-        ya = np.array([a.lam0, a.x_star, a.p]) / scale
-        yb = np.array([b.lam0, b.x_star, b.p]) / scale
-        tangent = (yb - ya) / np.linalg.norm(yb - ya)
-        while True:
-            y_pred = yb + ds * tangent
-            try:
-                new = _fric_arc(self.case, self.settings, y_pred, tangent, scale)
-                y_new = np.array([new.lam0, new.x_star, new.p]) / scale
-                if np.linalg.norm(y_new - y_pred) > ds:
-                    raise RigidError(f"{self.where}: the corrector left the path near "
-                                     f"x*={y_pred[1] * self.xb:.6g} (branch jump)")
-                return new, y_new, y_pred, ds
-            except RigidError as err:
-                if err.reason is not None:
-                    raise
-                ds *= 0.5
-                if ds < PATH_DS_FLOOR:
-                    p_max = max(s.p for s in self.path)
-                    if self.todo[0] > p_max and b.p < (1.0 - 1e-3) * p_max:
-                        raise self.maximum_stop(b, "its last solvable state") from err
-                    raise _stopped(self.where, lambda: self.profile_of(b), self.step_of(b),
-                                   err) from err
+    def solve_between(self, p, guess, a, b) -> FrictionlessState:
+        return _fric_between(self.case, self.settings, a, b, p)
 
-    def run(self, path_step):
-        if self.first_step(path_step):
-            return self.out
-        ds_max = ds = path_step
-        while True:
-            new, y_new, y_pred, ds = self.arc_step(ds)
-            if self.accept(new):
-                return self.out
-            err = float(np.linalg.norm(y_new - y_pred))
-            ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+    def admit(self, st, p_max: float, targets) -> None:
+        """The path stops at the clamp (``contact_at_edge``, or ``pressure_maximum`` if the
+        pressure has fallen since its maximum) and once ``lam0 > LAM_LIMIT``."""
+        xb = self.xb
+        if st.x_star >= xb - 2.0 * xb / self.n:
+            if targets[0] > p_max and st.p < (1.0 - 1e-3) * p_max:
+                raise self.maximum_stop(st, p_max, targets, "the clamp")
+            raise _stop(CLAMPED_EDGE, self.where, f"x*={st.x_star:.6g} (rho*={st.rho_star:.6g}) "
+                                                  f"at p={st.p:.6g}, before p={targets[0]:.6g}")
+        if st.lam0 > LAM_LIMIT:
+            raise self.maximum_stop(st, p_max, targets, f"lam0 > {LAM_LIMIT:g}")
+
+    def maximum_stop(self, st, p_max, targets, what):
+        how = (f"followed beyond it to {what}" if st.p < p_max else
+               f"the highest pressure of the path followed up to {what}")
+        return _stop(PRESSURE_MAXIMUM, self.where,
+                     f"p={targets[0]:.6g} is not reached on the frictionless contact path "
+                     f"(maximum p={p_max:.6g}; {how} at p={st.p:.6g}, x*={st.x_star:.6g}, "
+                     f"lam0={st.lam0:.6g}); lower it below the maximum")
+
+    # nothing of the stiff-substrate rules: the rigid zone has no penetration
+    def natural_parameters(self, order, z_prev, z_cur):
+        return order
+
+    def bounded_predictor(self, z_cur, step, f, guess):
+        return None
+
+    def numerical_limit(self, cur, err):
+        return err
+
+    def discard_last(self) -> None:
+        pass
 
 
 def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | State:
