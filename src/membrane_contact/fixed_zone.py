@@ -221,7 +221,7 @@ def G_by_energy(model, st: FixedState, edge: Edge | None = None, d: float | None
     (rho* lam1^- dx)``, Richardson-extrapolated in powers of ``dx``. Returns ``(G, quotients)``."""
     edge = model.edge(st) if edge is None else edge
     d = model.fd_step(st.x_star) if d is None else d
-    where = f"{_describe(model)}: G by energy differences at p={st.p:.6g}"
+    where = f"{_describe(model)}: peel at p={st.p:.6g}"  # a state of the sweep's
     raw = []
     for j in range(levels):
         dx = d / 2**j
