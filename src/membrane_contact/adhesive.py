@@ -22,7 +22,10 @@ from .integrator import material_nodes
 from .locked import LockedMap, LockedShot, shoot
 from .newton import newton_contact, newton_inflation
 from .physics import stress_resultants
-from .types import OK, Case, Profile, Settings, SolveError, status_message
+from .continuation import physical_stop
+from .fixed_zone import Step
+from .types import (CLAMPED_EDGE, OK, PRESSURE_MAXIMUM, Case, ContactRun, Kind, Profile, Settings,
+                    SolveError, status_message, stop)
 
 X_HALVINGS = 200  # paper method: cap on the bisection on x* that lands on a listed pressure
 
@@ -221,3 +224,98 @@ class AdhesiveSolver:
             1, lm, float(guess[1]), float(guess[0]), p, x_edge,
             f"state p={p:.6g} with x*={x_edge:.6g}")
         return np.array([t0, s_plus]), halvings, res
+
+
+# ----------------------------------------------------------------------------------------------
+# the adhesive inflation march
+
+
+def _extrapolate(hist, k=4):
+    """Polynomial extrapolation of the next entry of equally spaced history rows."""
+    hist = np.asarray(hist[-k:])
+    m = len(hist)
+    if m == 1:
+        return hist[-1]
+    # Lagrange extrapolation to the next equally spaced point
+    wts = {2: [-1, 2], 3: [1, -3, 3], 4: [-1, 4, -6, 4]}[m]
+    return np.tensordot(wts, hist, axes=1)
+
+
+def inflation_march(case: Case, settings: Settings, onset, steps, pressures, p_end,
+                    log=None) -> ContactRun:
+    """The contact part of an adhesive Winkler inflation after the free path ``steps``, which
+    ends at the contact ``onset`` (None: the run ends before it, an error): the locked-zone march
+    in ``x*``, one grid node per step (node states, unknowns ``(t0, p, s)``; the next guessed by
+    Lagrange extrapolation of the last four), and the states at the listed pressures (side
+    states, unknowns ``(t0, x*, s)``, between two nodes).
+
+    ``steps`` is extended by every state; the run carries the locked map of its end state
+    (``lock_x``, ``lock_s``, ``rho_lock``), where deflation and peeling start.
+    """
+    if onset is None:
+        raise SolveError(f"{case.describe()}: adhesive run ends at p={p_end} before contact onset")
+    solver = AdhesiveSolver(case, settings)
+    remaining = [p for p in pressures if p > onset.p]
+    lam0 = onset.lam0
+
+    lm = LockedMap(solver.h, lam0, settings.lock_points)
+    hist = [np.array([onset.t0, onset.p, lam0])]
+    j = 0
+    end_lm = None
+    while True:
+        j += 1
+        x_new = j * solver.h
+        p_top = max(h_[1] for h_ in hist)
+        if j > settings.n - 2:
+            if p_top < p_end and hist[-1][1] < p_top:
+                raise stop(PRESSURE_MAXIMUM, case.describe(),
+                           f"p={p_end:.6g} is not reached on the adhesive inflation path "
+                           f"(maximum p={p_top:.6g}, then falling to the clamped edge)")
+            raise stop(CLAMPED_EDGE, case.describe(), f"x*={lm.x_end:.6g} at p={hist[-1][1]:.6g}, "
+                                                      f"before p={p_end:.6g}")
+        guess = _extrapolate(hist) if len(hist) > 1 else hist[-1] + np.array([0.0, 0.0, 0.0])
+        try:
+            zz, it, res = solver.inflation_state(lm, guess, x_edge=x_new)
+        except SolveError as err:
+            raise _adhesive_stopped(case, steps[-1], p_top, p_end, hist, j, err) from err
+        t0, p, s_new = zz
+        prev = hist[-1]
+        # listed pressures (and p_end) crossed between the previous state and this one
+        for target in [q for q in remaining + [p_end] if prev[1] < q <= p]:
+            f = (target - prev[1]) / (p - prev[1])
+            g = (prev[0] + f * (t0 - prev[0]), lm.x_end + f * solver.h,
+                 prev[2] + f * (s_new - prev[2]))
+            zs, its, ress = solver.inflation_state(lm, g, p=target)
+            side = LockedMap.from_nodes(solver.h, lm.nodes_x + [zs[1]], lm.nodes_s + [zs[2]],
+                                        settings.lock_points)
+            kind = Kind.LISTED if target in remaining else Kind.PATH
+            steps.append(Step(kind, target, zs[0], lam0, its, ress,
+                              solver.profile(side, zs[0], target, zs[1], 0, 0.0, lam0)))
+            if target in remaining:
+                remaining.remove(target)
+            if target == p_end:
+                end_lm = side
+        if end_lm is not None:
+            break
+        lm.freeze(x_new, s_new)
+        hist.append(zz)
+        steps.append(Step(Kind.PATH, p, t0, lam0, it, res,
+                          solver.profile(lm, t0, p, x_new, 0, 0.0, lam0)))
+        if j % 20 == 0 and log is not None:
+            log(f"[{case.name}] adhesive step {j}: x*={x_new:.4f} p={p:.5f}")
+    attrs = dict(p_onset=onset.p, listed_pressures=pressures, p_end=p_end,
+                 shooting=solver.shooting)
+    return ContactRun(steps, attrs, end_lm)
+
+
+def _adhesive_stopped(case, last: Step, p_top, p_end, hist, j, err):
+    """Why the adhesive march stops at edge step ``j``: ``p_end`` beyond the maximum of the
+    path (the pressure has fallen since), a compressive stress or the meridian at the axis at
+    the last converged state; else the numerical error ``err``."""
+    where = case.describe()
+    if p_top < p_end and hist[-1][1] < p_top:
+        return stop(PRESSURE_MAXIMUM, where,
+                    f"p={p_end:.6g} is not reached on the adhesive inflation path (maximum "
+                    f"p={p_top:.6g}; followed beyond it to p={hist[-1][1]:.6g} at edge step {j})")
+    return physical_stop(where, last.profile, f"edge step {j - 1} (p={last.p:.6g}, "
+                                              f"x*={last.profile.x_star:.6g})", err) or err

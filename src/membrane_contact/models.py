@@ -27,3 +27,21 @@ def locked_zone_model(inflation, settings, stage: str, name: str | None = None):
     from .peel import WinklerLockedZone
 
     return WinklerLockedZone(inflation, settings, stage, name)
+
+
+def contact_march(case):
+    """The contact part of the inflation of ``case`` after its free path to the onset,
+    ``march(case, settings, onset, steps, pressures, p_end, log) -> ContactRun``, or None where
+    one path model traces the whole inflation from the flat state (no contact, or frictionless on
+    a Winkler substrate: :class:`membrane_contact.solvers.MembraneSolver`)."""
+    if case.contact == "none":
+        return None
+    if is_rigid(case.k):
+        from .rigid import inflation_run
+
+        return inflation_run
+    if case.contact == "adhesive":
+        from .adhesive import inflation_march
+
+        return inflation_march
+    return None

@@ -61,7 +61,8 @@ from .jit import njit
 from .newton import at_roundoff
 from .physics import dw_dlam1, rhs_free, strain_energy, stress_resultants
 from .solvers import MembraneSolver
-from .types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, Kind, Profile, SolveError, State, stop
+from .types import (AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, ContactRun, Kind, Profile, SolveError,
+                    State, stop)
 
 __all__ = [
     "RigidError", "FrictionlessState", "EdgeState", "FixedZoneState",
@@ -1179,16 +1180,6 @@ def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
 # the edge line force is the declared variable ``edge_line_force``.
 
 
-class RigidRun(NamedTuple):
-    """What :mod:`membrane_contact.runs` turns into a dataset."""
-
-    case: object
-    steps: list
-    attrs: dict
-    locked_map: object  # RigidLockedMap or None
-    extra: dict         # further per-step variables (edge_line_force)
-
-
 ETA_CROSS = 1e-9  #: eta above l + this on the free zone of a contact state: it crosses the plane
 
 
@@ -1246,7 +1237,8 @@ def _locked_flat(lm):
 
 
 
-def inflation_run(case, settings, onset: State | None, steps, pressures, p_end) -> RigidRun:
+def inflation_run(case, settings, onset: State | None, steps, pressures, p_end,
+                  log=None) -> ContactRun:
     """The contact part of a rigid inflation (``contact`` frictionless or adhesive) after the
     free path ``steps`` (:func:`membrane_contact.continuation.free_path`), which ends at the
     contact ``onset`` (None: at ``p_end`` before it): frictionless, :func:`frictionless_path`
@@ -1280,7 +1272,7 @@ def inflation_run(case, settings, onset: State | None, steps, pressures, p_end) 
         for fs, kind, prof in frictionless_path(case, settings, on, pressures, p_end, path_step):
             steps.append(Step(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual, prof))
     extra = {"edge_line_force": np.zeros(len(steps))}
-    return RigidRun(case, steps, attrs, lm, extra)
+    return ContactRun(steps, attrs, lm, extra)
 
 
 def parent_of(inflation, settings, stage, name=None):

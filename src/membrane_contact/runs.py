@@ -32,15 +32,13 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import datasets, fixed_zone, rigid
-from .adhesive import AdhesiveSolver
-from .continuation import (free_path, min_principal_stress, onset_state, physical_stop,
-                           trace_inflation)
+from . import datasets, fixed_zone
+from .continuation import free_path, min_principal_stress, onset_state, trace_inflation
 from .fixed_zone import Step
 from .locked import LockedMap
-from .models import locked_zone_model
+from .models import contact_march, locked_zone_model
 from .solvers import MembraneSolver
-from .types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Case, Kind, Settings, SolveError, stop
+from .types import Case, Kind, Settings, SolveError
 
 __all__ = ["contact_onset", "inflate", "deflate", "peel_sweep"]
 
@@ -112,7 +110,8 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
     attribute (``-1`` if a free or frictionless path ends before onset). An adhesive run also
     stores the locked map of its end state, where :func:`deflate` and :func:`peel_sweep` start.
     """
-    if rigid.is_rigid(case) and case.contact != "none":  # k = inf (membrane_contact.rigid)
+    march = contact_march(case)
+    if march is not None:  # the free path to the onset, then the model's contact part
         tic = time.perf_counter()
         pressures = sorted(float(p) for p in pressures)
         p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures)))
@@ -120,12 +119,11 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
         steps = [Step(pp.kind, pp.state.p, pp.state.t0, pp.state.lam0, pp.state.iterations,
                       pp.state.residual, pp.profile) for pp in pts]
         onset = pts[-1].state if pts[-1].kind == Kind.ONSET else None
-        r = rigid.inflation_run(case, settings, onset, steps, pressures, p_end)
+        r = march(case, settings, onset, steps, pressures, p_end, log)
         ds = _steps_dataset(case, settings, "inflation", r.steps, r.attrs, r.locked_map, r.extra)
-        _done(log, case, "rigid inflation", f"{len(r.steps)} steps", tic)
+        _done(log, case, f"{case.contact} inflation", f"{len(r.steps)} steps", tic,
+              max(s.residual for s in r.steps))
         return ds
-    if case.contact == "adhesive":
-        return _inflate_adhesive(case, settings, pressures, p_end, log)
     tic = time.perf_counter()
     solver = MembraneSolver(case, settings)
 
@@ -146,102 +144,6 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
     ds = _steps_dataset(case, settings, "inflation", steps, attrs)
     _done(log, case, "inflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
     return ds
-
-
-def _extrapolate(hist, k=4):
-    """Polynomial extrapolation of the next entry of equally spaced history rows."""
-    hist = np.asarray(hist[-k:])
-    m = len(hist)
-    if m == 1:
-        return hist[-1]
-    # Lagrange extrapolation to the next equally spaced point
-    wts = {2: [-1, 2], 3: [1, -3, 3], 4: [-1, 4, -6, 4]}[m]
-    return np.tensordot(wts, hist, axes=1)
-
-
-def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
-    """Adhesive inflation: free path to onset, then the locked-zone march in ``x*``.
-
-    The dataset holds every state (free steps, onset, node states, listed-pressure side states)
-    and the locked map of the end state (``lock_x``, ``lock_s``, ``rho_lock``) for deflation.
-    """
-    tic = time.perf_counter()
-    pressures = sorted(float(p) for p in pressures)
-    p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures)))
-    free, pts = free_path(case, settings, pressures, p_end)
-    if pts[-1].kind != Kind.ONSET:
-        raise SolveError(f"{case.describe()}: adhesive run ends at p={p_end} before contact onset")
-    onset = pts[-1].state
-    solver = AdhesiveSolver(case, settings)
-    steps = [Step(pp.kind, pp.state.p, pp.state.t0, pp.state.lam0, pp.state.iterations,
-                  pp.state.residual, free.profile(pp.state)) for pp in pts]
-    remaining = [p for p in pressures if p > onset.p]
-    lam0 = onset.lam0
-
-    lm = LockedMap(solver.h, lam0, settings.lock_points)
-    hist = [np.array([onset.t0, onset.p, lam0])]
-    j = 0
-    end_lm = None
-    while True:
-        j += 1
-        x_new = j * solver.h
-        p_top = max(h_[1] for h_ in hist)
-        if j > settings.n - 2:
-            if p_top < p_end and hist[-1][1] < p_top:
-                raise stop(PRESSURE_MAXIMUM, case.describe(),
-                           f"p={p_end:.6g} is not reached on the adhesive inflation path "
-                           f"(maximum p={p_top:.6g}, then falling to the clamped edge)")
-            raise stop(CLAMPED_EDGE, case.describe(), f"x*={lm.x_end:.6g} at p={hist[-1][1]:.6g}, "
-                                                      f"before p={p_end:.6g}")
-        guess = _extrapolate(hist) if len(hist) > 1 else hist[-1] + np.array([0.0, 0.0, 0.0])
-        try:
-            zz, it, res = solver.inflation_state(lm, guess, x_edge=x_new)
-        except SolveError as err:
-            raise _adhesive_stopped(case, steps[-1], p_top, p_end, hist, j, err) from err
-        t0, p, s_new = zz
-        prev = hist[-1]
-        # listed pressures (and p_end) crossed between the previous state and this one
-        for target in [q for q in remaining + [p_end] if prev[1] < q <= p]:
-            f = (target - prev[1]) / (p - prev[1])
-            g = (prev[0] + f * (t0 - prev[0]), lm.x_end + f * solver.h,
-                 prev[2] + f * (s_new - prev[2]))
-            zs, its, ress = solver.inflation_state(lm, g, p=target)
-            side = LockedMap.from_nodes(solver.h, lm.nodes_x + [zs[1]], lm.nodes_s + [zs[2]],
-                                        settings.lock_points)
-            kind = Kind.LISTED if target in remaining else Kind.PATH
-            steps.append(Step(kind, target, zs[0], lam0, its, ress,
-                              solver.profile(side, zs[0], target, zs[1], 0, 0.0, lam0)))
-            if target in remaining:
-                remaining.remove(target)
-            if target == p_end:
-                end_lm = side
-        if end_lm is not None:
-            break
-        lm.freeze(x_new, s_new)
-        hist.append(zz)
-        steps.append(Step(Kind.PATH, p, t0, lam0, it, res,
-                          solver.profile(lm, t0, p, x_new, 0, 0.0, lam0)))
-        if j % 20 == 0:
-            log(f"[{case.name}] adhesive step {j}: x*={x_new:.4f} p={p:.5f}")
-    attrs = dict(p_onset=onset.p, listed_pressures=pressures, p_end=p_end,
-                 shooting=solver.shooting)
-    ds = _steps_dataset(case, settings, "inflation", steps, attrs, end_lm)
-    _done(log, case, "adhesive inflation", f"{len(steps)} steps ({j} edge steps)", tic,
-          max(s.residual for s in steps))
-    return ds
-
-
-def _adhesive_stopped(case, last: Step, p_top, p_end, hist, j, err):
-    """Why the adhesive march stops at edge step ``j``: ``p_end`` beyond the maximum of the
-    path (the pressure has fallen since), a compressive stress or the meridian at the axis at
-    the last converged state; else the numerical error ``err``."""
-    where = case.describe()
-    if p_top < p_end and hist[-1][1] < p_top:
-        return stop(PRESSURE_MAXIMUM, where,
-                    f"p={p_end:.6g} is not reached on the adhesive inflation path (maximum "
-                    f"p={p_top:.6g}; followed beyond it to p={hist[-1][1]:.6g} at edge step {j})")
-    return physical_stop(where, last.profile, f"edge step {j - 1} (p={last.p:.6g}, "
-                                              f"x*={last.profile.x_star:.6g})", err) or err
 
 
 # ----------------------------------------------------------------------------------------------

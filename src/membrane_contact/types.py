@@ -224,6 +224,17 @@ class Profile:
     eta_star: float = 0.0  # eta(x*) (0 before contact)
 
 
+class ContactRun(NamedTuple):
+    """The contact part of an inflation after its free path (the model's ``contact_march``):
+    every state (:class:`membrane_contact.fixed_zone.Step`), the run's attributes, the locked
+    map of its end state (adhesive contact) and further declared per-step variables."""
+
+    steps: list
+    attrs: dict
+    locked_map: object = None
+    extra: dict | None = None
+
+
 class State(NamedTuple):
     """One free or frictionless equilibrium, as the solvers return it."""
 
