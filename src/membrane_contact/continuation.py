@@ -1,18 +1,42 @@
-"""Continuation of free/frictionless load paths: passes pressure maxima, lands on listed pressures.
+"""The continuation of every load path: passes pressure maxima, lands on listed pressures.
 
-The path starts from the flat state ``(lam0, t0, p) = (beta, 0, 0)`` and advances by a secant
-predictor with a step ``ds`` measured in the scaled plane ``(t0 / l, p / p_end)``. Each corrector
-fixes whichever of ``t0`` and ``p`` moves faster along the secant (natural-parameter switching), so
-a pressure maximum, where ``dp/dt0 = 0``, is passed at fixed ``t0``. Where a corrector fails, the
-other of the two is tried, then the pole stretch ``lam0`` (on a stiff substrate a path can turn
-into the ``lam0`` direction with ``t0`` and ``p`` both stationary: the pole region stretches at a
-fixed load while it sinks in; there the predicted ``lam0`` moves by at most ``ds lam0`` per step),
-and only then is the step halved. The paper's method is always run at fixed ``t0``, as the paper
-does.
+A *path model* (:class:`membrane_contact.solvers.MembraneSolver` for the free membrane and
+frictionless Winkler contact, :class:`membrane_contact.rigid.RigidFrictionlessPath` for the rigid
+frictionless zone) is seen only through this interface, as pacopy's continuation sees a problem
+through its residual:
+
+``unknowns``, ``vector(state)``
+    the names and values of its three unknowns ``z = (lam0, q, p)``: the pole stretch, a
+    geometric unknown ``q`` (the pole height ``t0``; the contact extent ``x*``) and the pressure;
+``path_scale``
+    the scale of ``q`` in the step metric (``l``; ``1/beta``);
+``path_start(pressures)``
+    ``(head, prev, cur)``: the states before the path (with their kinds) and its first two;
+``solve_at(i, value, guess)``, ``solve_between(p, guess, a, b)``
+    the state with the unknown ``i`` fixed (the natural parameter), and the state at a listed
+    pressure between two path states;
+``onset_height``, ``solve_onset(guess)``
+    the height ``q`` of the contact onset (an event located between two states), or None;
+``natural_parameters(order, z_prev, z_cur)``, ``bounded_predictor(z_cur, step, f, guess)``
+    which natural parameters the model can be solved at, and a bound on the secant predictor
+    (a stiff substrate: the penetration ``p/k``), or None;
+``admit(state, p_max, targets)``
+    raises the model's physical stop where the path may not go on past ``state`` (the clamp);
+``profile(state)``, ``numerical_limit(state, err)``, ``discard_last()``
+    the fields, the numerical failure with its remedy, forgetting a rejected state.
+
+The path advances by a secant predictor with a step ``ds`` measured in the scaled plane
+``(q / path_scale, p / p_end)``. Each corrector fixes whichever of ``q`` and ``p`` moves faster
+along the secant (natural-parameter switching), so a pressure maximum, where ``dp/dq = 0``, is
+passed at fixed ``q``. Where a corrector fails, the other of the two is tried, then the pole
+stretch ``lam0`` (on a stiff substrate a path can turn into the ``lam0`` direction with ``t0``
+and ``p`` both stationary: the pole region stretches at a fixed load while it sinks in; there the
+predicted ``lam0`` moves by at most ``ds lam0`` per step), and only then is the step halved. The
+paper's method is always run at fixed ``t0``, as the paper does.
 
 Between two accepted states the tracer looks for the first crossing of every listed pressure and
-of the contact onset ``t0 = l`` and solves for that state exactly. The path ends at the first state
-with ``p >= p_end`` (landed exactly on ``p_end``).
+of the contact onset and solves for that state exactly. The path ends at the first state with
+``p >= p_end`` (landed exactly on ``p_end``).
 """
 from __future__ import annotations
 

@@ -4,18 +4,19 @@
 (README, "Use the solver from Python"); the workflow's run jobs call the same functions.
 
 - :func:`contact_onset`: the pressure at which the pole reaches the substrate (``eta(0) = l``).
-- :func:`inflate`: the inflation path through listed pressures; ``contact`` ``none`` or
-  ``frictionless`` (continuation in pole height, :mod:`membrane_contact.continuation`) or
-  ``adhesive`` (free path to the onset, then the locked-zone march in the edge ``x*``).
+- :func:`inflate`: the inflation path through listed pressures. Without contact, and for
+  frictionless contact on a Winkler substrate, one path from the flat state
+  (:func:`membrane_contact.continuation.trace_inflation`); otherwise the free path to the onset
+  and then the contact part of the case's model (:func:`membrane_contact.models.contact_march`:
+  the adhesive locked-zone march, the rigid frictionless path or the rigid edge march).
 - :func:`deflate`: deflation without peeling from the end state of an adhesive inflation.
 - :func:`peel_sweep`: energy release rate ``G(x*)`` sweeps at deflated pressures, and the
-  pull-off points (:mod:`membrane_contact.peel`).
+  pull-off points. Both drive the locked-zone model of the inflation's substrate
+  (:func:`membrane_contact.models.locked_zone_model`) through :mod:`membrane_contact.fixed_zone`.
 
-Every dataset is assembled by :func:`_dataset` (schema: :mod:`membrane_contact.datasets`).
-
-``k = inf`` (``Case(k=math.inf)``, ``k: .inf`` in the config) is the rigid flat substrate: each
-function dispatches to :mod:`membrane_contact.rigid` (``contact: none`` has no substrate, so its
-free path is the same at any ``k``), and the datasets are built here with the same schema.
+Nothing here depends on the substrate (``k = inf``: :mod:`membrane_contact.rigid`; the datasets
+have one schema). Every dataset is assembled by :func:`_dataset` (schema:
+:mod:`membrane_contact.datasets`).
 
 A run either converges or raises :class:`~membrane_contact.types.SolveError`; one that stops for a
 physical reason carries its code in ``err.reason`` (:data:`membrane_contact.types.REASONS`:
@@ -23,7 +24,8 @@ physical reason carries its code in ``err.reason`` (:data:`membrane_contact.type
 records its smallest principal stress ``t_min``: a compressive state (``t_min < 0``) is flagged,
 not stopped; a run stops with ``compressive_stress`` only where its next state cannot be solved
 and the last converged one is compressive. Deflation and peel sweeps halve a failed step (down to
-:data:`~.fixed_zone.STEP_FLOOR` of the run's scale, :func:`~.continuation.adaptive_step`) before they stop.
+:data:`~.fixed_zone.STEP_FLOOR` of the run's scale, :func:`~.continuation.adaptive_step`) before
+they stop.
 """
 from __future__ import annotations
 
