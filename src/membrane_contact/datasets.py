@@ -82,6 +82,10 @@ PEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "above_onset": (("pressure",), "1", "1 if the pressure exceeds the contact-onset pressure"),
     "rho_star_inflation": (("pressure",), "1", "contact radius adhesive inflation reaches at p (0 below onset)"),
     "G_at_inflation": (("pressure",), "1", "G at rho_star_inflation (0 below onset; should vanish)"),
+    "sweep_stopped": (("pressure",), "1", "1 if the sweep towards the pole met a physical stop (the "
+                                          "fold of the held edge) before its last extent: its "
+                                          "points are the extents passed, the reason in the "
+                                          "attribute sweep_stops"),
 }
 
 REQUIRED_ATTRS = ("alpha", "beta", "k", "l", "contact", "stage", "method", "residual_tol",
@@ -189,7 +193,7 @@ def _write_atomic(ds: xr.Dataset, path) -> Path:
 
 #: per-pressure columns of a peel sweep (after the pressure itself), in row order
 PEEL_PRESSURE_COLUMNS = ("q_x_star", "q_rho_star", "q_G", "has_pulloff", "above_onset",
-                         "rho_star_inflation", "G_at_inflation")
+                         "rho_star_inflation", "G_at_inflation", "sweep_stopped")
 
 
 def peel_columns(rows, prow, point_names) -> tuple[dict, dict]:
@@ -202,7 +206,7 @@ def peel_columns(rows, prow, point_names) -> tuple[dict, dict]:
             if nm in PEEL_VARIABLES}
     for j, nm in enumerate(PEEL_PRESSURE_COLUMNS, start=1):
         data[nm] = np.array([r[j] for r in prow])
-    for nm in ("has_pulloff", "above_onset"):
+    for nm in ("has_pulloff", "above_onset", "sweep_stopped"):
         data[nm] = data[nm].astype(np.int8)
     coords = {"pressure": np.array([r[0] for r in prow]), "point": np.arange(len(rows))}
     return data, coords

@@ -271,14 +271,20 @@ def point_columns(model) -> tuple:
 
 
 def peel_pressures(model, pressures, n_extent: int, x_min_frac: float, dp_max: float, rows,
-                   prow, log):
+                   prow, log, stops=None):
     """The peel sweeps of ``model``, from the highest pressure down: the full zone deflated to
     each pressure (steps of at most ``dp_max``), then ``n_extent`` extents from ``x_end`` down
     to the inflation's extent at that pressure (or ``x_min_frac x_end`` below the onset), each
     with ``G`` (edge formula) and ``G_fd`` (energy differences), the pull-off point and ``G`` at
     the inflation's extent. Each completed pressure appends its rows (``rows``: one per extent,
-    the values of :func:`point_columns`; ``prow``: the pull-off point)."""
+    the values of :func:`point_columns`; ``prow``: the pull-off point).
+
+    A sweep towards the pole that meets a physical stop (the fold of the held edge) keeps the
+    extents it passed: the pull-off point is an interior minimum of those (one at the last
+    extent before the stop is none), ``sweep_stopped`` is 1 and the stop's message goes to
+    ``stops``. A stop on the way down to a pressure (the full zone) ends the whole sweep."""
     case, x_end = model.case, model.x_end
+    stops = [] if stops is None else stops
     cur = FixedState(model.p_inflate, x_end, model.start_guess(), float("nan"), 0, 0.0)
     for p in sorted(pressures, reverse=True):
         for pp in substeps(cur.p, p, dp_max) if p < cur.p else []:
@@ -288,23 +294,33 @@ def peel_pressures(model, pressures, n_extent: int, x_min_frac: float, dp_max: f
         x_inf = model.x_inflation(p)
         x_lo = max(x_inf, x_min_frac * x_end)
         where = f"{_describe(model)}: peel at p={p:.6g}"
-        curve, st = [], cur
+        curve, st, stopped = [], cur, None
         for xe in np.linspace(x_end, x_lo, n_extent):
-            st = advance(model, st, x=float(xe), floor=STEP_FLOOR * x_end, where=where,
-                         label=_label)
+            try:
+                st = advance(model, st, x=float(xe), floor=STEP_FLOOR * x_end, where=where,
+                             label=_label)
+            except SolveError as err:
+                if err.reason is None or not curve:
+                    raise
+                stopped = err  # a physical stop towards the pole: keep the extents passed
+                break
             e = model.edge(st)
             curve.append((st, e, G_by_energy(model, st, e)[0]))
         G = np.array([c[1].G for c in curve])
+        # an interior minimum of the extents passed; one at the last extent before a stop is not
         q = pull_off(model, p, [c[0] for c in curve], G, where)
         has_q = q is not None
         qx, qG = q if has_q else (0.0, 0.0)
         qrho = float(model.locked_map(qx)[0]) if has_q else 0.0
         G_inf = rho_inf = 0.0
-        if x_inf > 0.0:
+        if x_inf > 0.0 and stopped is None:
             ei = model.edge(advance(model, st, x=x_inf, floor=STEP_FLOOR * x_end, where=where,
                                     label=_label))
             G_inf, rho_inf = ei.G, ei.rho_star
-        prow.append((p, qx, qrho, qG, int(has_q), int(p > model.p_onset), rho_inf, G_inf))
+        prow.append((p, qx, qrho, qG, int(has_q), int(p > model.p_onset), rho_inf, G_inf,
+                     int(stopped is not None)))
+        if stopped is not None:
+            stops.append(f"p={p:.6g}: {stopped.reason}: {stopped}")
         for st_, e, G_fd in reversed(curve):
             row = (p, st_.x_star, e.rho_star, e.t0, e.s_plus, e.lam1_contact, e.Pi, e.G, G_fd,
                    e.line_force, e.t_min)

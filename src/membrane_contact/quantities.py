@@ -40,6 +40,12 @@ def _peel_minimum(peel_ds, p):
     return float(G[j]), float(peel_ds["rho_star"].values[sel][j]), False
 
 
+def _sweep_stopped(peel_ds, p) -> bool:
+    """The sweep at pressure ``p`` met a physical stop before its last extent."""
+    i = int(np.argmin(np.abs(peel_ds["pressure"].values - p)))
+    return "sweep_stopped" in peel_ds and bool(peel_ds["sweep_stopped"].values[i])
+
+
 def evaluate(point: Mapping, quantities: Iterable[Mapping], settings, log=print) -> dict:
     """The quantities of interest at one point: ``{variable: value, ..., "notes": [...],
     "failures": [...]}``.
@@ -110,8 +116,9 @@ def _quantity(q, point, out, p_on, inflation, settings, peel_sweep) -> None:
         out["has_pulloff"] = float(interior)
         out["G_q"], out["rho_star_q"] = (G, rho) if interior else (math.nan, math.nan)
         if not interior:
-            out["notes"].append(f"no pull-off point at p={p:.4g} (G(rho*) has no interior "
-                                f"minimum)")
+            why = (f"the sweep towards the pole stopped first: {peel.attrs['sweep_stops']}"
+                   if _sweep_stopped(peel, p) else "G(rho*) has no interior minimum")
+            out["notes"].append(f"no pull-off point at p={p:.4g} ({why})")
     elif name == "detachment":
         res = _detachment(q, inflation, p_on, settings)
         note = res.pop("_note", None)

@@ -214,7 +214,7 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
     if pressures and pressures[-1] > model.p_inflate:
         raise ValueError(f"peel pressures must be <= the inflation's end pressure "
                          f"{model.p_inflate}")
-    rows, prow = [], []
+    rows, prow, stops = [], [], []
 
     def assemble(done):
         data, coords = datasets.peel_columns(rows, prow, fixed_zone.point_columns(model))
@@ -222,13 +222,16 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
         attrs = dict(p_onset=model.p_onset, p_inflate=model.p_inflate, parent_run=str(a["run"]),
                      parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
                      **model.attrs("peel"))
+        if stops:
+            attrs["sweep_stops"] = "; ".join(stops)
         if done is not None:
             attrs["stopped"] = done
         return _dataset(replace(case, name=name or f"{a['run']}_peel"), settings, "peel", data,
                         coords, attrs, registry=datasets.PEEL_VARIABLES)
 
     try:
-        fixed_zone.peel_pressures(model, pressures, n_extent, x_min_frac, dp_max, rows, prow, log)
+        fixed_zone.peel_pressures(model, pressures, n_extent, x_min_frac, dp_max, rows, prow, log,
+                                  stops)
     except SolveError as err:
         # a physical stop (a fold at the held edge on the way down, or peeling towards the
         # pole): the pressures completed before it are kept on the error
