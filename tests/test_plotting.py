@@ -223,3 +223,27 @@ def test_axis_rows_follow_the_rule():
     assert "printed -6 .. 0" in row.paper and row.verdict == "differs"
     assert f"{vals.min():.3g} .. {vals.max():.3g}" in row.ours
     assert f"shows {v.lo:.3g} .. {v.hi:.3g}" in row.ours
+
+
+def test_study_map_marks_a_flag_and_scales_a_value():
+    """A yes/no study variable (has_pulloff) is drawn in two marked classes with a no/yes key;
+    a value (G_q) on a colour scale over its range."""
+    import xarray as xr
+
+    from membrane_contact.plotting.studies import study_figure
+
+    beta, k = [1.0, 2.0, 3.0], [10.0, 100.0, float("inf")]
+    flag = np.array([[1.0, 1.0, 0.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.0]])
+    G = np.array([[0.05, 0.1, np.nan], [0.2, np.nan, 0.3], [0.4, 0.5, 0.6]])
+    ds = xr.Dataset({"has_pulloff": (("beta", "k"), flag), "G_q": (("beta", "k"), G),
+                     "status": (("beta", "k"), np.where(np.isnan(G), 1, 0).astype(np.int8))},
+                    coords={"beta": beta, "k": k})
+    fig = study_figure(ds)
+    keys = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    labels = [[t.get_text() for t in ax.get_yticklabels()] for ax in keys]
+    assert ["no", "yes"] in labels
+    value_key = [lb for lb in labels if lb != ["no", "yes"]]
+    assert len(value_key) == 1 and "no" not in value_key[0]
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

@@ -4,7 +4,8 @@ One panel per quantity-of-interest variable:
 
 - one swept parameter: the variable against it (lines with markers);
 - two: a map over the grid (cells coloured by value, the grid's values as tick labels, so that
-  log-spaced values and a rigid ``k = inf`` column sit side by side);
+  log-spaced values and a rigid ``k = inf`` column sit side by side); a yes/no variable
+  (``has_pulloff``) in two marked classes, not on a colour scale;
 - more: the maps faceted over the values of the third parameter (rows), the rest held at their
   first value (named in the panel title).
 
@@ -71,13 +72,30 @@ def _lines(ax, ds, var, dim):
     ax.set_ylabel(var)
 
 
+def _is_flag(da) -> bool:
+    """A yes/no variable (``has_*``, values 0 and 1): drawn as two marked classes, not as a
+    colour scale."""
+    v = da.values[np.isfinite(da.values)]
+    return da.name.startswith("has_") and bool(np.isin(v, (0.0, 1.0)).all())
+
+
 def _map(fig, ax, da, status, xdim, ydim):
     xs, ys = da[xdim].values, da[ydim].values
     z = da.transpose(ydim, xdim).values
     st = status.transpose(ydim, xdim).values
-    mesh = ax.pcolormesh(np.arange(xs.size + 1) - 0.5, np.arange(ys.size + 1) - 0.5,
-                         np.ma.masked_invalid(z), cmap="viridis", shading="flat")
-    fig.colorbar(mesh, ax=ax, shrink=0.85)
+    x_edges, y_edges = np.arange(xs.size + 1) - 0.5, np.arange(ys.size + 1) - 0.5
+    if _is_flag(da):
+        from matplotlib.colors import BoundaryNorm, ListedColormap
+
+        mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(z), shading="flat",
+                             cmap=ListedColormap(["0.85", "#2e86c1"]),
+                             norm=BoundaryNorm([-0.5, 0.5, 1.5], 2))
+        cb = fig.colorbar(mesh, ax=ax, shrink=0.85, ticks=[0, 1])
+        cb.ax.set_yticklabels(["no", "yes"])
+    else:
+        mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(z), cmap="viridis",
+                             shading="flat")
+        fig.colorbar(mesh, ax=ax, shrink=0.85)
     for (j, i), s in np.ndenumerate(st):
         if np.isfinite(z[j, i]):
             continue  # computed (another quantity of the point may have failed)
