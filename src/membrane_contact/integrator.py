@@ -134,6 +134,39 @@ def bad_state(z0, z1, z2, z3):
 
 
 @njit(cache=True)
+def free_step(i, u, u_end, z0, z1, z2, z3, p, alpha, k, l, contact, spring, x_star, rho_star):
+    """One RK4 step from ``(u, z)`` towards ``u_end`` in cell ``i`` (in the first cell at most
+    ``u`` long: the graded entry), split at a contact-edge crossing inside it (frictionless:
+    ``eta = l``, where the spring switches). Returns ``(ok, y0, y1, y2, y3, H, spring, x_star,
+    rho_star)``: the state after the step ``H`` taken, with the crossing recorded; ``ok`` False
+    for a non-physical state (:func:`bad_state`)."""
+    H = u_end - u
+    if i == 0 and H > u:
+        H = u
+    y0, y1, y2, y3 = rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
+    if bad_state(y0, y1, y2, y3):
+        return False, y0, y1, y2, y3, H, spring, x_star, rho_star
+    if contact == CONTACT_FRICTIONLESS:
+        ga = edge_event(0, z0, z1, l, 1.0)
+        gb = edge_event(0, y0, y1, l, 1.0)
+        if (ga > 0.0) != (gb > 0.0):
+            hs = locate_event(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, 1.0, spring)
+            y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
+            x_star = math.sqrt(u + hs)
+            return True, y0, l, y2, y3, hs, not spring, x_star, x_star * y0
+    return True, y0, y1, y2, y3, H, spring, x_star, rho_star
+
+
+@njit(cache=True)
+def store_row(out, i, rho, eta, lam1, th):
+    """Row ``i`` of a stored profile ``out``: ``(rho, eta, lam1, th)``."""
+    out[i, 0] = rho
+    out[i, 1] = eta
+    out[i, 2] = lam1
+    out[i, 3] = th
+
+
+@njit(cache=True)
 def shoot(lam0, t0, p, alpha, beta, k, l, contact, nodes, n_grid, x0, stop_at_beta, out):
     """Integrate from the pole series at ``x0`` over ``nodes`` (material radii, increasing).
 
@@ -161,10 +194,7 @@ def shoot(lam0, t0, p, alpha, beta, k, l, contact, nodes, n_grid, x0, stop_at_be
     z0, z1, z2, z3 = rho / x0, eta, lam1, th / x0
     store = out.shape[0] > 0
     if store:
-        out[0, 0] = 0.0
-        out[0, 1] = t0
-        out[0, 2] = lam0
-        out[0, 3] = 0.0
+        store_row(out, 0, 0.0, t0, lam0, 0.0)
     x_star = 0.0
     rho_star = 0.0
     u = x0 * x0
@@ -177,24 +207,11 @@ def shoot(lam0, t0, p, alpha, beta, k, l, contact, nodes, n_grid, x0, stop_at_be
             budget -= 1
             if budget < 0:
                 return BREAKDOWN, 0.0, 0.0, math.sqrt(u), x_star, rho_star
-            H = u_end - u
-            if i == 0 and H > u:
-                H = u
-            y0, y1, y2, y3 = rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
-            if bad_state(y0, y1, y2, y3):
+            # (a contact edge inside the step: split there)
+            ok, y0, y1, y2, y3, H, spring, x_star, rho_star = free_step(
+                i, u, u_end, z0, z1, z2, z3, p, alpha, k, l, contact, spring, x_star, rho_star)
+            if not ok:
                 return BREAKDOWN, 0.0, 0.0, math.sqrt(u), x_star, rho_star
-            # contact edge inside the step: split there
-            if contact == CONTACT_FRICTIONLESS:
-                ga = edge_event(0, z0, z1, l, beta)
-                gb = edge_event(0, y0, y1, l, beta)
-                if (ga > 0.0) != (gb > 0.0):
-                    hs = locate_event(0, u, H, z0, z1, z2, z3, ga, gb, p, alpha, k, l, beta, spring)
-                    y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
-                    y1 = l
-                    H = hs
-                    spring = not spring
-                    x_star = math.sqrt(u + hs)
-                    rho_star = x_star * y0
             if stop_at_beta:
                 ga = edge_event(1, z0, z1, l, beta)
                 gb = edge_event(1, y0, y1, l, beta)
@@ -209,10 +226,7 @@ def shoot(lam0, t0, p, alpha, beta, k, l, contact, nodes, n_grid, x0, stop_at_be
                 u = u_end
         if store:
             x = nodes[i]
-            out[i + 1, 0] = x * z0
-            out[i + 1, 1] = z1
-            out[i + 1, 2] = z2
-            out[i + 1, 3] = x * z3
+            store_row(out, i + 1, x * z0, z1, z2, x * z3)
     if stop_at_beta:
         xf = math.sqrt(u)
         return NO_STOP, xf * z0, z1, xf, x_star, rho_star

@@ -54,7 +54,7 @@ from typing import NamedTuple
 import numpy as np
 from .jit import njit
 
-from .integrator import rhs_u
+from .integrator import rhs_u, store_row
 from .physics import d2w_dlam1dlam1, dw_dlam1, strain_energy
 from .types import BREAKDOWN, OK
 
@@ -287,6 +287,120 @@ def rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l):
 
 
 @njit(cache=True)
+def locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0):
+    """The locked zone's start at ``x0`` from the pole series of ``(t0, p)``: ``(eta, Y, Pi,
+    lam0)`` (``Y = V/x^2``, ``Pi`` the energy of ``[0, x0]``, ``lam0 = r'(0)``)."""
+    r0, s0, sp0 = lock_eval(0.0, h, coef, R, xa, m)
+    lam0 = s0
+    q0 = p - k * (t0 - l)
+    w0 = dw_dlam1(lam0, lam0, alpha)
+    th1 = -q0 * lam0 * lam0 / (2.0 * w0)
+    eta = t0 + 0.5 * lam0 * th1 * x0 * x0
+    Y = w0 * th1  # V/x^2 at the pole
+    Pi = 0.5 * strain_energy(lam0, lam0, alpha) * x0 * x0
+    return eta, Y, Pi, lam0
+
+
+@njit(cache=True)
+def lock_march(eta, Y, Pi, u, i, x_b, p, alpha, k, l, h, coef, R, xa, m, n, m_fine, m_coarse,
+               x_fine, out):
+    """RK4 in ``u`` through the locked zone from ``(u, eta, Y)`` in cell ``i`` (``[x_{i-1},
+    x_i]``; the graded entry in the first) to ``x_b``, node to node, then to ``x_b``: ``m_coarse``
+    sub-steps per cell in the cells that end at or below ``x_fine``, ``m_fine`` beyond (one each:
+    :func:`shoot_locked`); with more than one, steps are at most ``h / m`` in ``x`` in the first
+    cell too (uniform steps in ``u`` would be long in ``x`` near the pole). ``out`` receives
+    ``(rho, eta, lam1, th)`` at the nodes ``1 .. n`` reached (contact side). ``Pi`` accumulates
+    the energy. Returns ``(ok, eta, Y, Pi, u, i)``, ``i`` the first node past ``x_b``; ``ok``
+    False for a non-finite state."""
+    store = out.shape[0] > 0
+    u_b = x_b * x_b
+    while True:
+        xi = i * h
+        target = xi * xi if xi < x_b else u_b
+        u_cell = xi * xi - ((i - 1) * h) ** 2
+        ms = m_coarse if xi <= x_fine else m_fine
+        dxm = h / ms
+        while u < target:
+            H = target - u
+            if i == 1 and H > u:
+                H = u
+            if ms > 1:
+                if H > u_cell / ms:
+                    H = u_cell / ms
+                if i == 1:
+                    hx = (2.0 * math.sqrt(u) + dxm) * dxm
+                    if H > hx:
+                        H = hx
+            eta, Y, dpi = rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
+            Pi += dpi
+            u = u + H
+            if abs(u - target) < 1e-14 * target:
+                u = target
+            if not (math.isfinite(eta) and math.isfinite(Y)):
+                return False, eta, Y, Pi, u, i
+        if xi <= x_b * (1.0 + 1e-14):
+            if store and i <= n:
+                r, s, sp = lock_eval(xi, h, coef, R, xa, m)
+                th = lock_angle(xi, Y, s, r / xi, alpha)
+                store_row(out, i, r, eta, s / math.cos(th), th)
+            i += 1
+            if xi >= x_b * (1.0 - 1e-14):
+                break
+        else:
+            break
+    return True, eta, Y, Pi, u, i
+
+
+@njit(cache=True)
+def edge_state(x_edge, Y, mode, s_plus, alpha, h, coef, R, xa, m):
+    """The edge ``x*`` from the contact side's ``Y = V/x^2`` (mode 0: the outer slope is the
+    map's, ``rho'`` continuous; 1: ``s_plus``, ``th+`` from ``V`` continuity). Returns ``(lam2,
+    s_edge, lam1_minus, th_minus, th_plus, V, lam1_plus, T_plus)``, the last two (with ``lam2``)
+    the outer zone's start ``(lam1, T = th/x)``."""
+    r, s, sp = lock_eval(x_edge, h, coef, R, xa, m)
+    lam2 = r / x_edge
+    th_m = lock_angle(x_edge, Y, s, lam2, alpha)
+    lam1_m = s / math.cos(th_m)
+    V = x_edge * x_edge * Y
+    if mode == 0:
+        sp_out = s
+        th_p = th_m
+    else:
+        sp_out = s_plus
+        th_p = theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
+    return lam2, s, lam1_m, th_m, th_p, V, sp_out / math.cos(th_p), th_p / x_edge
+
+
+@njit(cache=True)
+def outer_zone(i, u, z0, z1, z2, z3, Pi, p, alpha, k, l, h, n, out):
+    """The outer (free, no spring) zone from the edge ``(u, z)`` to the clamped edge ``x_n``,
+    node ``i`` the first past the edge. A kink at the edge (``rho'`` jumps) excites the modes of
+    the regular singular point, which vary on the scale ``x``: steps stay below 10 % of ``x``
+    (several sub-steps per cell only when the edge is within ten cells of the pole). ``out``
+    receives the nodes ``i .. n``; ``Pi`` accumulates the energy. Returns ``(ok, rho_f, eta_f,
+    Pi)``; ``ok`` False for a non-physical state."""
+    store = out.shape[0] > 0
+    while i <= n:
+        xi = i * h
+        target = xi * xi
+        while u < target:
+            x_next = min(xi, 1.1 * math.sqrt(u))
+            H = target - u if x_next >= xi else x_next * x_next - u
+            z0, z1, z2, z3, dpi = rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
+            Pi += dpi
+            u = u + H
+            if x_next >= xi:
+                u = target
+            if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3)):
+                return False, 0.0, 0.0, Pi
+        if store:
+            store_row(out, i, xi * z0, z1, z2, xi * z3)
+        i += 1
+    xf = math.sqrt(u)
+    return True, xf * z0, z1, Pi
+
+
+@njit(cache=True)
 def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa, m, n, x0,
                  out, shift=False):
     """Integrate a state with the locked zone ``[0, x_edge]`` and a free outer zone.
@@ -306,92 +420,25 @@ def shoot_locked(t0, p, x_edge, mode, s_plus, alpha, beta, k, l, h, coef, R, xa,
     Returns ``(status, rho_f, eta_f, eta_edge, Pi, lam1_minus, s_edge, th_minus, th_plus, V,
     p_outer)``; ``eta_edge`` is before the shift, ``p_outer`` the outer zone's pressure.
     """
-    store = out.shape[0] > 0
-    r0, s0, sp0 = lock_eval(0.0, h, coef, R, xa, m)
-    lam0 = s0
-    q0 = p - k * (t0 - l)
-    w0 = dw_dlam1(lam0, lam0, alpha)
-    th1 = -q0 * lam0 * lam0 / (2.0 * w0)
-    eta = t0 + 0.5 * lam0 * th1 * x0 * x0
-    T = w0 * th1  # Y = V/x^2 at the pole
-    Pi = 0.5 * strain_energy(lam0, lam0, alpha) * x0 * x0
-    if store:
-        out[0, 0] = 0.0
-        out[0, 1] = t0
-        out[0, 2] = lam0
-        out[0, 3] = 0.0
-    u = x0 * x0
-    u_edge = x_edge * x_edge
-    i = 1
+    eta, T, Pi, lam0 = locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0)
+    if out.shape[0] > 0:
+        store_row(out, 0, 0.0, t0, lam0, 0.0)
     # inner (locked) zone: graded entry into the first cell, then node to node, then to the edge
-    while True:
-        xi = i * h
-        target = xi * xi if xi < x_edge else u_edge
-        while u < target:
-            H = target - u
-            if i == 1 and H > u:
-                H = u
-            eta, T, dpi = rk4_lock(u, H, eta, T, p, alpha, k, l, h, coef, R, xa, m)
-            Pi += dpi
-            u = u + H
-            if abs(u - target) < 1e-14 * target:
-                u = target
-            if not (math.isfinite(eta) and math.isfinite(T)):
-                return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
-        if xi <= x_edge * (1.0 + 1e-14):
-            if store and i <= n:
-                r, s, sp = lock_eval(xi, h, coef, R, xa, m)
-                th = lock_angle(xi, T, s, r / xi, alpha)
-                out[i, 0] = r
-                out[i, 1] = eta
-                out[i, 2] = s / math.cos(th)
-                out[i, 3] = th
-            i += 1
-            if xi >= x_edge * (1.0 - 1e-14):
-                break
-        else:
-            break
-    # edge
-    r, s, sp = lock_eval(x_edge, h, coef, R, xa, m)
-    lam2 = r / x_edge
-    th_m = lock_angle(x_edge, T, s, lam2, alpha)
-    lam1_m = s / math.cos(th_m)
-    V = x_edge * x_edge * T
-    if mode == 0:
-        sp_out = s
-        th_p = th_m
-    else:
-        sp_out = s_plus
-        th_p = theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
+    ok, eta, T, Pi, u, i = lock_march(eta, T, Pi, x0 * x0, 1, x_edge, p, alpha, k, l, h, coef, R,
+                                      xa, m, n, 1, 1, -1.0, out)
+    if not ok:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
+    lam2, s, lam1_m, th_m, th_p, V, lam1_p, T_p = edge_state(x_edge, T, mode, s_plus, alpha, h,
+                                                             coef, R, xa, m)
     eta_edge = eta
     if shift:
         p = p + k * (l - eta)
         eta = l
-    z0, z1, z2, z3 = lam2, eta, sp_out / math.cos(th_p), th_p / x_edge
-    # outer (free) zone from the edge to the clamped edge. A kink at the edge (rho' jumps) excites
-    # the modes of the regular singular point, which vary on the scale x: steps stay below
-    # 10 % of x (several substeps per cell only when the edge is within ten cells of the pole).
-    while i <= n:
-        xi = i * h
-        target = xi * xi
-        while u < target:
-            x_next = min(xi, 1.1 * math.sqrt(u))
-            H = target - u if x_next >= xi else x_next * x_next - u
-            z0, z1, z2, z3, dpi = rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
-            Pi += dpi
-            u = u + H
-            if x_next >= xi:
-                u = target
-            if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3)):
-                return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
-        if store:
-            out[i, 0] = xi * z0
-            out[i, 1] = z1
-            out[i, 2] = z2
-            out[i, 3] = xi * z3
-        i += 1
-    xf = math.sqrt(u)
-    return OK, xf * z0, z1, eta_edge, Pi, lam1_m, s, th_m, th_p, V, p
+    # outer (free) zone from the edge to the clamped edge
+    ok, rho_f, eta_f, Pi = outer_zone(i, u, lam2, eta, lam1_p, T_p, Pi, p, alpha, k, l, h, n, out)
+    if not ok:
+        return BREAKDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p
+    return OK, rho_f, eta_f, eta_edge, Pi, lam1_m, s, th_m, th_p, V, p
 
 
 @njit(cache=True)

@@ -65,12 +65,11 @@ from functools import partial
 
 import numpy as np
 
-from .integrator import CONTACT_FRICTIONLESS, bad_state, edge_event, locate_event, rk4_step
+from .integrator import CONTACT_FRICTIONLESS, free_step, store_row
 from .jit import njit
-from .locked import (lock_angle, lock_eval, rk4_free, rk4_lock, theta_from_force,
-                     set_trial)
+from .locked import edge_state, lock_eval, lock_march, locked_pole, outer_zone, set_trial
 from .newton import PENETRATION_SCALES
-from .physics import dw_dlam1, pole_series, strain_energy
+from .physics import dw_dlam1, pole_series
 from .types import BREAKDOWN, NOT_CONVERGED, OK
 
 GROWTH_SWITCH = 8.0  # lam * x*: e^8 ~ 3e3 amplification, single shooting still reaches 1e-12
@@ -461,10 +460,7 @@ def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, node
         z0, z1, z2, z3 = rho / x0, eta, lam1, th / x0
         u = x0 * x0
         if store:
-            out[0, 0] = 0.0
-            out[0, 1] = t0
-            out[0, 2] = lam0
-            out[0, 3] = 0.0
+            store_row(out, 0, 0.0, t0, lam0, 0.0)
     else:
         spring = contact == CONTACT_FRICTIONLESS and z1 > l
         u = grid_u(nodes, ga, gs)
@@ -478,34 +474,17 @@ def free_segment(z0, z1, z2, z3, ga, gb, lam0, t0, p, alpha, k, l, contact, node
             budget -= 1
             if budget < 0:
                 return BREAKDOWN, z0, z1, z2, z3, x_star, rho_star
-            H = u_end - u
-            if i == 0 and H > u:
-                H = u
-            y0, y1, y2, y3 = rk4_step(u, H, z0, z1, z2, z3, p, alpha, k, l, spring)
-            if bad_state(y0, y1, y2, y3):
+            ok, y0, y1, y2, y3, H, spring, x_star, rho_star = free_step(
+                i, u, u_end, z0, z1, z2, z3, p, alpha, k, l, contact, spring, x_star, rho_star)
+            if not ok:
                 return BREAKDOWN, z0, z1, z2, z3, x_star, rho_star
-            if contact == CONTACT_FRICTIONLESS:
-                ga_ = edge_event(0, z0, z1, l, 1.0)
-                gb_ = edge_event(0, y0, y1, l, 1.0)
-                if (ga_ > 0.0) != (gb_ > 0.0):
-                    hs = locate_event(0, u, H, z0, z1, z2, z3, ga_, gb_, p, alpha, k, l, 1.0,
-                                      spring)
-                    y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
-                    y1 = l
-                    H = hs
-                    spring = not spring
-                    x_star = math.sqrt(u + hs)
-                    rho_star = x_star * y0
             z0, z1, z2, z3 = y0, y1, y2, y3
             u = u + H
             if abs(u - u_end) < 1e-14 * u_end:
                 u = u_end
         if store and g + 1 == gs[i + 1]:
             x = nodes[i]
-            out[i + 1, 0] = x * z0
-            out[i + 1, 1] = z1
-            out[i + 1, 2] = z2
-            out[i + 1, 3] = x * z3
+            store_row(out, i + 1, x * z0, z1, z2, x * z3)
     return OK, z0, z1, z2, z3, x_star, rho_star
 
 
@@ -813,19 +792,6 @@ def _seg_start(q, jx, nfix, xK, fr, x_edge):
 
 
 @njit(cache=True)
-def _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0):
-    r0, s0, sp0 = lock_eval(0.0, h, coef, R, xa, m)
-    lam0 = s0
-    q0 = p - k * (t0 - l)
-    w0 = dw_dlam1(lam0, lam0, alpha)
-    th1 = -q0 * lam0 * lam0 / (2.0 * w0)
-    eta = t0 + 0.5 * lam0 * th1 * x0 * x0
-    Y = w0 * th1
-    Pi = 0.5 * strain_energy(lam0, lam0, alpha) * x0 * x0
-    return eta, Y, Pi, lam0
-
-
-@njit(cache=True)
 def locked_segment(eta, Y, x_a, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, msub, out):
     """Locked-zone RK4 in ``u`` from ``x_a`` (0: the pole start of ``(t0, p)``; a node or a
     point inside a cell) with the state ``(eta, Y)`` to ``x_b`` (a node, a joint or the edge).
@@ -836,63 +802,23 @@ def locked_segment(eta, Y, x_a, x_b, t0, p, alpha, k, l, h, coef, R, xa, m, x0, 
     ``x`` in the first cell too (uniform steps in ``u`` would be long in ``x`` near the pole).
     ``out`` receives ``(rho, eta, lam1, th)`` at the nodes reached (contact side). Returns
     ``(status, eta, Y, Pi)``, ``Pi`` the energy of the segment."""
-    store = out.shape[0] > 0
     m_fine = int(msub[0])
     m_coarse = int(msub[1])
     x_fine = msub[2]
     if x_a == 0.0:
-        eta, Y, Pi, lam0 = _locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0)
+        eta, Y, Pi, lam0 = locked_pole(t0, p, alpha, k, l, h, coef, R, xa, m, x0)
         u = x0 * x0
         i = 1
-        if store:
-            out[0, 0] = 0.0
-            out[0, 1] = t0
-            out[0, 2] = lam0
-            out[0, 3] = 0.0
+        if out.shape[0] > 0:
+            store_row(out, 0, 0.0, t0, lam0, 0.0)
     else:
         Pi = 0.0
         u = x_a * x_a
         j = int(math.floor(x_a / h + 0.5))
         i = j + 1 if abs(j * h - x_a) <= 1e-12 * h else int(x_a / h) + 1
-    u_b = x_b * x_b
-    while True:
-        xi = i * h
-        target = xi * xi if xi < x_b else u_b
-        u_cell = xi * xi - ((i - 1) * h) ** 2
-        ms = m_coarse if xi <= x_fine else m_fine
-        dxm = h / ms
-        while u < target:
-            H = target - u
-            if i == 1 and H > u:
-                H = u
-            if ms > 1:
-                if H > u_cell / ms:
-                    H = u_cell / ms
-                if i == 1:
-                    hx = (2.0 * math.sqrt(u) + dxm) * dxm
-                    if H > hx:
-                        H = hx
-            eta, Y, dpi = rk4_lock(u, H, eta, Y, p, alpha, k, l, h, coef, R, xa, m)
-            Pi += dpi
-            u = u + H
-            if abs(u - target) < 1e-14 * target:
-                u = target
-            if not (math.isfinite(eta) and math.isfinite(Y)):
-                return BREAKDOWN, eta, Y, Pi
-        if xi <= x_b * (1.0 + 1e-14):
-            if store:
-                r, s, sp = lock_eval(xi, h, coef, R, xa, m)
-                th = lock_angle(xi, Y, s, r / xi, alpha)
-                out[i, 0] = r
-                out[i, 1] = eta
-                out[i, 2] = s / math.cos(th)
-                out[i, 3] = th
-            i += 1
-            if xi >= x_b * (1.0 - 1e-14):
-                break
-        else:
-            break
-    return OK, eta, Y, Pi
+    ok, eta, Y, Pi, u, i = lock_march(eta, Y, Pi, u, i, x_b, p, alpha, k, l, h, coef, R, xa, m,
+                                      out.shape[0] - 1, m_fine, m_coarse, x_fine, out)
+    return (OK if ok else BREAKDOWN), eta, Y, Pi
 
 
 @njit(cache=True)
@@ -900,45 +826,16 @@ def locked_tail(eta, Y, x_edge, mode, s_plus, p, alpha, k, l, h, coef, R, xa, m,
     """Edge and outer (free, no spring) zone of :func:`~.locked.shoot_locked` from the contact-side
     state ``(eta, Y)`` at ``x_edge``. Returns ``(status, rho_f, eta_f, Pi, lam1_m, s, th_m, th_p,
     V)``."""
-    store = out.shape[0] > 0
-    r, s, sp = lock_eval(x_edge, h, coef, R, xa, m)
-    lam2 = r / x_edge
-    th_m = lock_angle(x_edge, Y, s, lam2, alpha)
-    lam1_m = s / math.cos(th_m)
-    V = x_edge * x_edge * Y
-    if mode == 0:
-        sp_out = s
-        th_p = th_m
-    else:
-        sp_out = s_plus
-        th_p = theta_from_force(V / x_edge, s_plus, lam2, alpha, th_m)
-    z0, z1, z2, z3 = lam2, eta, sp_out / math.cos(th_p), th_p / x_edge
-    u = x_edge * x_edge
+    lam2, s, lam1_m, th_m, th_p, V, lam1_p, T_p = edge_state(x_edge, Y, mode, s_plus, alpha, h,
+                                                             coef, R, xa, m)
     i = int(x_edge / h * (1.0 + 1e-14)) + 1
     if (i - 1) * h > x_edge * (1.0 + 1e-14):
         i -= 1
-    Pi = 0.0
-    while i <= n:
-        xi = i * h
-        target = xi * xi
-        while u < target:
-            x_next = min(xi, 1.1 * math.sqrt(u))
-            H = target - u if x_next >= xi else x_next * x_next - u
-            z0, z1, z2, z3, dpi = rk4_free(u, H, z0, z1, z2, z3, p, alpha, k, l)
-            Pi += dpi
-            u = u + H
-            if x_next >= xi:
-                u = target
-            if not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3)):
-                return BREAKDOWN, 0.0, 0.0, Pi, lam1_m, s, th_m, th_p, V
-        if store:
-            out[i, 0] = xi * z0
-            out[i, 1] = z1
-            out[i, 2] = z2
-            out[i, 3] = xi * z3
-        i += 1
-    xf = math.sqrt(u)
-    return OK, xf * z0, z1, Pi, lam1_m, s, th_m, th_p, V
+    ok, rho_f, eta_f, Pi = outer_zone(i, x_edge * x_edge, lam2, eta, lam1_p, T_p, 0.0, p, alpha,
+                                      k, l, h, n, out)
+    if not ok:
+        return BREAKDOWN, 0.0, 0.0, Pi, lam1_m, s, th_m, th_p, V
+    return OK, rho_f, eta_f, Pi, lam1_m, s, th_m, th_p, V
 
 
 # kinds of locked-zone state: unknown scalars S and the end rows
