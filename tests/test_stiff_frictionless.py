@@ -209,9 +209,9 @@ def test_a_state_at_its_round_off_floor_is_accepted_on_the_scale_of_its_unknowns
     ~25, as a neo-Hookean path past its pressure maximum at lam0 ~ 25): accepted once fresh
     Newton steps stop halving it (floor_cap = 1e3 tol max|y| = 2.5e-8), not rejected against an
     absolute 1e-9; a floor above the cap is not accepted."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact import banded
     d, m = 4, 2
-    kl, ku = ms._bands(d, m)
+    kl, ku = banded.bands(d, m)
     M = 2 + 6 * 3
     y_star = 25.0 * np.linspace(0.2, 1.0, M)
     rng = np.random.default_rng(1)
@@ -224,10 +224,10 @@ def test_a_state_at_its_round_off_floor_is_accepted_on_the_scale_of_its_unknowns
             ab = np.zeros((kl_ + ku_ + 1, M))
             ab[ku_, :] = 1.0
             return True, ab, 1
-        return ms.newton_banded(F, J, y_star + 1e-3, d, m, 1e-12, 40)
+        return banded.newton_banded(F, J, y_star + 1e-3, d, m, 1e-12, 40)
     st, y, *_ = run(4e-9)
     assert st == 0 and np.max(np.abs(y - y_star)) < 1e-8
-    assert ms.floor_cap(y_star, 1e-12) == pytest.approx(2.5e-8)
+    assert banded.floor_cap(y_star, 1e-12) == pytest.approx(2.5e-8)
     st, *_ = run(1e-7)  # above the cap: not a converged state
     assert st != 0
 
@@ -290,9 +290,9 @@ def _floor_newton(jac_scale):
     """newton_banded on F(y) = (y - y*) + sign(y - y*) c, whose max-norm is never below c
     (a noise floor of c = 2e-10, under floor_cap = 1e-9), from y* + c/100: no fraction of a
     Newton step lowers the residual. The Jacobian is jac_scale times the true one."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact import banded
     d, m = 4, 2
-    kl, ku = ms._bands(d, m)
+    kl, ku = banded.bands(d, m)
     M = 2 + 6 * 3
     y_star = np.linspace(0.2, 1.0, M)
     c = 2e-10
@@ -304,13 +304,13 @@ def _floor_newton(jac_scale):
         ab = np.zeros((kl_ + ku_ + 1, M))
         ab[ku_, :] = jac_scale
         return True, ab, 1
-    return ms.newton_banded(F, J, y_star + c / 100.0, d, m, 1e-12, 40), y_star
+    return banded.newton_banded(F, J, y_star + c / 100.0, d, m, 1e-12, 40), y_star
 
 
 def test_a_floor_state_whose_newton_update_is_negligible_is_accepted():
     """At the noise floor a fresh Newton step that no line-search fraction shortens, with an
     update below FLOOR_UPDATE of the unknowns (here 2e-10), is a converged state (the row test
-    of _at_roundoff alone rejected such k = 1e6 states about half the time: 11 % of the solves
+    of at_roundoff alone rejected such k = 1e6 states about half the time: 11 % of the solves
     along (1, 1, 0.3) were then repeated from the start)."""
     (st, y, *_), y_star = _floor_newton(1.0)
     assert st == 0 and np.max(np.abs(y - y_star)) < 1e-9

@@ -65,6 +65,8 @@ from functools import partial
 
 import numpy as np
 
+from . import banded
+from .banded import band_put, newton_banded
 from .integrator import CONTACT_FRICTIONLESS, free_step, store_row
 from .jit import njit
 from .locked import edge_state, lock_eval, lock_march, locked_pole, outer_zone, set_trial
@@ -77,18 +79,7 @@ GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried 
 SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= e^4 per segment)
 STIFF_SINGLE = 100.0  # lam / beta (k >~ 1e4) above which a single shot gets SINGLE_TRY_ITER
 SINGLE_TRY_ITER = 12  # Newton iterations (a converging free state takes 3-9 at k = 1e6)
-DEBUG = False
 SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
-CHORD_RATE = 0.25  # a kept (chord) Jacobian while its step contracts the residual this much
-MS_ROUNDOFF_CAP = 1e3  # round-off acceptance only below this many tol (the floor test with
-# ``steps`` RK4 steps per segment is loose: a larger cap accepts states the chord could still improve)
-FLOOR_HALVINGS = 4  # line-search halvings below floor_cap (30 above it)
-FLOOR_UPDATE = 1e-8  # ... after which a state is accepted if its Newton update is this small
-STUCK_STEP, STUCK_STEPS = 1.0 / 32.0, 3  # a trial whose Newton steps are cut this short this
-# often in a row is given up (the continuation retries a shorter step) instead of running on to
-# MAX_REBUILDS Jacobians
-STALLS = 3  # fresh-Jacobian steps in the noise floor after which a state is accepted
-MAX_REBUILDS = 12  # Jacobians per solve; a converging Newton needs ~6 (a failed trial stops early)
 EDGE_DECAYS = (1.0, 0.3)  # locked zones: joints this many decay lengths before the edge
 SUBSTEP_COARSE = 2.0  # locked zones: sub-step in decay lengths on the plateau (split cells)
 FINE_DECAYS = 8.0  # locked zones: fine sub-steps from this many decay lengths inside the edge
@@ -137,248 +128,6 @@ def joints_for(n_last: int, cells: int) -> np.ndarray:
 def shooting_attr(max_segments: int) -> str:
     """The dataset attribute ``shooting``."""
     return "single" if max_segments <= 1 else f"multiple({max_segments})"
-
-
-# ----------------------------------------------------------------------------------------------
-# banded Newton (shared)
-
-
-@njit(cache=True)
-def _put(ab, ku, r, c, v):
-    ab[ku + r - c, c] = v
-
-
-def _bands(d, m):
-    return d + m - 1 + d, m + d + m - 1
-
-
-def floor_cap(y, tol):
-    """The residual (max-norm) below which a state may be accepted at its round-off floor:
-    ``MS_ROUNDOFF_CAP tol`` times the size of the unknowns ``y`` (at least 1; the current
-    iterate). A joint mismatch carries the rounding of its whole segment, amplified across it,
-    so the floor grows with the state, not with the one component a row matches: neo-Hookean at
-    l = 1 past the pressure maximum (``lam0`` up to 25) the floor is ~4e-9 in every row, above
-    an absolute cap of 1e-9 (caps per row, by the unknown each matches, were tried: the rows of
-    ``T = th/x``, below 1, kept rejecting those states)."""
-    return MS_ROUNDOFF_CAP * tol * max(1.0, float(np.max(np.abs(y))) if y.size else 1.0)
-
-
-def _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps=1):
-    """The round-off acceptance of :mod:`~.newton` (``at_roundoff``) for the banded system: the
-    residual within ``ROUNDOFF_ULPS`` ulps of the unknowns' effect on it, ``|r_i| <= ULPS eps
-    sum_j |J_ij| |y_j|``, or the Newton update within ``ULPS`` ulps of every unknown; either only
-    below ``cap`` (:func:`floor_cap`). The rounding of a segment's ``steps`` RK4 steps adds up: the
-    floor is ``steps`` times that of one evaluation."""
-    from .newton import EPS, ROUNDOFF_ULPS
-    if not res < cap:
-        return False
-    M = y.shape[0]
-    scale = np.zeros(M)
-    ay = np.abs(y)
-    for b in range(kl + ku + 1):
-        off = b - ku  # row i = column j + off
-        j = np.arange(max(0, -off), min(M, M - off))
-        scale[j + off] += np.abs(ab[b, j]) * ay[j]
-    ulps = ROUNDOFF_ULPS * EPS * steps
-    if DEBUG:
-        i = int(np.argmax(np.abs(r) / (ulps * scale + 1e-300)))
-        print("  roundoff: worst row", i, "of", M, r[i], ulps * scale[i])
-    if np.all(np.abs(r) <= ulps * scale):
-        return True
-    return bool(np.all(np.abs(dy) <= ulps * ay))
-
-
-def _negligible(dy, y, res, cap):
-    """At the noise floor: a residual below ``cap`` (:func:`floor_cap`) that a Newton step
-    ``dy`` failed to reduce, while ``dy`` is below ``FLOOR_UPDATE`` of the unknowns' size (the
-    update estimates the error of ``y``; a chord step's, from a kept Jacobian within ~10 % of
-    the current one, as well)."""
-    return bool(res < cap and float(np.max(np.abs(dy))) <= FLOOR_UPDATE * max(
-        1.0, float(np.max(np.abs(y)))))
-
-
-def banded_lu(ab, kl, ku):
-    """LU factors (LAPACK ``gbtrf``, partial pivoting) of the band matrix ``ab`` (the storage of
-    ``scipy.linalg.solve_banded``: ``ab[ku + i - j, j] = A[i, j]``); ``solve_banded`` is
-    ``gbtrf`` then ``gbtrs``, so :func:`banded_lu_solve` gives its results bit for bit."""
-    from scipy.linalg.lapack import dgbtrf  # here: importing scipy.linalg costs a job ~0.15 s
-    n = ab.shape[1]
-    a2 = np.zeros((2 * kl + ku + 1, n))
-    a2[kl:, :] = ab
-    lu, piv, info = dgbtrf(a2, kl, ku, overwrite_ab=True)
-    if info > 0:
-        raise np.linalg.LinAlgError("singular banded matrix")
-    if info < 0:
-        raise ValueError(f"dgbtrf: illegal argument {-info}")
-    return lu, piv
-
-
-def banded_lu_solve(lu, kl, ku, b):
-    """``A x = b`` from :func:`banded_lu` (LAPACK ``gbtrs``)."""
-    from scipy.linalg.lapack import dgbtrs
-    x, info = dgbtrs(lu[0], kl, ku, b, lu[1])
-    if info != 0:
-        raise ValueError(f"dgbtrs: illegal argument {-info}")
-    return x
-
-
-def newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
-    """:func:`_newton_banded` with chord reuse (``jac``); where that ends unconverged (e.g. at a
-    round-off floor reached on another path), once more without reuse, from ``y``. A trial whose
-    compiled residual or Jacobian divides by zero (a degenerate segment of a trial state) counts
-    as a breakdown of that trial, not as an exception."""
-    F0, J0 = F, J
-
-    def F(yy):
-        try:
-            return F0(yy)
-        except ZeroDivisionError:
-            return BREAKDOWN, np.full(yy.shape[0], np.inf)
-
-    def J(yy, r, kl, ku):
-        try:
-            return J0(yy, r, kl, ku)
-        except ZeroDivisionError:
-            return False, np.zeros((kl + ku + 1, yy.shape[0])), 0
-    out = _newton_banded(F, J, y, d, m, tol, max_iter, steps, jac)
-    if out[0] == OK or jac is None or not jac.get("chords"):  # no chord step: the same again
-        return out
-    jac["ab"] = jac["lu"] = None
-    again = _newton_banded(F, J, y, d, m, tol, max_iter, steps, None)
-    return again[:4] + (again[4] + out[4],)
-
-
-def _newton_banded(F, J, y, d, m, tol, max_iter, steps=1, jac=None):
-    """Newton on ``F(y) = 0`` with the banded Jacobian ``J(y, r)`` (band storage of
-    ``scipy.linalg.solve_banded``); backtracking on the max-norm. Converged below ``tol``, or at the
-    round-off floor (:func:`_at_roundoff`) when the line search or the iterations run out, or
-    once ``STALLS`` consecutive steps with a fresh Jacobian fail to halve a residual already
-    below :func:`floor_cap` (``MS_ROUNDOFF_CAP tol`` times the unknowns' size): Newton with an
-    exact Jacobian converges quadratically, so such
-    steps are moving in the noise floor (at ``k = 1e6`` the rounding of the pole height, ``~1e-17``
-    in ``t0 ~ l``, reaches the edge residual amplified by the contact zone: ``~1e-10``), where
-    the line search would otherwise spend the remaining iterations. Given up (``NOT_CONVERGED``)
-    after ``STUCK_STEPS`` consecutive fresh-Jacobian steps that the line search cut below
-    ``STUCK_STEP`` far above the floor: the trial state lies beyond this Newton's reach (a
-    shorter continuation step is cheaper than ``MAX_REBUILDS`` Jacobians), and at most
-    ``FLOOR_HALVINGS`` halvings below that cap; a fresh Jacobian's step that none of them
-    shortens there is the noise floor too, if the update is below ``FLOOR_UPDATE`` of the
-    unknowns' size (k = 1e6 frictionless paths: residuals 4e-12 ... 2e-10 with updates 1e-12
-    ... 4e-9, which the row test of :func:`_at_roundoff` rejected about half the time, and the
-    same state was then solved again from the start).
-
-    Chord reuse: the last Jacobian (``jac["ab"]``, e.g. of the neighbouring state, if of the
-    same size) is kept while its full step contracts the residual by ``CHORD_RATE``; otherwise it
-    is rebuilt and the step taken with the line search. The Jacobian in use is left in
-    ``jac["ab"]``, its LU factors in ``jac["lu"]`` (factored once per Jacobian: a chord step
-    costs a residual and two banded triangular solves). Returns ``(status, y, it, res,
-    evals)``."""
-    kl, ku = _bands(d, m)
-    st, r = F(y)
-    evals = 1
-    if st != OK:
-        return BREAKDOWN, y, 0, math.inf, evals
-    res = float(np.max(np.abs(r)))
-    ab = dy = lu = None
-    if jac is not None:
-        old = jac.get("ab")
-        if old is not None and old.shape == (kl + ku + 1, y.shape[0]):
-            ab, lu = old, jac.get("lu")
-    fresh = False
-    if jac is not None:
-        jac["chords"] = 0  # chord steps taken (kept Jacobian)
-    stalls = 0  # consecutive fresh-Jacobian steps that failed to halve a residual below the cap
-    stuck = 0  # consecutive fresh-Jacobian steps shorter than STUCK_STEP above the cap
-    rebuilds = 0
-
-    def keep():
-        if jac is not None:
-            jac["ab"], jac["lu"] = ab, lu
-
-    for it in range(max_iter):
-        if res < tol:
-            keep()
-            return OK, y, it, res, evals
-        cap = floor_cap(y, tol)
-        if jac is not None and ab is not None and not fresh:  # chord step, kept Jacobian
-            try:
-                if lu is None:
-                    lu = banded_lu(ab, kl, ku)
-                dy = banded_lu_solve(lu, kl, ku, -r)
-            except (np.linalg.LinAlgError, ValueError):
-                dy = None
-            if dy is not None and np.all(np.isfinite(dy)):
-                stt, rt = F(y + dy)
-                evals += 1
-                if stt == OK:
-                    rn = float(np.max(np.abs(rt)))
-                    if rn < CHORD_RATE * res or rn < tol:
-                        y, r, res = y + dy, rt, rn
-                        jac["chords"] += 1
-                        continue
-                if _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps) or _negligible(
-                        dy, y, res, cap):
-                    keep()
-                    return OK, y, it, res, evals
-        fresh = True
-        rebuilds += 1
-        if rebuilds > MAX_REBUILDS:  # Newton with a fresh Jacobian this often: not converging
-            return NOT_CONVERGED, y, it, res, evals
-        ok, ab, ne = J(y, r, kl, ku)
-        lu = None
-        if DEBUG:
-            print("newton_banded", it, res, y[:m])
-        evals += ne
-        if not ok:
-            if DEBUG:
-                print("jacobian failed")
-            return NOT_CONVERGED, y, it, res, evals
-        try:
-            lu = banded_lu(ab, kl, ku)
-            dy = banded_lu_solve(lu, kl, ku, -r)
-        except (np.linalg.LinAlgError, ValueError):
-            return NOT_CONVERGED, y, it, res, evals
-        if not np.all(np.isfinite(dy)):
-            return NOT_CONVERGED, y, it, res, evals
-        s = 1.0
-        # at the noise floor a shorter step does not help: a few halvings, then the floor test
-        for _ in range(FLOOR_HALVINGS if res < cap else 30):
-            yt = y + s * dy
-            stt, rt = F(yt)
-            evals += 1
-            if stt == OK:
-                rn = float(np.max(np.abs(rt)))
-                if rn < res or rn < tol:
-                    slow = rn > 0.5 * res
-                    y, r, res = yt, rt, rn
-                    floor = res < floor_cap(y, tol)
-                    stalls = stalls + 1 if slow and floor else 0
-                    # far from the floor, a fresh Jacobian's step cut to a sliver: stuck
-                    stuck = stuck + 1 if s < STUCK_STEP and not floor else 0
-                    if stuck >= STUCK_STEPS:
-                        return NOT_CONVERGED, y, it + 1, res, evals
-                    if slow and res >= tol and (
-                            stalls >= STALLS or
-                            _at_roundoff(ab, kl, ku, r, y, s * dy, res, floor_cap(y, tol),
-                                         steps)):
-                        keep()
-                        return OK, y, it + 1, res, evals
-                    fresh = slow or s < 1.0  # a contracting full step: reuse the Jacobian next
-                    break
-            s *= 0.5
-        else:
-            # a fresh Jacobian's step that no fraction down to 1/2^FLOOR_HALVINGS shortens
-            # below the cap: the noise floor, if the update itself is negligible
-            ok = _at_roundoff(ab, kl, ku, r, y, dy, res, cap, steps) or _negligible(
-                dy, y, res, cap)
-            if DEBUG:
-                print("line search failed; at round-off:", ok)
-            return (OK if ok else NOT_CONVERGED), y, it + 1, res, evals
-    if res < tol or (ab is not None and _at_roundoff(ab, kl, ku, r, y, dy, res,
-                                                     floor_cap(y, tol), steps)):
-        keep()
-        return OK, y, max_iter, res, evals
-    return NOT_CONVERGED, y, max_iter, res, evals
 
 
 # ----------------------------------------------------------------------------------------------
@@ -594,19 +343,19 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
                 if st != OK:
                     return False, ab, evals
             if seg < nseg - 1:
-                _put(ab, ku, row + 0, c, -(a0 - b0) / hj)
-                _put(ab, ku, row + 1, c, -(a1 - b1) / hj)
-                _put(ab, ku, row + 2, c, -(a2 - b2) / hj)
-                _put(ab, ku, row + 3, c, -(a3 - b3) / hj)
+                band_put(ab, ku, row + 0, c, -(a0 - b0) / hj)
+                band_put(ab, ku, row + 1, c, -(a1 - b1) / hj)
+                band_put(ab, ku, row + 2, c, -(a2 - b2) / hj)
+                band_put(ab, ku, row + 3, c, -(a3 - b3) / hj)
             else:
                 xf = nodes[n - 1]
-                _put(ab, ku, row + 0, c, xf * (a0 - b0) / hj)
-                _put(ab, ku, row + 1, c, (a1 - b1) / hj)
+                band_put(ab, ku, row + 0, c, xf * (a0 - b0) / hj)
+                band_put(ab, ku, row + 1, c, (a1 - b1) / hj)
         if seg < nseg - 1:
-            _put(ab, ku, row + 4, pc, -1.0)
-            _put(ab, ku, row + 5, pc + 1, -1.0)
+            band_put(ab, ku, row + 4, pc, -1.0)
+            band_put(ab, ku, row + 5, pc + 1, -1.0)
             for q in range(6):
-                _put(ab, ku, row + q, 2 + 6 * seg + q, 1.0)
+                band_put(ab, ku, row + q, 2 + 6 * seg + q, 1.0)
     return True, ab, evals
 
 
@@ -999,20 +748,20 @@ def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, jx, nseg, xK, fr, alpha, beta
                 if pert[0] != OK:
                     return False, ab, evals
             if seg < nseg - 1:
-                _put(ab, ku, row, c, -(pert[1] - base[1]) / hj)
-                _put(ab, ku, row + 1, c, -(pert[2] - base[2]) / hj)
+                band_put(ab, ku, row, c, -(pert[1] - base[1]) / hj)
+                band_put(ab, ku, row + 1, c, -(pert[2] - base[2]) / hj)
             elif kind == FIXED:
-                _put(ab, ku, row, c, (pert[5] - base[5]) / hj)
-                _put(ab, ku, row + 1, c, (pert[6] - base[6]) / hj)
+                band_put(ab, ku, row, c, (pert[5] - base[5]) / hj)
+                band_put(ab, ku, row + 1, c, (pert[6] - base[6]) / hj)
             else:
-                _put(ab, ku, row, c, (pert[4] - base[4]) / hj)
-                _put(ab, ku, row + 1, c, (pert[5] - base[5]) / hj)
-                _put(ab, ku, row + 2, c, (pert[6] - base[6]) / hj)
+                band_put(ab, ku, row, c, (pert[4] - base[4]) / hj)
+                band_put(ab, ku, row + 1, c, (pert[5] - base[5]) / hj)
+                band_put(ab, ku, row + 2, c, (pert[6] - base[6]) / hj)
         if seg < nseg - 1:
             for q in range(m):
-                _put(ab, ku, row + 2 + q, pc + q, -1.0)
+                band_put(ab, ku, row + 2 + q, pc + q, -1.0)
             for q in range(w):
-                _put(ab, ku, row + q, m + w * seg + q, 1.0)
+                band_put(ab, ku, row + q, m + w * seg + q, 1.0)
     # restore the trial interval of the unperturbed state
     _locked_map(y, nseg - 1, kind, pf, xf, jx, nseg, xK, fr, alpha, beta, k, l, h, coef, R,
                 xa, mf, txs, tss, npts, n, x0, msub, none)
@@ -1621,7 +1370,7 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         solver, kind, lm, np.asarray(guess, dtype=float), pf, xf, rec.zone_lam, prev,
         s.newton_max_iter, prev_edge)
     if st != OK:
-        if DEBUG:
+        if banded.DEBUG:
             print("multiple shooting failed:", kind, st, res, it)
         return tried if tried is not None else single()
     rec.solves["multiple"] += 1
