@@ -69,60 +69,16 @@ from . import banded
 from .banded import band_put, newton_banded
 from .integrator import CONTACT_FRICTIONLESS, free_step, store_row
 from .jit import njit
+from .layouts import (FINE_DECAYS, SEGMENT_DECAYS, SUBSTEP_COARSE, SUBSTEP_DECAY, cell_grid,
+                      cell_rates, grid_cell, grid_u, free_layout, growth_rate, local_rate,
+                      locked_layout, may_turn_stiff, refine_zones, segment_cells,
+                      single_hopeless, single_iterations, stable_substeps, substeps,
+                      use_multiple, zone_rate)
 from .locked import edge_state, lock_eval, lock_march, locked_pole, outer_zone, set_trial
 from .newton import PENETRATION_SCALES
 from .physics import dw_dlam1, pole_series
 from .types import BREAKDOWN, NOT_CONVERGED, OK
 
-GROWTH_SWITCH = 8.0  # lam * x*: e^8 ~ 3e3 amplification, single shooting still reaches 1e-12
-GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried by multiple
-SEGMENT_DECAYS = 4.0  # segment length in decay lengths 1/lam (amplification <= e^4 per segment)
-STIFF_SINGLE = 100.0  # lam / beta (k >~ 1e4) above which a single shot gets SINGLE_TRY_ITER
-SINGLE_TRY_ITER = 12  # Newton iterations (a converging free state takes 3-9 at k = 1e6)
-SUBSTEP_DECAY = 0.5  # sub-step in decay lengths at the default spacing n = 100
-EDGE_DECAYS = (1.0, 0.3)  # locked zones: joints this many decay lengths before the edge
-SUBSTEP_COARSE = 2.0  # locked zones: sub-step in decay lengths on the plateau (split cells)
-FINE_DECAYS = 8.0  # locked zones: fine sub-steps from this many decay lengths inside the edge
-
-
-def growth_rate(k: float, lam: float, alpha: float) -> float:
-    """``sqrt(k/T)`` per material length at an equibiaxial stretch ``lam``: the vertical equation
-    ``(x W1 eta'/lam1)' = k (eta - l) rho rho'`` has ``T = W1/lam1`` and ``rho rho' ~ x lam^2``."""
-    return math.sqrt(k * lam ** 3 / dw_dlam1(lam, lam, alpha)) if k > 0 else 0.0
-
-
-def segment_cells(lam: float, h: float) -> int:
-    """Cells per segment: at most ``SEGMENT_DECAYS`` decay lengths, at least one cell."""
-    return max(1, int(SEGMENT_DECAYS / (lam * h))) if lam > 0 else 1 << 30
-
-
-def substeps(lam: float, beta: float) -> int:
-    """RK4 sub-steps per cell (module docstring), independent of ``n``."""
-    return max(1, int(math.ceil(lam / (100.0 * beta) / SUBSTEP_DECAY)))
-
-
-def stable_substeps(lam: float, h: float) -> int:
-    """The fewest RK4 sub-steps per cell of ``h`` at the rate ``lam`` for which no step is longer
-    than ``SUBSTEP_COARSE`` decay lengths: RK4 damps the decaying mode ``e^(-lam x)`` only up to
-    2.78 decay lengths per step (its amplification ``|R(-z)| = |1 - z + z^2/2 - z^3/6 + z^4/24|``
-    is 2.4 at ``z = 3.4``). A plateau sub-stepped more coarsely turns that mode into a growing one
-    and the multiple-shooting matrix singular: the coarse-grid ``n = 40``, ``k ~ 1e6`` adhesive
-    marches stalled so (a null vector ``x 2.4`` per segment on the last frozen cell). The count
-    of :func:`substeps` is fixed per cell (independent of ``n``), so this floor binds only on
-    grids coarser than the default (``n < 100``; the plateau count there is ``lam h / 2``)."""
-    return max(1, int(math.ceil(lam * h / SUBSTEP_COARSE))) if lam > 0 else 1
-
-
-def use_multiple(lam: float, x_extent: float, beta: float, single_failed: bool = False) -> bool:
-    """The selection rule of the module docstring."""
-    if single_failed:
-        return lam / beta > GROWTH_FALLBACK
-    return lam * x_extent > GROWTH_SWITCH
-
-
-def joints_for(n_last: int, cells: int) -> np.ndarray:
-    """Node indices ``0 = j_0 < j_1 < ... < j_N-1 < n_last`` of the segment starts."""
-    return np.arange(0, n_last, cells, dtype=np.int64)
 
 
 def shooting_attr(max_segments: int) -> str:
@@ -132,62 +88,6 @@ def shooting_attr(max_segments: int) -> str:
 
 # ----------------------------------------------------------------------------------------------
 # free and frictionless states: segment kernel (integrator.shoot from node ja to node jb)
-
-
-def cell_grid(n, msub, x_sub=math.inf, nodes=None, x_plateau=0.0, lam=0.0):
-    """``gs`` (n + 1,) of the cell grid: cell ``i`` (``[x_{i-1}, x_i]``, ``x_{-1} = 0``) has the
-    sub-step points ``gs[i] .. gs[i+1] - 1`` (``gs[i]`` is the node ``x_{i-1}``), ``msub`` of
-    them on the cells that start below ``x_sub``, one on the others (the free zone of a stiff
-    state, where the single shot's steps are the right ones); ``gs[n]`` is the last node.
-
-    The cells that end at or below ``x_plateau`` (the plateau of a contact zone, more than
-    ``FINE_DECAYS`` decay lengths inside its edge, where nothing varies on the decay length)
-    take :func:`plateau_substeps` at the rate ``lam``, as the plateau of a locked zone does
-    (not the first cell, whose steps in ``u`` are long in ``x`` near the pole)."""
-    per = np.full(n, msub, dtype=np.int64)
-    if x_sub < math.inf:
-        lo = np.concatenate([[0.0], nodes[:n - 1]])
-        per[lo >= x_sub] = 1
-    if x_plateau > 0.0 and lam > 0.0:
-        for i in range(1, n):
-            if nodes[i] > x_plateau:
-                break
-            per[i] = min(per[i], plateau_substeps(msub, lam, nodes[i - 1], nodes[i]))
-    return np.concatenate([[0], np.cumsum(per)]).astype(np.int64)
-
-
-def plateau_substeps(msub, lam, lo, hi):
-    """Sub-steps of a plateau cell ``[lo, hi]`` (``lo > 0``) at the rate ``lam`` (``msub``: the
-    count of the edge layer): a quarter of ``msub`` (steps of ``SUBSTEP_COARSE`` decay lengths
-    at ``n = 100``), and never a step beyond ``SUBSTEP_COARSE`` decay lengths (:func:`stable_substeps`;
-    the steps are equal in ``u = x^2``, so the first, at ``lo``, is ``(hi + lo) / (2 lo)``
-    times the mean in ``x``)."""
-    longest = (hi - lo) * (hi + lo) / (2.0 * lo)
-    return min(msub, max(int(math.ceil(msub * SUBSTEP_DECAY / SUBSTEP_COARSE)),
-                         stable_substeps(lam, longest)))
-
-
-@njit(cache=True)
-def grid_cell(gs, g):
-    """The cell ``i`` with ``gs[i] <= g < gs[i+1]`` (``g < gs[n]``)."""
-    return np.searchsorted(gs, g, side="right") - 1
-
-
-@njit(cache=True)
-def grid_u(nodes, g, gs):
-    """``u = x^2`` of the sub-step point ``g`` of the cell grid ``gs`` (:func:`cell_grid`): point
-    ``m = g - gs[i]`` of the ``gs[i+1] - gs[i]`` equal parts (in ``u``) of cell ``i``; ``g =
-    gs[i]`` is the node ``x_{i-1}`` exactly, ``g = gs[n]`` the last node."""
-    n = gs.shape[0] - 1
-    if g >= gs[n]:
-        return nodes[n - 1] * nodes[n - 1]
-    i = grid_cell(gs, g)
-    m = g - gs[i]
-    lo = nodes[i - 1] * nodes[i - 1] if i > 0 else 0.0
-    if m == 0:
-        return lo
-    hi = nodes[i] * nodes[i]
-    return lo + m * ((hi - lo) / (gs[i + 1] - gs[i]))
 
 
 @njit(cache=True)
@@ -359,57 +259,6 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
     return True, ab, evals
 
 
-def cell_rates(k, alpha, out, x, lam):
-    """Growth rate per material length on each cell ``i`` (``[x_{i-1}, x_i]``) of a neighbouring
-    state's nodal profile ``out``: the larger of :func:`local_rate` at its two ends, at least the
-    pole's ``lam`` (where a stretch is not tensile the pole's)."""
-    lam1 = out[:, 2].copy()
-    lam2 = np.empty_like(lam1)
-    lam2[0] = lam1[0]
-    lam2[1:] = out[1:, 0] / x[1:]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        r = local_rate(k, lam1, lam2, alpha)
-    r = np.where(np.isfinite(r), r, lam)
-    return np.maximum(lam, np.maximum(r[:-1], r[1:]))
-
-
-@njit(cache=True)
-def free_layout(nodes, n, gs, cells, rates, x_split):
-    """Segment starts (sub-step points ``g`` of the cell grid ``gs``, :func:`grid_u`; ``g = 0`` the
-    pole)
-    of a free/frictionless state: a joint every ``cells`` nodes (:func:`segment_cells`), and,
-    on the cells below ``x_split`` (the contact zone, where a neighbour has one) that are longer
-    than ``SEGMENT_DECAYS`` decay lengths at their growth rate ``rates[i]``, joints at sub-step
-    points, each at most ``SEGMENT_DECAYS`` decay lengths past the one before (``k = 1e6`` at
-    ``beta = 1``: ``lam h ~ 40`` per cell; one segment amplifies by at most ``e^SEGMENT_DECAYS``
-    however stiff the substrate; a single sub-step, the pole's first, may be longer). Without
-    such cells: the nodes ``0, cells, 2 cells, ...``."""
-    g = np.empty(gs[n] + 1, dtype=np.int64)
-    g[0] = 0
-    ng = 1
-    acc = 0.0
-    for i in range(n):
-        lo = nodes[i - 1] if i > 0 else 0.0
-        if i > 0 and i % cells == 0:
-            g[ng] = gs[i]
-            ng += 1
-            acc = 0.0
-        if lo < x_split and rates[i] * (nodes[i] - lo) > SEGMENT_DECAYS:
-            xa = lo
-            for m in range(1, gs[i + 1] - gs[i] + 1):
-                xb = math.sqrt(grid_u(nodes, gs[i] + m, gs))
-                step = rates[i] * (xb - xa)
-                if acc + step > SEGMENT_DECAYS and acc > 0.0 and g[ng - 1] != gs[i] + m - 1:
-                    g[ng] = gs[i] + m - 1
-                    ng += 1
-                    acc = 0.0
-                acc += step
-                xa = xb
-        elif lo < x_split:
-            acc += rates[i] * (nodes[i] - lo)
-    return g[:ng].copy()
-
-
 @njit(cache=True)
 def free_dense(y, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0, gs):
     """``(status, u, Z)``: the state ``z = (lam2, eta, lam1, T)`` of a solved state at every
@@ -507,29 +356,6 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
 # equal parts of every cell) below the last node ``xK`` under the edge, then the points
 # ``xK + fr_q (x* - xK)`` of ``[xK, x*]`` (``fr`` empty: none; the segment of the last fixed
 # joint ends at x*). They move with the ``x*`` a segment carries (a side state's unknown).
-
-
-def local_rate(k, lam1, lam2, alpha):
-    r"""Growth rate per material length of the locked zone's vertical equation where the
-    stretches are ``(lam1, lam2)``: with ``V = x W1 sin th ~ x W1 th``, ``eta' ~ lam1 th`` and
-    ``V' = -q r r'`` (``r = x lam2``, ``r' = lam1``), ``eta'' = k lam1^2 lam2 / W1 (eta - l -
-    p/k)``: ``sqrt(k lam1^2 lam2 / W1)`` (:func:`growth_rate` at ``lam1 = lam2``)."""
-    lam1 = np.asarray(lam1, dtype=float)
-    w1 = dw_dlam1.py_func(lam1, np.asarray(lam2, dtype=float), alpha)
-    return np.sqrt(k * lam1 * lam1 * lam2 / w1) if k > 0 else 0.0 * lam1
-
-
-def zone_rate(k, alpha, lm):
-    """The largest :func:`local_rate` over the nodes of the locked map ``lm`` (segment lengths
-    and sub-steps of a multiple-shooting solve are set by it: at the edge of a deep zone the
-    rate can exceed the pole's by half)."""
-    xs = np.asarray(lm.nodes_x[1:], dtype=float)
-    lam0 = float(lm.nodes_s[0])
-    best = float(local_rate(k, lam0, lam0, alpha))
-    if xs.size:
-        r = np.array([lock_eval(float(x), lm.h, lm.coef, lm.R, lm.xa, lm.m)[0] for x in xs])
-        best = max(best, float(np.max(local_rate(k, np.asarray(lm.nodes_s[1:]), r / xs, alpha))))
-    return best
 
 
 @njit(cache=True)
@@ -768,35 +594,6 @@ def locked_ms_jacobian(y, r, kl, ku, kind, pf, xf, jx, nseg, xK, fr, alpha, beta
     return True, ab, evals
 
 
-def locked_layout(kind, x_edge, mf, h, cells, lam):
-    """Joint layout ``(jx, nseg, xK, fr)`` of a locked zone ``[0, x_edge]`` (comment above the
-    segment kernels): segments of ``cells`` cells while a cell is at most ``SEGMENT_DECAYS``
-    decay lengths ``1/lam`` long; beyond, every cell in ``ceil(lam h / SEGMENT_DECAYS)`` equal
-    parts, so no segment amplifies by more than ``e^SEGMENT_DECAYS`` however stiff the
-    substrate (``k = 1e6``: ``lam h ~ 10``), and the last, partial cell ``[xK, x*]`` likewise,
-    with joints at ``EDGE_DECAYS`` decay lengths before the edge: the last segment, which feeds
-    the edge slope to the free zone, amplifies an error of its start only ``e^0.3`` times (the
-    free zone responds nonlinearly to that slope; a guess off the decaying mode of a longer last
-    segment can tilt the edge by radians). NODE/SIDE: ``xK`` is the end of the frozen map
-    (``mf`` intervals); FIXED: the last node below the edge."""
-    j_last = int(math.ceil(x_edge / h * (1.0 - 1e-12)))  # first node at or beyond the edge
-    if not lam * h > SEGMENT_DECAYS:
-        jx = joints_for(j_last, cells) * h
-        return jx, jx.size, 0.0, np.zeros(0)
-    nsplit = int(math.ceil(lam * h / SEGMENT_DECAYS))
-    jK = mf if kind != FIXED else max(0, j_last - 1)
-    jx = (np.arange(jK)[:, None] + np.arange(nsplit)[None, :] / nsplit).ravel() * h
-    xK = jK * h
-    L = (x_edge - xK) if kind == FIXED else h
-    nu = max(1, int(math.ceil(lam * L / SEGMENT_DECAYS)))
-    fr = list(np.arange(nu) / nu)
-    for c in EDGE_DECAYS:
-        f = 1.0 - c / (lam * L)
-        if f > fr[-1] + 0.25 / (lam * L):
-            fr.append(f)
-    return jx, jx.size + len(fr), xK, np.array(fr)
-
-
 def _tail_steps(x_edge, h, n):
     """About the RK4 steps of the outer zone of :func:`locked_tail` from ``x_edge``."""
     j = int(x_edge / h)
@@ -943,7 +740,7 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
     coef, R, xa, mf, txs, tss, npts = lm_arrays
     m = 2 if kind == FIXED else 3
     x_edge = float(S[1]) if kind == SIDE else float(xf)
-    jx, nseg, xK, fr = locked_layout(kind, x_edge, mf, h, cells, lam)
+    jx, nseg, xK, fr = locked_layout(kind == FIXED, x_edge, mf, h, cells, lam)
     nfix = nseg - fr.size
     starts = [float(_seg_start(q, jx, nfix, xK, fr, x_edge)) for q in range(1, nseg)]
     if kind != FIXED:  # the trial interval of the guess, for r(x) near the edge
@@ -1096,9 +893,6 @@ class StiffState:
         return shooting_attr(self.max_segments)
 
 
-SPLIT_MARGIN = (2.0, 0.0)  # cells split and sub-stepped up to x* + max(2 cells, 0 x*) (the edge
-# is predicted to ~1e-5 by the quadratic joint guess; x*/4, the margin before it, sub-stepped up to
-# 40 % of a k = 1e6 state's steps in the free zone past the edge)
 REFINE_ATTEMPTS = 3  # solves of one state until its refined cells are its own contact zone's
 
 
@@ -1114,12 +908,12 @@ def solve_free_dispatch(solver, fix, z):
     # on a stiff substrate a single shot that needs many iterations is not going to make it (a
     # contact zone has appeared): multiple shooting takes over sooner, and a failed multiple
     # shot is not retried at length by a single one
-    single_iter = SINGLE_TRY_ITER if lam / c.beta > STIFF_SINGLE else None
+    single_iter = single_iterations(lam, c.beta)
 
     # in contact where one cell holds more than GROWTH_SWITCH decay lengths (k >~ 1e5): no
     # contact zone a single shot could cross, and each of its trials costs ~1 ms per shot
     hopeless = (c.contact == "frictionless" and float(z[1]) > c.l
-                and lam * float(solver.nodes[0]) > GROWTH_SWITCH)
+                and single_hopeless(lam, float(solver.nodes[0])))
 
     def single(failed_multiple=(BREAKDOWN, z, 0, math.inf, 0)):
         """A single shot (none where ``hopeless``: then the multiple shot's failure); where the
@@ -1131,7 +925,7 @@ def solve_free_dispatch(solver, fix, z):
         if out_[0] == OK:
             zz_ = out_[1]
             rec.solves["single"] += 1
-            if lam / c.beta > GROWTH_SWITCH:
+            if may_turn_stiff(lam, c.beta):
                 prof = np.zeros((s.n + 1, 4))
                 r = shoot(zz_[0], zz_[1], zz_[2], *solver._args(), solver.nodes, s.n, solver.x0,
                           False, prof)
@@ -1175,8 +969,7 @@ def solve_free_dispatch(solver, fix, z):
     zs = np.asarray(z, dtype=float)
 
     def zones(xe, x_flat):  # x_split: sub-stepped below; x_plateau: coarser again below
-        return (xe + max(SPLIT_MARGIN[0] * h, SPLIT_MARGIN[1] * xe),
-                x_flat - FINE_DECAYS / lam if local and x_flat > 0.0 else 0.0)
+        return refine_zones(xe, x_flat, h, lam, local)
     # the zones from the predicted edge of neighbours in contact, so that the first solve is
     # mostly on the state's own grid (from the neighbour's edge, half the k = 1e6 states were
     # solved twice); else from the neighbour's edge or, near the onset, the guess's contact zone
@@ -1346,7 +1139,7 @@ def locked_dispatch(solver, kind, lm, guess, pf, xf, single):
         tried = single()
         if tried[0] == OK:
             rec.solves["single"] += 1
-            if lam / c.beta > GROWTH_SWITCH:  # could turn stiff: keep the nodes
+            if may_turn_stiff(lam, c.beta):  # could turn stiff: keep the nodes
                 st, _S, _i, _r, _e, _n, out, _pi, ee, ed = _locked_solve(
                     solver, kind, lm, tried[1], pf, xf, lam, None, max_iter=0)
                 if st in (OK, NOT_CONVERGED):
