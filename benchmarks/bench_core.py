@@ -121,7 +121,7 @@ def per_state(quick):
                                 repeat=7 if method == "fast" else 5, warmup=1)
                 nodes = solver.nodes if method == "fast" else solver.nodes_ext
                 z = np.array([st.lam0, st.t0, st.p])
-                t_shoot = median_time(lambda: free_residual(z, *solver._args(), nodes, n,
+                t_shoot = median_time(lambda: free_residual(z, *solver.case_args, nodes, n,
                                                             solver.x0), repeat=21)
                 if method == "fast":
                     # integrations of a fresh solve (no neighbouring Jacobian): State.shots

@@ -5,7 +5,7 @@
 
 Per-state time: the states of a frictionless inflation path and of an adhesive inflation march
 (alpha 0.1, beta 1, l 0.5, n 100), re-solved from their converged neighbours, median and max, with
-single shooting forced (``multishoot`` switched off) and with the automatic choice. Success grid:
+single shooting forced (multiple shooting switched off, ``layouts``) and with the automatic choice. Success grid:
 alpha {0, 0.3, 1} x beta {1, 2, 3} x l {0.2, 1} at k = 1e3, 1e4, 1e6, frictionless inflation to
 2 p_onset and adhesive inflation to 1.5 p_onset, before (single shooting only) and after.
 """
@@ -18,45 +18,44 @@ import time
 from contextlib import contextmanager
 
 from membrane_contact import Case, Settings, SolveError, contact_onset, inflate
-from membrane_contact import multishoot as ms
+from membrane_contact import layouts, stiff
 from membrane_contact.adhesive import AdhesiveSolver
-from membrane_contact.solvers import MembraneSolver
 
 
 @contextmanager
 def single_only():
-    saved = ms.GROWTH_SWITCH, ms.GROWTH_FALLBACK
-    ms.GROWTH_SWITCH = ms.GROWTH_FALLBACK = float("inf")
+    saved = layouts.GROWTH_SWITCH, layouts.GROWTH_FALLBACK
+    layouts.GROWTH_SWITCH = layouts.GROWTH_FALLBACK = float("inf")
     try:
         yield
     finally:
-        ms.GROWTH_SWITCH, ms.GROWTH_FALLBACK = saved
+        layouts.GROWTH_SWITCH, layouts.GROWTH_FALLBACK = saved
 
 
 def _timed_states(case, settings):
     """Per-state solve times (s) of the path of ``case`` and the shooting record."""
     times = []
     if case.contact == "frictionless":
-        orig = MembraneSolver._newton
+        orig = stiff.solve_free_dispatch
     else:
         orig_i, orig_c = AdhesiveSolver.inflation_state, AdhesiveSolver.contact_state
     rec = {}
     try:
         if case.contact == "frictionless":
-            def wrapped(self, fix, z):
+            def wrapped(solver, fix, z):
                 t = time.perf_counter()
-                r = orig(self, fix, z)
+                r = orig(solver, fix, z)
                 times.append(time.perf_counter() - t)
-                rec["attr"] = self._stiff.attr
+                rec["attr"] = solver.shooting
                 return r
-            MembraneSolver._newton = wrapped
+            stiff.solve_free_dispatch = wrapped
         else:
             def wrapped(self, lm, guess, x_edge=None, p=None):
                 t = time.perf_counter()
                 r = orig_i(self, lm, guess, x_edge, p)
                 if lm.m > 0 or x_edge is None:
                     times.append(time.perf_counter() - t)
-                rec["attr"] = self._stiff.attr
+                rec["attr"] = self.shooting
                 return r
             AdhesiveSolver.inflation_state = wrapped
         p_on = contact_onset(case, settings)
@@ -67,7 +66,7 @@ def _timed_states(case, settings):
             ok = False
     finally:
         if case.contact == "frictionless":
-            MembraneSolver._newton = orig
+            stiff.solve_free_dispatch = orig
         else:
             AdhesiveSolver.inflation_state = orig_i
     return ok, times, rec.get("attr", "single")

@@ -289,22 +289,24 @@ def test_bad_start_point_rejected():
 
 
 # ------------------------------------------------------------------------------------------------
-# stiff contact zones: multiple shooting (multishoot.py) against collocation (issue 12 items 3, 6)
+# stiff contact zones: multiple shooting (ms_free.py, ms_locked.py) against collocation
+# (issue 12 items 3, 6)
 
 
 def test_one_segment_is_the_single_shot():
     """The segment kernels with one segment and one sub-step per cell take the single shot's
     steps: bitwise the same nodes (frictionless and locked zone)."""
     from membrane_contact import integrator as itg
-    from membrane_contact import multishoot as ms
+    from membrane_contact import layouts, ms_free, ms_locked
     from membrane_contact.locked import shoot
     c = Case(0.1, 1.0, 50.0, 0.5, "frictionless", "ms-one")
     sv = MembraneSolver(c, Settings(n=100))
     st = listed(sv, [4.83])[0]
     a, b = np.zeros((101, 4)), np.zeros((101, 4))
-    r = itg.shoot(st.lam0, st.t0, st.p, *sv._args(), sv.nodes, 100, sv.x0, False, a)
-    q = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, 100, st.lam0, st.t0, st.p, c.alpha, c.k, c.l,
-                        sv._contact, sv.nodes, sv.x0, ms.cell_grid(100, 1), b)
+    r = itg.shoot(st.lam0, st.t0, st.p, *sv.case_args, sv.nodes, 100, sv.x0, False, a)
+    q = ms_free.free_segment(0.0, 0.0, 0.0, 0.0, 0, 100, st.lam0, st.t0, st.p, c.alpha, c.k,
+                             c.l, itg.CONTACT_FRICTIONLESS, sv.nodes, sv.x0,
+                             layouts.cell_grid(100, 1), b)
     assert r[0] == q[0] == 0 and np.array_equal(a, b) and r[4] == q[5]
     ds = inflate(ADH, Settings(n=100), [3.477], log=quiet)
     lm = LockedMap.from_dataset(ds)
@@ -314,7 +316,7 @@ def test_one_segment_is_the_single_shot():
     out = np.zeros((101, 4))
     sh = shoot(lm, t0, p, lm.x_end, 1, z[1], ADH.alpha, ADH.beta, ADH.k, ADH.l, 100, solver.x0,
                out)
-    res = ms.solve_locked(ms.FIXED, z, p, lm.x_end, ms._locked_arrays(lm, ms.FIXED),
+    res = ms_locked.solve_locked(ms_locked.FIXED, z, p, lm.x_end, ms_locked.locked_arrays(lm),
                           (ADH.alpha, ADH.beta, ADH.k, ADH.l), solver.h, 100, solver.x0, 1 << 30,
                           1, np.zeros((101, 2)), 1e-12, 0)
     assert res[5] == 1 and np.array_equal(res[6], out)
@@ -335,7 +337,7 @@ def test_stiff_frictionless_agrees_with_collocation(alpha, beta, l):
     p = 2.0 * contact_onset(c, s)
     sv = MembraneSolver(c, s)
     st = listed(sv, [p])[0]
-    assert sv._stiff.max_segments > 1
+    assert sv.stiff_state.max_segments > 1
     pr = sv.profile(st)
     assert finite(pr.rho, pr.eta, pr.sigma)
     col = collocation.free_state(c, p, pr, tol=1e-9)
@@ -398,7 +400,7 @@ def _stiff_peel(k, n, p=2.0, path=(0.25, 0.24, 0.23, 0.22, 0.21, 0.2, 0.19, 0.18
         assert finite(list(e.values()))
         if x in at:
             res[x] = e, ps.G_difference(p, x, z, e)[0]
-    return res, dict(ps.solver._stiff.solves)
+    return res, dict(ps.solver.stiff_state.solves)
 
 
 def test_stiff_peel_G_by_multiple_shooting():
@@ -439,7 +441,7 @@ def test_stiff_peel_G_approaches_rigid_limit():
 
 
 # ------------------------------------------------------------------------------------------------
-# k = 1e6: one grid cell is ~10 decay lengths (multishoot.locked_layout splits the cells)
+# k = 1e6: one grid cell is ~10 decay lengths (layouts.locked_layout splits the cells)
 
 STIFF6 = [(1.0, 1.0, 1.0), (0.3, 3.0, 0.1), (1.0, 3.0, 1.0)]
 
@@ -494,8 +496,8 @@ def test_k1e6_deep_deflation_agrees_with_collocation():
 
 def test_k1e6_deflation_steps_start_from_the_extrapolated_zone():
     """k = 1e6, (0.3, 2, 0.3): a deflation step's Newton vector (joints and scalars) is the
-    quadratic extrapolation in p of the last states of the same zone (multishoot
-    _fixed_zone_guess). The chord iterations per step stay at about 6 (median of the path; 10
+    quadratic extrapolation in p of the last states of the same zone (ms_locked
+    fixed_zone_guess). The chord iterations per step stay at about 6 (median of the path; 10
     from the joint guess of the nodal profile, which left the clamped-edge rows at ~4e-3)."""
     from membrane_contact import contact_onset
     c = Case(0.3, 2.0, 1e6, 0.3, "adhesive", "k1e6-deflate-guess")
@@ -506,11 +508,11 @@ def test_k1e6_deflation_steps_start_from_the_extrapolated_zone():
 
 
 def test_fixed_zone_guess_extrapolates_the_same_layout_only():
-    """_fixed_zone_guess: through three states of one layout whose vectors are quadratic in p,
+    """fixed_zone_guess: through three states of one layout whose vectors are quadratic in p,
     the guess at the next p is that quadratic (scalars included); beyond two spacings of the
     last, the last state's joints with the caller's scalars in every segment's copy; another
     layout (edge) gives None (the joint guess of the nodal profile)."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact.ms_locked import fixed_zone_guess
     m, nseg = 2, 4
     size = m + (2 + m) * (nseg - 1)
     a, b, q = (np.linspace(1.0, 2.0, size), np.linspace(-1.0, 1.0, size),
@@ -520,14 +522,14 @@ def test_fixed_zone_guess_extrapolates_the_same_layout_only():
         return a + b * p + q * p * p
     lay = (0.2, nseg, 5, 900.0, 20)
     hist = [(lay, p, y_of(p)) for p in (1.0, 0.9, 0.8)]
-    assert np.allclose(ms._fixed_zone_guess(hist, lay, 0.7, np.zeros(m), m, nseg), y_of(0.7),
+    assert np.allclose(fixed_zone_guess(hist, lay, 0.7, np.zeros(m), m, nseg), y_of(0.7),
                        rtol=0.0, atol=1e-13)
     S = np.array([7.0, 8.0])
-    far = ms._fixed_zone_guess(hist, lay, 0.3, S, m, nseg)
+    far = fixed_zone_guess(hist, lay, 0.3, S, m, nseg)
     scal = [0, 1] + [m + (2 + m) * (j - 1) + 2 + i for j in range(1, nseg) for i in range(m)]
     joints = np.setdiff1d(np.arange(size), scal)
     assert np.all(far[scal] == np.tile(S, nseg)) and np.all(far[joints] == y_of(0.8)[joints])
-    assert ms._fixed_zone_guess(hist, (0.19,) + lay[1:], 0.7, S, m, nseg) is None
+    assert fixed_zone_guess(hist, (0.19,) + lay[1:], 0.7, S, m, nseg) is None
 
 
 def test_k1e6_peel_G_refines():

@@ -41,7 +41,7 @@ def sample_cases(n=30, seed=12):
 # Every case of the sample, stiff and rigid ones included, must converge or stop for a physical
 # reason. (Three adhesive marches at k ~ 4e5 ... 1e6 on this n = 40 grid, once known open, stalled
 # because the plateau's RK4 sub-steps were longer than RK4's stability on the decaying mode:
-# multishoot.stable_substeps. The n = 100 robustness map is the full record, benchmarks/README.md.)
+# layouts.stable_substeps. The n = 100 robustness map is the full record, benchmarks/README.md.)
 CASES = [pytest.param(c, id="a{}_b{}_k{:g}_l{}".format(*c)) for c in sample_cases()]
 
 

@@ -37,7 +37,7 @@ def test_k_1e6_state_agrees_with_collocation():
     sv = MembraneSolver(c, s)
     pp = _listed(sv, p)
     st, pr = pp.state, pp.profile
-    assert sv._stiff.max_segments > 1  # multiple shooting was chosen
+    assert sv.stiff_state.max_segments > 1  # multiple shooting was chosen
     # penetration of the order p/k, contact zone of many decay lengths sqrt(T/k) ~ 1e-3
     assert 0.0 < st.t0 - c.l < 2.0 * p / c.k and pr.x_star > 0.1
     col = collocation.free_state(c, p, pr, tol=1e-9)
@@ -104,19 +104,19 @@ def test_split_segments_take_the_steps_of_one_integration():
     """A joint at a sub-step point inside a cell does not change the steps: integrating
     [0, g] in one segment or in two, the second started from the first one's end, gives the
     same state bit for bit (so the discrete solution does not depend on the layout)."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact import layouts, ms_free
     c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "split")
     sv = MembraneSolver(c, Settings())
     lam0, p = 1.0585, 1.2
     t0 = c.l + p / c.k
     none = np.zeros((0, 4))
     # 7 sub-steps on every cell, and on the cells below x = 0.1 only (one on the others)
-    for gs in (ms.cell_grid(100, 7), ms.cell_grid(100, 7, 0.1, sv.nodes)):
-        args = (lam0, t0, p, c.alpha, c.k, c.l, sv._contact, sv.nodes, sv.x0, gs, none)
+    for gs in (layouts.cell_grid(100, 7), layouts.cell_grid(100, 7, 0.1, sv.nodes)):
+        args = (lam0, t0, p, c.alpha, c.k, c.l, CONTACT_FRICTIONLESS, sv.nodes, sv.x0, gs, none)
         for g_mid, g_end in ((3, 11), (9, 40), (14, 15), (60, 100)):
-            one = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_end, *args)
-            a = ms.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_mid, *args)
-            b = ms.free_segment(a[1], a[2], a[3], a[4], g_mid, g_end, *args)
+            one = ms_free.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_end, *args)
+            a = ms_free.free_segment(0.0, 0.0, 0.0, 0.0, 0, g_mid, *args)
+            b = ms_free.free_segment(a[1], a[2], a[3], a[4], g_mid, g_end, *args)
             assert one[0] == a[0] == b[0] == 0
             assert one[1:5] == b[1:5]
 
@@ -124,14 +124,14 @@ def test_split_segments_take_the_steps_of_one_integration():
 def test_cell_grid_puts_sub_steps_on_the_contact_zone_only():
     """cell_grid: msub equal parts (in u = x^2) of each cell starting below x_sub, the node
     itself elsewhere; every node is a grid point (x_{i-1} at gs[i])."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact import layouts
     sv = MembraneSolver(Case(1.0, 1.0, 1e6, 0.3, "frictionless", "grid"), Settings())
     n = 100
-    gs = ms.cell_grid(n, 5, 0.2, sv.nodes)
+    gs = layouts.cell_grid(n, 5, 0.2, sv.nodes)
     per = np.diff(gs)
     lo = np.concatenate([[0.0], sv.nodes[:n - 1]])
     assert np.all(per[lo < 0.2] == 5) and np.all(per[lo >= 0.2] == 1)
-    u = np.array([ms.grid_u(sv.nodes, g, gs) for g in range(gs[-1] + 1)])
+    u = np.array([layouts.grid_u(sv.nodes, g, gs) for g in range(gs[-1] + 1)])
     assert np.all(np.diff(u) > 0)
     assert np.allclose(u[gs[1:]], sv.nodes[:n] ** 2, rtol=0, atol=1e-15)
     i = 3  # a split cell: equal parts in u
@@ -143,19 +143,19 @@ def test_layout_bounds_every_contact_segment():
     """Split cells: no segment on the contact zone spans more than SEGMENT_DECAYS decay
     lengths at its cell's rate (but the pole's first sub-step, x = h / sqrt(msub), where the
     growth is I0(lam x), not exponential); outside it the joints are the nodes."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact import layouts
     c = Case(1.0, 1.0, 1e6, 0.3, "frictionless", "layout")
     sv = MembraneSolver(c, Settings())
     n, msub, h = 100, 40, float(sv.nodes[0])
     rates = np.full(n, 3000.0)  # lam h = 30 per cell
     x_split = 0.2
-    gs = ms.cell_grid(n, msub, x_split, sv.nodes)
-    g = ms.free_layout(sv.nodes, n, gs, 1, rates, x_split)
-    x = np.sqrt([ms.grid_u(sv.nodes, int(q), gs) for q in np.append(g, gs[n])])
+    gs = layouts.cell_grid(n, msub, x_split, sv.nodes)
+    g = layouts.free_layout(sv.nodes, n, gs, 1, rates, x_split)
+    x = np.sqrt([layouts.grid_u(sv.nodes, int(q), gs) for q in np.append(g, gs[n])])
     inside = x[:-1] < x_split - h
     one_step = np.diff(np.append(g, gs[n])) == 1  # a single sub-step cannot be split
-    assert np.all((np.diff(x) * 3000.0 <= ms.SEGMENT_DECAYS + 1e-9)[inside & ~one_step])
-    assert np.count_nonzero(inside & one_step & (np.diff(x) * 3000.0 > ms.SEGMENT_DECAYS)) <= 1
+    assert np.all((np.diff(x) * 3000.0 <= layouts.SEGMENT_DECAYS + 1e-9)[inside & ~one_step])
+    assert np.count_nonzero(inside & one_step & (np.diff(x) * 3000.0 > layouts.SEGMENT_DECAYS)) <= 1
     assert np.all(np.isin(g[x[:-1] >= x_split + h], gs))  # nodes only beyond the zone
     assert np.all(np.diff(g) > 0)
 
@@ -171,7 +171,7 @@ def test_k_1e6_unstretched_sheet_agrees_with_collocation(alpha, l):
     sv = MembraneSolver(c, s)
     pp = _listed(sv, p)
     st, pr = pp.state, pp.profile
-    assert sv._stiff.max_segments > s.n  # cells were split
+    assert sv.stiff_state.max_segments > s.n  # cells were split
     assert 0.0 < st.t0 - c.l < 2.0 * p / c.k
     col = collocation.free_state(c, p, pr, tol=1e-9)
     assert abs(col["t0"] - st.t0) <= 1e-6 * st.t0
@@ -193,7 +193,7 @@ def test_a_single_shot_after_a_failed_multiple_one_is_the_next_neighbour():
 
 def test_a_rejected_state_is_not_the_next_neighbour():
     """StiffState.undo (the continuation saw a branch jump): the record is the accepted one."""
-    from membrane_contact.multishoot import StiffState
+    from membrane_contact.stiff import StiffState
     rec = StiffState()
     a, b = np.zeros((3, 4)), np.ones((3, 4))
     rec.push(a, 0.1, [1.0, 0.2, 0.3])
@@ -329,31 +329,32 @@ def test_plateau_sub_steps_stay_within_rk4_stability():
     cell's start) spans more than SUBSTEP_COARSE decay lengths 1/lam, where RK4 still damps the
     decaying mode; the cells beyond keep msub. At n = 40 (cells of 13.5 decay lengths) the
     count is set by that bound, not by msub / 4."""
-    from membrane_contact import multishoot as ms
+    from membrane_contact import layouts
     from membrane_contact.integrator import material_nodes
     for n, lam in ((100, 1500.0), (40, 1242.0)):
         nodes = material_nodes(1.0, n)
         h = float(nodes[0])
-        msub = max(ms.substeps(lam, 1.0), ms.stable_substeps(lam, h))
+        msub = max(layouts.substeps(lam, 1.0), layouts.stable_substeps(lam, h))
         x_flat = 0.3
-        gs = ms.cell_grid(n, msub, 0.5, nodes, x_flat, lam)
+        gs = layouts.cell_grid(n, msub, 0.5, nodes, x_flat, lam)
         per = np.diff(gs)
-        x = np.sqrt([ms.grid_u(nodes, g, gs) for g in range(gs[-1] + 1)])
+        x = np.sqrt([layouts.grid_u(nodes, g, gs) for g in range(gs[-1] + 1)])
         flat = np.nonzero(nodes[:n] <= x_flat)[0][1:]  # cells 1 .. (cell 0: the pole's)
         assert per[0] == msub and np.all(per[flat] < msub)
         for i in flat:
-            assert np.max(np.diff(x[gs[i]:gs[i + 1] + 1])) * lam <= ms.SUBSTEP_COARSE + 1e-9
+            assert np.max(np.diff(x[gs[i]:gs[i + 1] + 1])) * lam <= layouts.SUBSTEP_COARSE + 1e-9
         edge = (nodes[:n] > x_flat) & (np.concatenate([[0.0], nodes[:n - 1]]) < 0.5)
         assert np.all(per[edge] == msub)
-    assert ms.stable_substeps(1242.0, 1.0 / 40) == 16  # ceil(31.05 / 2); msub / 4 would be 3
+    assert layouts.stable_substeps(1242.0, 1.0 / 40) == 16  # ceil(31.05 / 2); msub / 4 would be 3
 
 
 def test_the_joint_guess_predicts_the_edge_to_second_order():
-    """_secant_guess through three states (scalars on a line, x* quadratic in the path
+    """secant_guess through three states (scalars on a line, x* quadratic in the path
     parameter, unequal steps): the predicted edge is the quadratic's, where the secant of the
     last two would be off by (x*'' / 2) f (f + 1) dt^2 (along a k = 1e6 path, (1, 1, 0.3), the
     edge moves ~4e-3 per step; predicted to 1.4e-4 by the secant, 1.2e-5 by the quadratic)."""
-    from membrane_contact.multishoot import StiffState, _secant_guess
+    from membrane_contact.ms_free import secant_guess
+    from membrane_contact.stiff import StiffState
     rec = StiffState()
     a, dz = np.array([1.05, 0.3, 1.0]), np.array([1e-3, 1e-7, 2e-2])
 
@@ -365,7 +366,7 @@ def test_the_joint_guess_predicts_the_edge_to_second_order():
         samples = (u, np.column_stack([u, u, u, u]) * (1.0 + t))
         rec.push(np.zeros((3, 4)), x_of(t), a + t * dz, samples)
     t_new = 2.4
-    guess = _secant_guess(rec, rec.last_samples, a + t_new * dz)
+    guess = secant_guess(rec, rec.last_samples, a + t_new * dz)
     assert guess.x_star == pytest.approx(x_of(t_new), rel=1e-12)
     secant = x_of(1.5) + (t_new - 1.5) / 0.8 * (x_of(1.5) - x_of(0.7))
     assert abs(secant - x_of(t_new)) > 1e-2

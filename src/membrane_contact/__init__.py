@@ -18,6 +18,11 @@ Layout (one concept per module; imports run downwards)::
     locked        the locked map and the integration through a locked zone (compiled)
     newton        Newton-Broyden root finders of every state (compiled, ``fast``)
     bisection     the paper's nested bisections (compiled, ``paper``)
+    banded        banded Newton of multiple shooting (chord reuse, round-off acceptance)
+    layouts       stiffness, the single/multiple shooting rule, segment and sub-step layouts
+    ms_free       multiple shooting of free and frictionless states (compiled segments)
+    ms_locked     multiple shooting of locked-zone states (compiled segments)
+    stiff         single or multiple shooting of each state, the per-solver record
     solvers       MembraneSolver: free and frictionless states
     adhesive      AdhesiveSolver: states with a locked zone
     peel          PeelSolver: energies and G at (p, x*), pull-off points

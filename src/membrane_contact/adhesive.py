@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import bisection, multishoot
+from . import bisection, stiff
 from .integrator import material_nodes
 from .locked import LockedMap, LockedShot, shoot
+from .ms_locked import FIXED, NODE, SIDE
 from .newton import newton_contact, newton_inflation
 from .physics import stress_resultants
 from .types import OK, Case, Profile, Settings, SolveError, status_message
@@ -46,12 +47,20 @@ class AdhesiveSolver:
         self.h = 1.0 / (case.beta * settings.n)
         self.x0 = settings.x0_frac * self.h
         self._jac: dict[bool, np.ndarray] = {}  # last Jacobian per kind of inflation solve
-        self._stiff = multishoot.StiffState()  # multiple shooting on stiff locked zones
+        self.stiff_state = stiff.StiffState()  # multiple shooting on stiff locked zones
         self.x = np.concatenate([[0.0], material_nodes(case.beta, settings.n)])  # output grid
 
-    def _args(self):
+    @property
+    def case_args(self) -> tuple:
+        """``(alpha, beta, k, l)``: the case as the compiled kernels take it."""
         c = self.case
         return c.alpha, c.beta, c.k, c.l
+
+    @property
+    def shooting(self) -> str:
+        """The dataset attribute ``shooting``: ``single``, or ``multiple(<max segments>)`` once a
+        state was solved by multiple shooting (:mod:`~membrane_contact.stiff`)."""
+        return self.stiff_state.attr
 
     def fail(self, what, detail, status=None):
         """A numerical failure (no physical reason): what was solved, the kernel status, the
@@ -74,7 +83,7 @@ class AdhesiveSolver:
                     else self._paper_at_p(lm, guess, p))
         txs, tss, npts = lm.stencil(0.0)
         zz = np.array(guess, dtype=float)
-        args = (fix_x, x_edge if fix_x else 0.0, p if p is not None else 0.0, *self._args(),
+        args = (fix_x, x_edge if fix_x else 0.0, p if p is not None else 0.0, *self.case_args,
                 self.h, lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n, self.x0, s.residual_tol,
                 s.newton_max_iter)
 
@@ -88,9 +97,9 @@ class AdhesiveSolver:
                 self._jac[fix_x] = Jn
             return st, zz1, it, res
 
-        # single shooting, or multiple shooting on a stiff locked zone (multishoot.py)
-        st, zz, it, res = multishoot.locked_dispatch(
-            self, multishoot.NODE if fix_x else multishoot.SIDE, lm, guess,
+        # single shooting, or multiple shooting on a stiff locked zone (stiff.py)
+        st, zz, it, res = stiff.locked_dispatch(
+            self, NODE if fix_x else SIDE, lm, guess,
             0.0 if p is None else float(p), float(x_edge) if fix_x else 0.0, single)
         what = f"inflation state x*={x_edge:.6g}" if fix_x else f"inflation state p={p:.6g}"
         if st != OK:
@@ -102,13 +111,13 @@ class AdhesiveSolver:
         1: fixed zone with outer slope ``s_plus``). Returns ``(out, shot)``: ``out`` (n + 1, 4)
         holds ``(rho, eta, lam1, th)`` at the nodes, ``shot`` the :class:`~.locked.LockedShot`."""
         out = np.zeros((self.n + 1, 4))
-        ms = multishoot.locked_profile(self, t0, p, x_edge, mode, s_plus)
+        ms = stiff.locked_profile(self, t0, p, x_edge, mode, s_plus)
         if ms is None and mode == 1:  # a stiff fixed zone no longer kept: solved again
-            ms = multishoot.locked_resolve(self, lm, t0, p, x_edge, s_plus)
+            ms = stiff.locked_resolve(self, lm, t0, p, x_edge, s_plus)
         if ms is not None:  # solved by multiple shooting: its nodes (a single shot would blow up)
             out[:] = ms[0]
             return out, LockedShot(OK, out[-1, 0], out[-1, 1], ms[2], ms[1], *ms[3], p)
-        shot = shoot(lm, t0, p, x_edge, mode, s_plus, *self._args(), self.n, self.x0, out)
+        shot = shoot(lm, t0, p, x_edge, mode, s_plus, *self.case_args, self.n, self.x0, out)
         if shot.status != OK:
             raise SolveError(f"{self.case.describe()}: adhesive profile failed at p={p:.6g} "
                              f"({status_message(shot.status)})")
@@ -139,12 +148,11 @@ class AdhesiveSolver:
         zz = np.array(guess, dtype=float)
 
         def single():
-            return newton_contact(zz, p, x_edge, *self._args(), self.h, lm.coef, lm.R, lm.xa,
+            return newton_contact(zz, p, x_edge, *self.case_args, self.h, lm.coef, lm.R, lm.xa,
                                   lm.m, self.n, self.x0, s.residual_tol, s.newton_max_iter)
 
-        # single shooting, or multiple shooting on a stiff locked zone (multishoot.py)
-        st, zz, it, res = multishoot.locked_dispatch(self, multishoot.FIXED, lm, zz, float(p),
-                                                     x_edge, single)
+        # single shooting, or multiple shooting on a stiff locked zone (stiff.py)
+        st, zz, it, res = stiff.locked_dispatch(self, FIXED, lm, zz, float(p), x_edge, single)
         if st != OK:
             self.fail(f"state p={p:.6g} with x*={x_edge:.6g}",
                       f"residual {res:.3g} after {it} iterations", st)
@@ -158,7 +166,7 @@ class AdhesiveSolver:
         txs, tss, npts = lm.stencil(0.0)
         wa, wb = 1e-3 * max(1.0, abs(a)), 1e-3 * max(1.0, abs(b))
         st, t0, pp, aa, bb, halvings, shots, res = bisection.paper_locked(
-            mode, a, b, wa, wb, p_fixed, x_edge, *self._args(), self.h, lm.coef, lm.R, lm.xa,
+            mode, a, b, wa, wb, p_fixed, x_edge, *self.case_args, self.h, lm.coef, lm.R, lm.xa,
             lm.m, txs, tss, npts, self.n, self.x0, s.bracket_rtol, s.max_halvings)
         if st != OK:
             self.fail(what, f"nested bisection from ({a:.6g}, {b:.6g}), residual {res:.3g}, "

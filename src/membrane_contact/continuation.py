@@ -145,7 +145,7 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
 
     With ``profiles`` every point carries its :class:`~membrane_contact.types.Profile`, built
     when the state is solved: a state solved by multiple shooting keeps its nodal solution only
-    while it is recent (``multishoot.StiffState``), and a single shot through a stiff zone
+    while it is recent (``stiff.StiffState``), and a single shot through a stiff zone
     cannot rebuild it.
     """
     case = solver.case

@@ -43,8 +43,10 @@ end, first order, the plain load stepping). Each state ``x* = x_j`` is one bound
 pressure between two nodes is a side state with unknowns ``(t0, x*, s*)`` on a trial interval
 ``[x_J, x*]`` (:func:`set_trial` writes it into the map's arrays).
 
-(About 420 lines: the map and the shooting through it share their compiled evaluation
-``lock_eval`` and are one concept, the locked zone.)
+(About 480 lines: the map and the shooting through it share their compiled evaluation
+``lock_eval`` and are one concept, the locked zone. The pieces of a shot, :func:`locked_pole`,
+:func:`lock_march`, :func:`edge_state` and :func:`outer_zone`, are also those of the segments
+of :mod:`~membrane_contact.ms_locked`.)
 """
 from __future__ import annotations
 

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from . import multishoot
+from . import stiff
 from .adhesive import AdhesiveSolver, parent_of
 from .continuation import physical_stop
 from .locked import shoot
@@ -103,7 +103,7 @@ class PeelSolver:
 
     def edge(self, p, x_edge, zz):
         c, sv = self.case, self.solver
-        ms = multishoot.locked_profile(sv, zz[0], p, x_edge, 1, zz[1])
+        ms = stiff.locked_profile(sv, zz[0], p, x_edge, 1, zz[1])
         if ms is not None:  # solved by multiple shooting: its nodes and edge (no single shot)
             out, r = sv.integrate(self.lm, zz[0], p, x_edge, 1, zz[1])
         else:

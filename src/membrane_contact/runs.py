@@ -177,7 +177,7 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
     attrs = dict(p_onset=onset[0] if onset else -1.0,
                  listed_pressures=list(map(float, pressures)),
                  p_end=float(max(pressures) if p_end is None else p_end),
-                 shooting=solver._stiff.attr)  # single | multiple(<segments>), multishoot.py
+                 shooting=solver.shooting)  # single | multiple(<segments>), stiff.py
     ds = _steps_dataset(case, settings, "inflation", steps, attrs)
     _done(log, case, "inflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
     return ds
@@ -261,7 +261,7 @@ def _inflate_adhesive(case: Case, settings: Settings, pressures, p_end, log):
         if j % 20 == 0:
             log(f"[{case.name}] adhesive step {j}: x*={x_new:.4f} p={p:.5f}")
     attrs = dict(p_onset=onset.p, listed_pressures=pressures, p_end=p_end,
-                 shooting=solver._stiff.attr)
+                 shooting=solver.shooting)
     ds = _steps_dataset(case, settings, "inflation", steps, attrs, end_lm)
     _done(log, case, "adhesive inflation", f"{len(steps)} steps ({j} edge steps)", tic,
           max(s.residual for s in steps))
@@ -369,7 +369,7 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
                  p_start=p_start, parent_run=str(inflation.attrs["run"]),
                  parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
                  parent_git_commit=str(inflation.attrs["git_commit"]),
-                 peel_dx=float(peel_dx or 0.0), shooting=solver._stiff.attr)
+                 peel_dx=float(peel_dx or 0.0), shooting=solver.shooting)
     ds = _steps_dataset(case, settings, "deflation", steps, attrs, lm)
     _done(log, case, "deflation", f"{len(steps)} steps", tic, max(s.residual for s in steps))
     return ds
@@ -420,7 +420,7 @@ def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
         attrs = dict(p_onset=ps.p_onset, p_inflate=ps.p_inflate, parent_run=str(a["run"]),
                      parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
                      G_fd_dx=f"h/8, h/16, h/32 with Richardson (h = {ps.solver.h:.6g})",
-                     shooting=ps.solver._stiff.attr)
+                     shooting=ps.solver.shooting)
         if done is not None:
             attrs["stopped"] = done
         return _dataset(replace(case, name=name or f"{a['run']}_peel"), settings, "peel", data,

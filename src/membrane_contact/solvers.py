@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import integrator as itg
-from . import multishoot
+from . import stiff
 from .bisection import paper_free
 from .newton import free_residual, newton_free
 from .physics import stress_resultants
@@ -54,17 +54,25 @@ class MembraneSolver:
         self.nodes_ext = itg.material_nodes(self.case.beta, s.n, extend=2.0)
         self.x0 = s.x0_frac / (self.case.beta * s.n)
         self._jac: dict[int, np.ndarray] = {}  # last converged Jacobian per fixed unknown
-        self._stiff = multishoot.StiffState()  # multiple shooting on stiff contact zones
+        self.stiff_state = stiff.StiffState()  # multiple shooting on stiff contact zones
         self._twin = None  # the same membrane without the substrate (solve_onset)
 
     # -- pieces ---------------------------------------------------------------------------------
-    def _args(self):
+    @property
+    def case_args(self) -> tuple:
+        """``(alpha, beta, k, l, contact code)``: the case as the compiled kernels take it."""
         c = self.case
         return c.alpha, c.beta, c.k, c.l, self._contact
 
+    @property
+    def shooting(self) -> str:
+        """The dataset attribute ``shooting``: ``single``, or ``multiple(<max segments>)`` once a
+        state was solved by multiple shooting (:mod:`~membrane_contact.stiff`)."""
+        return self.stiff_state.attr
+
     def residual(self, lam0: float, t0: float, p: float) -> tuple[float, float]:
         """Edge residual ``(rho(1/beta) - 1, eta(1/beta))`` (fast method's conditions)."""
-        st, r0, r1 = free_residual(np.array([lam0, t0, p]), *self._args(), self.nodes,
+        st, r0, r1 = free_residual(np.array([lam0, t0, p]), *self.case_args, self.nodes,
                                    self.settings.n, self.x0)
         return (r0, r1) if st == OK else (math.nan, math.nan)
 
@@ -81,20 +89,20 @@ class MembraneSolver:
     # -- solves ---------------------------------------------------------------------------------
     def _newton(self, fix: int, z: np.ndarray):
         """Single shooting, or multiple shooting where the contact zone is stiff
-        (:func:`membrane_contact.multishoot.solve_free_dispatch`)."""
-        return multishoot.solve_free_dispatch(self, fix, z)
+        (:func:`membrane_contact.stiff.solve_free_dispatch`)."""
+        return stiff.solve_free_dispatch(self, fix, z)
 
     def discard_last(self) -> None:
         """The last solved state was not accepted (the continuation saw a branch jump): it is
         not the neighbour of the next solve."""
-        self._stiff.undo()
+        self.stiff_state.undo()
 
-    def _newton_single(self, fix: int, z: np.ndarray, max_iter: int | None = None):
+    def newton_single(self, fix: int, z: np.ndarray, max_iter: int | None = None):
         """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour);
         at most ``max_iter`` iterations (default ``settings.newton_max_iter``)."""
         s = self.settings
         J = self._jac.get(fix)
-        args = (*self._args(), self.nodes, s.n, self.x0, s.residual_tol,
+        args = (*self.case_args, self.nodes, s.n, self.x0, s.residual_tol,
                 s.newton_max_iter if max_iter is None else max_iter)
         st, z, it, res, Jn, shots = newton_free(fix, z, *args,
                                                 J if J is not None else np.eye(2), J is not None)
@@ -110,7 +118,7 @@ class MembraneSolver:
         s = self.settings
         if s.method == "paper":
             dlam = 0.05 * abs(guess[0] - self.case.beta) + 1e-9
-            st, lam0, p, it = paper_free(t0, guess[0], guess[2], dlam, *self._args(),
+            st, lam0, p, it = paper_free(t0, guess[0], guess[2], dlam, *self.case_args,
                                          self.nodes_ext, s.n, self.x0, s.bracket_rtol,
                                          s.max_halvings)
             if st != OK:
@@ -191,9 +199,9 @@ class MembraneSolver:
             out[:, 0], out[:, 2] = c.beta * x, c.beta
             st, xs, rs = 0, 0.0, 0.0
         else:
-            st, xs, rs = self._stiff.profile(state, out)  # a multiple-shooting solve's nodes
+            st, xs, rs = self.stiff_state.profile(state, out)  # a multiple-shooting solve's nodes
             if st is None:
-                st, rf, ef, xf, xs, rs = itg.shoot(state.lam0, state.t0, state.p, *self._args(),
+                st, rf, ef, xf, xs, rs = itg.shoot(state.lam0, state.t0, state.p, *self.case_args,
                                                    self.nodes, s.n, self.x0, False, out)
         if st != OK:
             raise SolveError(f"{c.describe()}: profile integration failed at p={state.p:.6g} "

@@ -41,17 +41,17 @@ def _adhesive_kernels():
                                           1e-12, 2, np.eye(3), False)
         for fix_x in (True, False)
     ]
-    # multiple shooting of stiff locked zones (multishoot.py): also a retry of a failed single
+    # multiple shooting of stiff locked zones (ms_locked.py): also a retry of a failed single
     # shot at moderate k, so the paper's k = 100 run meets it too
-    from . import multishoot
+    from . import ms_locked
 
     arrays = (lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts)
     prev = np.full((n + 1, 2), 0.5)
     calls += [
-        lambda kind=kind, S=S: multishoot.solve_locked(kind, S, 2.0, 2 * h, arrays, mat, h, n,
-                                                       x0, 1, 1, prev, 1e-12, 1)
-        for kind, S in ((multishoot.NODE, np.array([0.55, 2.0, 1.1])),
-                        (multishoot.FIXED, np.array([0.55, 1.1])))
+        lambda kind=kind, S=S: ms_locked.solve_locked(kind, S, 2.0, 2 * h, arrays, mat, h, n,
+                                                      x0, 1, 1, prev, 1e-12, 1)
+        for kind, S in ((ms_locked.NODE, np.array([0.55, 2.0, 1.1])),
+                        (ms_locked.FIXED, np.array([0.55, 1.1])))
     ]
     for call in calls:
         try:  # compiled on the call; the dummy state itself may divide by zero
