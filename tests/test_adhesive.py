@@ -1,5 +1,6 @@
 """Adhesive contact: locking, equilibrium in the locked zone, edge continuity, independent check,
-convergence order of the history (PHYSICS.md section 4)."""
+convergence order of the history (docs/physics.md, 'Winkler contact: adhesive' and 'The locked
+map')."""
 import math
 
 import numpy as np
@@ -186,13 +187,13 @@ def test_paper_bisection_solves_the_same_locked_zone_equations():
     its outer slope, and the peel energy release rate from it. Same grid, so only the root
     finders differ; they agree to round-off times the conditioning, far below the 1e-8
     discretisation error at this n."""
-    from membrane_contact.peel import PeelSolver
+    from conftest import PeelStates
 
     def run(method):
         s = Settings(method, n=16)
         inf = inflate(CASE, s, [P_END], log=quiet)
         dfl = deflate(inf, s, [1.4], P_END, log=quiet)
-        ps = PeelSolver(inf, s)
+        ps = PeelStates(inf, s)
         zz, e = ps.state(1.4, 0.9 * ps.lm.x_end, (float(dfl["t0"].values[-1]),
                                                   float(ps.lm.slope(ps.lm.x_end)[0])))
         return (inf["t0"].values[-1], inf["x_star"].values[-1], inf["rho_star"].values[-1],

@@ -8,7 +8,8 @@ Independent routes (no code shared with rigid.py beyond the locked map's data):
   uniform-stretch result), the edge conditions as force conditions (``H`` continuous, ``V = 0``);
 - global vertical force balance (pressure on the projected area = flat-zone reaction + edge line
   force + clamp force);
-- G by energy differences (rigid.G_energy, and collocation energies) against the closed form;
+- G by energy differences (fixed_zone.G_by_energy on the rigid model, and collocation energies)
+  against the closed form;
 - the approach k -> inf of the Winkler solver (public API), orders measured.
 """
 from __future__ import annotations
@@ -20,7 +21,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_bvp
 
-from membrane_contact import rigid
+from membrane_contact import fixed_zone, rigid
+from membrane_contact.types import State
 
 ALPHA, BETA, L = 0.1, 1.0, 0.5
 P_FRIC, P_END, P_DEF = 4.0, 3.477, 1.4
@@ -159,13 +161,12 @@ def free_energy(sol, xa, p, m=400):
 
 @pytest.fixture(scope="module")
 def case():
-    return SimpleNamespace(alpha=ALPHA, beta=BETA, k=math.inf, l=L, contact="adhesive",
-                           name="rigid-test", describe=lambda: "rigid-test")
+    return _case(BETA, L, name="rigid-test")
 
 
 @pytest.fixture(scope="module")
 def settings():
-    return SimpleNamespace(n=120, x0_frac=1e-2, residual_tol=1e-12, newton_max_iter=40)
+    return _settings(120)
 
 
 @pytest.fixture(scope="module")
@@ -242,7 +243,7 @@ def test_frictionless_vertical_balance(case, settings):
 def test_frictionless_below_onset_is_free(case, settings):
     on = rigid.onset_state(case, settings)
     fs = rigid.frictionless_state(case, settings, 0.5 * on.p)
-    assert isinstance(fs, rigid.FreeState) and fs.t0 < L
+    assert isinstance(fs, State) and fs.t0 < L and fs.p == 0.5 * on.p
 
 
 # ----------------------------------------------------------------------------------------------
@@ -355,12 +356,19 @@ def test_deflated_state_by_collocation_and_force_balance(case, settings, inflati
     assert abs(0.5 * P_DEF * (1 - st.rho_star**2) - (V_plus - V_clamp)) < 1e-7
 
 
+def _G_energy(inflation, st):
+    """G of the rigid fixed-zone state ``st`` by energy differences (the stage's route)."""
+    model = rigid.RigidLockedZone.from_inflation(inflation)
+    return fixed_zone.G_by_energy(model, model.solve(st.p, st.x_star,
+                                                     (st.lam1_plus, st.th_plus)))
+
+
 def test_G_closed_form_equals_energy_differences(inflation, deflated):
     lm = inflation.locked_map
     for st in (deflated, rigid.fixed_zone_state(lm, P_DEF, (deflated.lam1_plus,
                                                             deflated.th_plus),
                                                 x_edge=0.8 * lm.x_end)):
-        G_fd, raw = rigid.G_energy(lm, st)
+        G_fd, raw = _G_energy(inflation, st)
         assert abs(G_fd - st.G) < 1e-6 * max(1.0, abs(st.G)), (G_fd, st.G, raw)
         # the closed form from the edge state written here
         lam2 = st.rho_star / st.x_star
@@ -399,7 +407,7 @@ def test_G_vanishes_at_the_inflation_edge(inflation):
     lm = inflation.locked_map
     st = rigid.fixed_zone_state(lm, P_END, (float(lm.s[-1]) * 1.01, -0.05))
     assert abs(st.th_plus) < 1e-8 and abs(st.lam1_plus - lm.s[-1]) < 1e-8
-    G_fd, _ = rigid.G_energy(lm, st)
+    G_fd, _ = _G_energy(inflation, st)
     assert abs(G_fd) < 1e-6
 
 
@@ -641,9 +649,11 @@ def test_a_held_zone_shorter_than_the_inflation_edge_would_penetrate(inflation):
     sol = _colloc_fixed(x_in, float(lm(x_in)[0]), P_END, th_guess=0.0)
     l1, th = edge_of(sol, x_in)
     assert th > 1e-3 and abs(th - st.th_plus) < 1e-6 and abs(l1 - st.lam1_plus) < 1e-6
-    path = rigid._FixedPath(lm, end, "x", "rigid-test: peel", 1e-9, lambda q: "the end state")
-    with pytest.raises(rigid.RigidError, match="crosses the substrate plane") as ei:
-        path.to(x_in)
+    model = rigid.RigidLockedZone.from_inflation(inflation)
+    start = model.solve(P_END, lm.x_end, (end.lam1_plus, end.th_plus))
+    with pytest.raises(types.SolveError, match="crosses the substrate plane") as ei:
+        fixed_zone.advance(model, start, x=x_in, floor=1e-9, where="rigid-test: peel",
+                           label=lambda q: "the end state")
     assert ei.value.reason == types.AXIS
     x_c = float(str(ei.value).split("edge, x*=")[1].split(" ")[0])
     assert abs(x_c - lm.x_end) < 1e-6 * lm.x_end
@@ -760,9 +770,19 @@ def test_api_rigid_listed_states_are_the_rigid_states(api):
     st = datasets.at_pressure(api.f, P_FRIC)
     assert abs(float(st.rho_star) - fr.rho_star) < 1e-9 and float(st.t0) == L
     assert abs(float(st.lam0) - fr.lam0) < 1e-9 and abs(float(st.x_star) - fr.x_star) < 1e-9
+    # below the onset the free membrane, against collocation (its own equations and mesh)
+    from dataclasses import replace
+
+    from membrane_contact import collocation
+
     free = datasets.at_pressure(api.f, 1.0)
-    fs = rigid.free_state(api.fric, s, p=1.0)
-    assert abs(float(free.t0) - fs.t0) < 1e-9 and float(free.x_star) == 0.0
+    sel = api.f.isel(step=int(free.step))
+    prof = SimpleNamespace(x=api.f.x.values, **{v: sel[v].values for v in
+                                                ("rho", "eta", "lam1", "lam2")},
+                           th=np.arctan2(np.gradient(sel["eta"].values, api.f.x.values),
+                                         np.gradient(sel["rho"].values, api.f.x.values)))
+    col = collocation.free_state(replace(api.fric, contact="none"), 1.0, prof, tol=1e-10)
+    assert abs(float(free.t0) - col["t0"]) < 1e-7 and float(free.x_star) == 0.0
     for p in (P_END - 1.0, P_END):
         st = datasets.at_pressure(api.a, p)
         ref = [q for q in api.inf.states if q.p == p][0]

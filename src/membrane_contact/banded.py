@@ -1,8 +1,7 @@
 r"""Banded Newton: the root finder of multiple shooting (pure numerics, no physics).
 
 The Newton matrix of a multiple-shooting vector ``y = (S_0, [z_1, S_1], ..., [z_N-1, S_N-1])``
-(``d`` state and ``m`` scalar unknowns per joint; docs/physics.md, 'Stiff contact zones') is
-banded: lower band ``d + m - 1 + d``, upper ``m + d + m - 1`` (:func:`bands`). It is stored as
+(``d`` state and ``m`` scalar unknowns per joint; docs/physics.md, 'Multiple shooting') is banded: lower band ``d + m - 1 + d``, upper ``m + d + m - 1`` (:func:`bands`). It is stored as
 ``scipy.linalg.solve_banded`` stores it (``ab[ku + i - j, j] = A[i, j]``, :func:`band_put`),
 factored once per Jacobian by LAPACK's banded LU with partial pivoting (:func:`banded_lu`) and
 solved by its triangular solves (:func:`banded_lu_solve`).

@@ -17,22 +17,19 @@ with ``p >= p_end`` (landed exactly on ``p_end``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .physics import dw_dlam1
 from .solvers import MembraneSolver
-from .types import (AXIS, BREAKDOWN, COMPRESSIVE, OK, PRESSURE_MAXIMUM, Kind, SolveError,
-                    State, stop)
+from .types import (AXIS, BREAKDOWN, COMPRESSIVE, PRESSURE_MAXIMUM, Kind, SolveError, State,
+                    stop)
 
 LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passes this
 LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
 DS_FLOOR = 1e-7  #: smallest continuation step; below it the run stops with its reason
 FOLD_SLOPE = 1e-3  #: a meridian slope d rho/dx below this: the meridian is folding back
-STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
-PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
-ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 LAM0, T0, P = 0, 1, 2  #: the natural parameters of the corrector (indices of (lam0, t0, p))
 
 
@@ -134,7 +131,9 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
                     ds: float = 0.03, ds_max: float = 0.06, max_points: int = 20000,
                     t0_limit: float = 3.0, progress=None,
                     stop_at_onset: bool = False, profiles: bool = False) -> list[PathPoint]:
-    """Trace the inflation path of ``solver.case`` up to ``p_end`` (default: max of pressures).
+    """Trace the inflation path of ``solver.case`` from the flat state up to ``p_end`` (default:
+    max of pressures): :func:`trace` of the free/frictionless model ``solver``, ending where
+    the pole passes ``t0_limit`` or its stretch ``LAM_LIMIT``.
 
     Returns path points in path order, including one exact state per listed pressure (first
     crossing), the contact onset ``t0 = l`` and the flat start. Raises :class:`SolveError` naming
@@ -148,204 +147,241 @@ def trace_inflation(solver: MembraneSolver, pressures, p_end: float | None = Non
     while it is recent (``stiff.StiffState``), and a single shot through a stiff zone
     cannot rebuild it.
     """
-    case = solver.case
+    return trace(solver, pressures, p_end, ds=ds, ds_max=ds_max, max_points=max_points,
+                 beyond=lambda st: st.t0 > t0_limit or st.lam0 > LAM_LIMIT, progress=progress,
+                 stop_at_onset=stop_at_onset, profiles=profiles)
+
+
+def trace(model, pressures, p_end: float | None = None, *, ds: float = 0.03,
+          ds_max: float = 0.06, max_points: int = 20000, beyond=None, progress=None,
+          stop_at_onset: bool = False, profiles: bool = False) -> list[PathPoint]:
+    """The load path of a path model (module docstring) up to ``p_end`` (default: the largest
+    listed pressure), through the listed ``pressures``; ``beyond(state)``: the path ends before
+    that state (its listed pressures not reached then stop it with ``pressure_maximum``)."""
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
     if p_end <= 0.0:
-        raise SolveError(f"{case.describe()}: nothing to trace (p_end = {p_end})")
-    fixed_t0_only = solver.settings.method == "paper"
-    # a stiff frictionless substrate: predictors of t0 are bounded by the penetration p/k
-    stiff_cap = case.contact == "frictionless" and not fixed_t0_only and case.k >= STIFF_K
-    ds_limit = math.inf  # below the last step that failed (recovering slowly)
-    tscale, pscale = case.l, p_end
+        raise SolveError(f"{model.case.describe()}: nothing to trace (p_end = {p_end})")
+    return _Tracer(model, pressures, p_end, ds, ds_max, profiles).run(
+        max_points, beyond or (lambda st: False), progress, stop_at_onset)
 
-    def point(state: State, kind: Kind, target: float | None = None) -> PathPoint:
-        return PathPoint(state, kind, target, solver.profile(state) if profiles else None)
 
-    remaining = [p for p in pressures if p > 0.0]
-    pts = [point(State(case.beta, 0.0, 0.0, OK, 0, 0.0),
-                 Kind.LISTED if any(p == 0.0 for p in pressures) else Kind.FLAT)]
-    onset_done = False
+class _Tracer:
+    """The state of one :func:`trace`: the points so far, the listed pressures still to land
+    on, the step ``ds`` and its limit after a failure. ``z`` is the model's unknown vector
+    ``(lam0, q, p)``; the step is measured in the scaled plane of ``q`` and ``p``."""
 
-    t0 = min(0.02, 0.1 * case.l)
-    cur = solver.solve_at_t0(t0, cap_guess(case.beta, case.alpha, t0))
-    prev = pts[0].state
+    def __init__(self, model, pressures, p_end, ds, ds_max, profiles):
+        self.model, self.case, self.p_end = model, model.case, p_end
+        self.ds, self.ds_max, self.profiles = ds, ds_max, profiles
+        self.ds_limit = math.inf  # below the last step that failed (recovering slowly)
+        self.tscale, self.pscale = model.path_scale, p_end
+        self.q_name = model.unknowns[1]
+        self.pressures = pressures
+        self.remaining = [p for p in pressures if p > 0.0]
+        self.onset_done = False
+        self.pts = []
 
-    def z(s):
-        return np.array([s.lam0, s.t0, s.p])
+    def z(self, st) -> np.ndarray:
+        return self.model.vector(st)
 
-    def crossings(a: State, b: State):
-        """Exact states between accepted neighbours a -> b, in path order."""
-        found = []
-        for p in list(remaining):
+    def point(self, state, kind: Kind, target: float | None = None) -> PathPoint:
+        return PathPoint(state, kind, target,
+                         self.model.profile(state) if self.profiles else None)
+
+    def dist(self, a, b) -> float:
+        za, zb = self.z(a), self.z(b)
+        return math.hypot((zb[1] - za[1]) / self.tscale, (zb[2] - za[2]) / self.pscale)
+
+    def crossings(self, a, b):
+        """Exact states between accepted neighbours a -> b, in path order: the listed pressures
+        and the model's onset event (``model.onset_height``: ``q`` crossing it)."""
+        found, za, zb = [], self.z(a), self.z(b)
+        for p in list(self.remaining):
             if (a.p - p) * (b.p - p) <= 0.0 and a.p != b.p:
                 f = (p - a.p) / (b.p - a.p)
-                g = tuple(z(a) + f * (z(b) - z(a)))
-                st = solver.solve_at_p(p, g, t0_bracket=(a.t0, b.t0))
-                found.append((f, point(st, Kind.LISTED, p)))
-                remaining.remove(p)
-        nonlocal onset_done
-        if not onset_done and (a.t0 - case.l) * (b.t0 - case.l) <= 0.0 and a.t0 != b.t0:
-            f = (case.l - a.t0) / (b.t0 - a.t0)
-            g = tuple(z(a) + f * (z(b) - z(a)))
-            found.append((f, point(solver.solve_onset(g), Kind.ONSET)))
-            onset_done = True
+                g = tuple(za + f * (zb - za))
+                st = self.model.solve_between(p, g, a, b)
+                found.append((f, self.point(st, Kind.LISTED, p)))
+                self.remaining.remove(p)
+        l = self.model.onset_height
+        if (l is not None and not self.onset_done and (za[1] - l) * (zb[1] - l) <= 0.0
+                and za[1] != zb[1]):
+            f = (l - za[1]) / (zb[1] - za[1])
+            g = tuple(za + f * (zb - za))
+            found.append((f, self.point(self.model.solve_onset(g), Kind.ONSET)))
+            self.onset_done = True
         return [pp for _, pp in sorted(found, key=lambda fp: fp[0])]
 
-    def dist(a: State, b: State):
-        return math.hypot((b.t0 - a.t0) / tscale, (b.p - a.p) / pscale)
+    def order(self, prev, cur, lam0_mode: bool):
+        """The natural parameters in the order tried before a halving: the faster of ``p`` and
+        ``q`` in the scaled plane, the other, then ``lam0`` (both stationary: the pole stretch
+        runs at fixed ``p`` and ``q``); a path that moved on in ``lam0`` keeps it first; as the
+        model allows (``model.natural_parameters``: the paper's method only ``t0``)."""
+        step = self.z(cur) - self.z(prev)
+        first = P if abs(step[2] / self.pscale) > abs(step[1] / self.tscale) else T0
+        order = (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0)
+        return self.model.natural_parameters(order, self.z(prev), self.z(cur))
 
-    pts.extend(crossings(prev, cur))
-    pts.append(point(cur, Kind.PATH))
-    p_max = cur.p
-    lam0_mode = False
-    while len(pts) < max_points:
-        if cur.p >= p_end and not remaining:
-            break
-        d_prev = dist(prev, cur)
-        step = z(cur) - z(prev)
-        dt_hat, dp_hat = step[1] / tscale, step[2] / pscale
-        first = P if (not fixed_t0_only) and abs(dp_hat) > abs(dt_hat) else T0
-        # natural parameters in the order tried before a halving: the faster of p and t0, the
-        # other, then lam0 (both stationary: the pole stretch runs at fixed p and t0); a path
-        # that moved on in lam0 keeps it first
-        order = ((T0,) if fixed_t0_only else
-                 (LAM0, first, P + T0 - first) if lam0_mode else (first, P + T0 - first, LAM0))
-        if stiff_cap and cur.t0 > case.l:
-            # in contact on a stiff substrate the pole height is pinned, t0 - l ~ p/k: a step
-            # in t0 is a step in p magnified k times (its trials fail with residuals ~1e4);
-            # and from the landing just past the onset (the state before it out of contact)
-            # the secant is the free path's, no turn into the pole stretch: p only (the lam0
-            # trials there failed with residuals 1e1-1e3, 0.2 s of k = 1e6, (0, 1, 0.1))
-            order = tuple(q for q in order if q != T0 and (q != LAM0 or prev.t0 > case.l))
-        new = None
+    def correct(self, prev, cur, order, p_max: float):
+        """The next state from ``cur`` (secant from ``prev``): each natural parameter of
+        ``order`` in turn, then the step halved, down to ``DS_FLOOR`` (then the run stops with
+        its reason, :meth:`stopped`). Returns ``(state, guess, fix, onset_step)``."""
+        model, d_prev, zc = self.model, self.dist(prev, cur), self.z(cur)
+        step = zc - self.z(prev)
         trial = 0
-        while new is None:
+        while True:
             fix = order[trial]
-            f = ds / d_prev
+            f = self.ds / d_prev
             if fix == LAM0 and step[0] != 0.0:  # the pole stretch moves by <= ds * lam0
-                f = min(f, ds * cur.lam0 / abs(step[0]))
-            guess = z(cur) + step * f
+                f = min(f, self.ds * zc[0] / abs(step[0]))
+            guess = self.z(cur) + step * f
             onset_step = False
-            if (stiff_cap and trial == 0
-                    and guess[1] > case.l + PENETRATION_BOUND * abs(guess[2]) / case.k):
-                # the secant of the free path runs deep into a stiff substrate: in contact the
-                # spring carries the pressure at the pole plus the membrane's push, k (t0 - l)
-                # = p + O(T curvature), a penetration of order p/k (1-2 p/k measured), not the
-                # free path's slope; predict p/k and land on the pressure
-                if cur.t0 < case.l < guess[1]:
-                    # from out of contact: land just past the onset. The contact zone grows
-                    # like sqrt(p - p_on) there (by many cells in one step of the free path's
-                    # length); the steps after it grow from this one (ds below)
-                    f_on = (case.l - cur.t0) / (guess[1] - cur.t0)
-                    guess = z(cur) + step * f * (f_on + ONSET_OVERSHOOT * (1.0 - f_on))
-                    onset_step = True
-                guess[1] = case.l + abs(guess[2]) / case.k
-                fix = P
+            if trial == 0:
+                # the model may bound the secant (a stiff substrate: the penetration p/k), and
+                # land at fixed p
+                capped = model.bounded_predictor(self.z(cur), step, f, guess)
+                if capped is not None:
+                    guess, onset_step = capped
+                    fix = P
             try:
-                if fix == P:
-                    new = solver.solve_at_p(guess[2], tuple(guess))
-                elif fix == T0:
-                    new = solver.solve_at_t0(guess[1], tuple(guess))
-                else:
-                    new = solver.solve_at_lam0(guess[0], tuple(guess))
-                if _jumped(new, guess, step, f, tscale, pscale, ds):
-                    new = None
-                    solver.discard_last()  # not the next solve's neighbour
-                    raise SolveError(f"{case.describe()}: the corrector left the path at "
-                                     f"p={guess[2]:.6g}, t0={guess[1]:.6g} (branch jump)")
+                new = model.solve_at(fix, guess[fix], tuple(guess))
+                if self.jumped(new, guess, step, f):
+                    model.discard_last()  # not the next solve's neighbour
+                    raise SolveError(f"{self.case.describe()}: the corrector left the path at "
+                                     f"p={guess[2]:.6g}, {self.q_name}={guess[1]:.6g} (branch "
+                                     f"jump)")
+                return new, guess, fix, onset_step
             except SolveError as err:
+                if err.reason is not None:
+                    raise
                 # the next natural parameter first, unless the predicted state itself could not
                 # be integrated (every parameter starts from it), or the step was the landing
                 # just past the onset on a stiff substrate: the other parameters' predictors
-                # are the free path's secant, deep into the substrate (residuals ~1e3, 0.13 s
-                # of trials at k = 1e6); a shorter landing is what works
+                # are the free path's secant, deep into the substrate; a shorter landing is what
+                # works
                 if (trial + 1 < len(order) and not onset_step
                         and getattr(err, "status", None) != BREAKDOWN):
                     trial += 1
                     continue
                 trial = 0
-                ds_limit = 0.7 * ds
-                ds *= 0.5
-                if ds < DS_FLOOR:
-                    raise _stopped(solver, cur, p_max, remaining, p_end, len(pts), err) from err
-        lam0_mode = fix == LAM0
-        if new.t0 > t0_limit or new.lam0 > LAM_LIMIT:
-            break
-        pts.extend(crossings(cur, new))
-        if stop_at_onset and onset_done:
-            return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
-        pts.append(point(new, Kind.PATH))
-        prev, cur = cur, new
-        p_max = max(p_max, cur.p)
-        # step control from the predictor error (method independent)
-        err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
+                self.ds_limit = 0.7 * self.ds
+                self.ds *= 0.5
+                if self.ds < DS_FLOOR:
+                    raise self.stopped(cur, p_max, len(self.pts), err) from err
+
+    def jumped(self, new, guess, step, f) -> bool:
+        """The corrector jumped to another branch: it moved farther from the predictor than the
+        step itself (in the scaled plane), or the pole stretch moved by more than 5 % plus twice
+        the predicted change."""
+        zn = self.z(new)
+        err = math.hypot((zn[1] - guess[1]) / self.tscale, (zn[2] - guess[2]) / self.pscale)
+        return (err > 2.0 * self.ds
+                or abs(zn[0] - guess[0]) > 0.05 * abs(guess[0]) + 2.0 * abs(f * step[0]))
+
+    def adapt(self, prev, cur, guess, onset_step: bool) -> None:
+        """Step control from the predictor error (method independent)."""
+        zc = self.z(cur)
+        err = math.hypot((zc[1] - guess[1]) / self.tscale, (zc[2] - guess[2]) / self.pscale)
+        ds = self.ds
         if onset_step:  # the short step into contact: the next ones grow from it
-            ds = dist(prev, cur)
-        ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
-        if ds_limit < math.inf:  # grow back towards a step that failed only slowly
-            ds_limit *= 1.05
-            ds = min(ds, ds_limit)
-        if progress is not None:
-            progress(len(pts), cur)
-    if remaining:
-        raise stop(PRESSURE_MAXIMUM, case.describe(),
-                   f"p={remaining[0]:.6g} is not reached on the inflation path (maximum "
-                   f"p={p_max:.6g} up to t0={cur.t0:.4g}, lam0={cur.lam0:.4g}); lower it below "
-                   f"the maximum")
-    # trim the overshoot beyond p_end: the path ends exactly at p_end
-    out = []
-    for pp in pts:
-        out.append(pp)
-        if pp.kind == Kind.LISTED and pp.target == p_end:
-            break
-        if pp.state.p > p_end:
-            out.pop()
-            out.append(point(solver.solve_at_p(p_end, tuple(z(out[-1].state)),
-                                               t0_bracket=(out[-1].state.t0, pp.state.t0)),
-                             Kind.PATH))
-            break
-    return out
+            ds = self.dist(prev, cur)
+        ds = min(self.ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+        if self.ds_limit < math.inf:  # grow back towards a step that failed only slowly
+            self.ds_limit *= 1.05
+            ds = min(ds, self.ds_limit)
+        self.ds = ds
+
+    def run(self, max_points, beyond, progress, stop_at_onset) -> list[PathPoint]:
+        model, pts = self.model, self.pts
+        head, prev, cur = model.path_start(self.pressures)
+        pts.extend(self.point(st, kind) for st, kind in head)
+        pts.extend(self.crossings(prev, cur))
+        pts.append(self.point(cur, Kind.PATH))
+        p_max = cur.p
+        lam0_mode = False
+        while len(pts) < max_points:
+            if cur.p >= self.p_end and not self.remaining:
+                break
+            new, guess, fix, onset_step = self.correct(prev, cur,
+                                                       self.order(prev, cur, lam0_mode), p_max)
+            lam0_mode = fix == LAM0
+            if beyond(new):
+                break
+            pts.extend(self.crossings(cur, new))
+            if stop_at_onset and self.onset_done:
+                return pts[:1 + next(i for i, pp in enumerate(pts) if pp.kind == Kind.ONSET)]
+            if self.remaining or new.p < self.p_end:  # the path goes on past ``new``: may it?
+                model.admit(new, max(p_max, new.p), self.remaining or [self.p_end])
+            pts.append(self.point(new, Kind.PATH))
+            prev, cur = cur, new
+            p_max = max(p_max, cur.p)
+            self.adapt(prev, cur, guess, onset_step)
+            if progress is not None:
+                progress(len(pts), cur)
+        if self.remaining:
+            zc = self.z(cur)
+            raise stop(PRESSURE_MAXIMUM, self.case.describe(),
+                       f"p={self.remaining[0]:.6g} is not reached on the inflation path (maximum "
+                       f"p={p_max:.6g} up to {self.q_name}={zc[1]:.4g}, lam0={zc[0]:.4g}); "
+                       f"lower it below the maximum")
+        return self.trim()
+
+    def trim(self) -> list[PathPoint]:
+        """The points up to ``p_end``: the overshoot beyond it replaced by the state at it."""
+        out, p_end = [], self.p_end
+        for pp in self.pts:
+            out.append(pp)
+            if pp.kind == Kind.LISTED and pp.target == p_end:
+                break
+            if pp.state.p > p_end:
+                out.pop()
+                a = out[-1].state
+                out.append(self.point(self.model.solve_between(p_end, tuple(self.z(a)), a,
+                                                               pp.state), Kind.PATH))
+                break
+        return out
+
+    def stopped(self, cur, p_max: float, n_step: int, err):
+        """Why a path stops at ``cur`` (its next state is not solved at the smallest step): the
+        listed pressure beyond the path's maximum, a compressive stress or the meridian at the
+        axis; else the numerical failure ``err`` itself (with the model's remedy,
+        ``model.numerical_limit``)."""
+        model = self.model
+        target = self.remaining[0] if self.remaining else self.p_end
+        where, zc, q = self.case.describe(), self.z(cur), self.q_name
+        if target > p_max and cur.p < (1.0 - 1e-3) * p_max:  # past the maximum, descending
+            return stop(PRESSURE_MAXIMUM, where,
+                        f"p={target:.6g} is not reached on the inflation path (maximum "
+                        f"p={p_max:.6g}; followed beyond it to {q}={zc[1]:.4g}, p={cur.p:.4g}); "
+                        f"lower it below the maximum")
+        try:
+            prof = model.profile(cur)
+        except SolveError as e:
+            return e if e.reason is not None else model.numerical_limit(cur, err)
+        return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, {q}={zc[1]:.6g})",
+                             err) or model.numerical_limit(cur, err)
 
 
-def _jumped(new: State, guess, step, f, tscale, pscale, ds) -> bool:
-    """The corrector jumped to another branch: it moved farther from the predictor than the
-    step itself (in the scaled plane), or the pole stretch moved by more than 5 % plus twice the
-    predicted change."""
-    err = math.hypot((new.t0 - guess[1]) / tscale, (new.p - guess[2]) / pscale)
-    return err > 2.0 * ds or abs(new.lam0 - guess[0]) > 0.05 * abs(guess[0]) + 2.0 * abs(f * step[0])
+def free_path(case, settings, pressures, p_end, profiles: bool = False):
+    """The free membrane of ``case`` (no substrate, whatever ``case.k``) inflated from the flat
+    state up to the contact onset ``t0 = l`` or ``p_end``, whichever comes first, through the
+    listed ``pressures`` on the way: ``(solver, points)`` (:func:`trace_inflation` with
+    ``stop_at_onset``; the onset is the last point if reached). The start of every contact
+    model's inflation."""
+    free = MembraneSolver(replace(case, contact="none"), settings)
+    return free, trace_inflation(free, pressures, p_end, stop_at_onset=True,
+                                 ds=min(0.03, settings.path_step), ds_max=settings.path_step,
+                                 profiles=profiles)
 
 
-def _stopped(solver, cur: State, p_max: float, remaining, p_end: float, n_step: int, err):
-    """Why a path stops at ``cur`` (its next state is not solved at the smallest step): the
-    listed pressure beyond the path's maximum, a compressive stress or the meridian at the axis;
-    else the numerical failure ``err`` itself."""
-    case = solver.case
-    target = remaining[0] if remaining else p_end
-    where = case.describe()
-    if target > p_max and cur.p < (1.0 - 1e-3) * p_max:  # past the maximum, descending
-        return stop(PRESSURE_MAXIMUM, where,
-                    f"p={target:.6g} is not reached on the inflation path (maximum p={p_max:.6g}; "
-                    f"followed beyond it to t0={cur.t0:.4g}, p={cur.p:.4g}); lower it below the "
-                    f"maximum")
-    try:
-        prof = solver.profile(cur)
-    except SolveError:
-        return _numerical(solver, cur, err)
-    return physical_stop(where, prof, f"load step {n_step} (p={cur.p:.6g}, t0={cur.t0:.6g})",
-                         err) or _numerical(solver, cur, err)
-
-
-def _numerical(solver, cur: State, err: SolveError) -> SolveError:
-    """The numerical failure ``err`` of a path, with what the user can do about it on a very stiff
-    frictionless substrate: there the penetration ``t0 - l`` is a few ulps of ``t0`` times the
-    contact zone's amplification (README, "Acceptance"), and the rigid model is the limit."""
-    case = solver.case
-    if case.contact != "frictionless" or not case.k >= STIFF_K or math.isinf(case.k):
-        return err
-    pen = cur.t0 - case.l
-    return SolveError(f"{err} [the path stopped at p={cur.p:.6g} with a penetration t0 - l = "
-                      f"{pen:.3g} on k={case.k:g}: the residual there stays above residual_tol "
-                      f"(the penetration is a few ulps of t0 times the contact zone's "
-                      f"amplification); a finer grid (solver.n) or the rigid substrate "
-                      f"(k: .inf, penetration 0) may go on]")
+def onset_state(case, settings) -> State:
+    """The contact onset of ``case``: the free membrane whose pole reaches the substrate height
+    ``l`` (:func:`free_path` towards a spherical cap's pressure at that height, twice and 8 and
+    32 times it)."""
+    p_cap = cap_guess(case.beta, case.alpha, case.l)[2]  # a spherical cap at height l
+    for factor in (2.0, 8.0, 32.0):
+        _, pts = free_path(case, settings, [], factor * p_cap)
+        if pts[-1].kind == Kind.ONSET:
+            return pts[-1].state
+    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}")

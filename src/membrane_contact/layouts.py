@@ -3,12 +3,13 @@ r"""How stiff a contact zone is, when to shoot it in segments, and how to cut an
 Stiffness
 ---------
 On a Winkler contact zone the vertical equation is, to leading order, ``T eta'' ~ k (eta - l) - p``
-(docs/physics.md, 'Stiff contact zones'): its homogeneous modes grow like ``exp(lam x)`` with
-``lam = sqrt(k/T)`` per material length (:func:`growth_rate` at the pole, :func:`local_rate`
-where the stretches differ; :func:`cell_rates`, :func:`zone_rate` over a neighbouring state).
-Single shooting from the pole through a zone of material extent ``x*`` amplifies a change of the
-unknowns by about ``exp(lam x*)`` (``e^50`` at ``k = 1e4``): beyond ``lam x* ~ 10`` the edge
-residual cannot be driven to ``1e-12``.
+(docs/physics.md, 'Growth rate of the contact-zone modes' and 'Why single shooting fails'): its
+homogeneous modes grow like ``exp(lam x)`` with ``lam = sqrt(k/T)`` per material length
+(:func:`growth_rate` at the pole, :func:`local_rate` where the stretches differ;
+:func:`cell_rates`, :func:`zone_rate` over a neighbouring state). Single shooting from the pole
+through a zone of material extent ``x*`` amplifies a change of the unknowns by about
+``exp(lam x*)`` (``e^50`` at ``k = 1e4``): beyond ``lam x* ~ 10`` the edge residual cannot be
+driven to ``1e-12``.
 
 Selection (:func:`use_multiple`)
 --------------------------------
@@ -32,11 +33,11 @@ cell (:func:`substeps`): ``msub = ceil(lam h_100 / SUBSTEP_DECAY)``, ``h_100 = 1
 default spacing, so a sub-step is at most ``SUBSTEP_DECAY`` decay lengths at ``n = 100`` and the
 sub-steps refine with the grid (the scheme stays fourth order under refinement of ``n``); on grids
 coarser than the default, at least :func:`stable_substeps` (no step beyond RK4's stability on the
-decaying mode). A frictionless state sub-steps only the cells of its contact zone and a margin
-(:func:`cell_grid`, :func:`refine_zones`); off the substrate the equations are not stiff and one
-step per cell, the single shot's, is as accurate as elsewhere in the package (at ``k = 1e6``,
-``beta = 1`` a whole-interval integration takes a quarter of the steps of sub-stepping every
-cell). The plateau of a contact zone, more than ``FINE_DECAYS`` decay lengths inside its edge,
+decaying mode; docs/physics.md, 'RK4 stability and sub-steps'). A frictionless state sub-steps
+only the cells of its contact zone and a margin (:func:`cell_grid`, :func:`refine_zones`); off
+the substrate the equations are not stiff and one step per cell, the single shot's, is as
+accurate as elsewhere in the package (at ``k = 1e6``, ``beta = 1`` a whole-interval integration
+takes a quarter of the steps of sub-stepping every cell). The plateau of a contact zone, more than ``FINE_DECAYS`` decay lengths inside its edge,
 takes coarser sub-steps (:func:`plateau_substeps`).
 
 Imports: :mod:`~.physics`, :mod:`~.locked` (the locked map's evaluation).

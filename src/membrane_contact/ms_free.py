@@ -357,8 +357,8 @@ def plateau_capped(guess, l, p, k):
     (``T = th/x = 0``), where the spring carries the pressure. A guess from a neighbour out of
     contact, extrapolated past the onset, runs through the substrate by far more than the
     penetration (the spring force ``k (eta - l)`` then exceeds the pressure many times); the
-    plateau is what the contact zone of the new state looks like (docs/physics.md, 'Stiff
-    contact zones')."""
+    plateau is what the contact zone of the new state looks like (docs/physics.md,
+    'Growth rate of the contact-zone modes')."""
     deep = l + PLATEAU_BOUND * abs(p) / k
 
     def capped(u):

@@ -306,8 +306,8 @@ def layer_guess(xs, kind, x_edge, k, l, lam, alpha, lm_eval, prev_nodes, h, t0_g
 
     On a Winkler zone with ``lam h`` of many decay lengths the nodal profile of the neighbouring
     state does not resolve the edge layer, and the edge has moved (inflation: by a cell; peeling:
-    inward). The guess solves the linearised vertical equation (docs/physics.md, 'Stiff contact
-    zones'): with
+    inward). The guess solves the linearised vertical equation (docs/physics.md,
+    'Growth rate of the contact-zone modes'): with
     ``V = x W1 sin th``, ``eta' = lam1 sin th`` and ``V' = -q r r'``,
 
         eta'' + eta'/x = lam^2 (eta - P),   lam^2 = k lam1^2 lam2 / W1   (:func:`local_rate`),

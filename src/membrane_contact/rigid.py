@@ -1,283 +1,73 @@
 r"""The rigid substrate as an exact model (``k = inf``): frictionless and adhesive contact.
 
 ``Case(k=math.inf)`` (``k: .inf`` in the configuration) is a rigid flat substrate at height ``l``:
-``eta = l`` on the contact zone ``[0, x*]``, the substrate supplies whatever normal reaction (and,
-for no-slip contact, tangential traction) equilibrium asks, and nothing of it is stored as energy
-(the Winkler term ``(k/2)(eta - l)^2 rho rho'`` vanishes with the penetration ``p/k``). Notation as
-in PHYSICS.md and :mod:`membrane_contact.physics`: ``rho' = lam1 cos th``, ``eta' = lam1 sin th``,
-``lam2 = rho/x``, ``w = w(lam1, lam2)``, ``W1 = dw/dlam1``, ``t1 = W1/lam2`` (meridional stress
-resultant per unit deformed length), and for the free part
+``eta = l`` on the contact zone ``[0, x*]``; the substrate supplies whatever normal reaction (and,
+with no slip, tangential traction) equilibrium asks and stores no energy. The derivations are in
+docs/physics.md, 'Rigid substrate' (the flat zone, 'Rigid frictionless contact' and 'Rigid
+adhesive contact'; the edge, 'Rigid edge conditions'; the unknowns of each state, 'Unknowns of the
+rigid states'), 'G on a rigid substrate' (the closed-form :func:`edge_G`) and 'The Winkler edge
+layer and the limit of G' (:func:`winkler_edge_limit`). In short:
 
-    H = x W1 rho'/lam1 = x W1 cos th,   V = x W1 eta'/lam1 = x W1 sin th
+* frictionless: the zone is stretched uniformly, ``rho = lam0 x``; the free zone leaves the plane
+  tangentially (``th^+ = 0``, ``lam1`` continuous); state unknowns ``(lam0, x*)`` at fixed ``p``;
+* adhesive inflation: ``rho = r(x)`` (the locked map) and the advancing edge is smooth as well, so
+  the history is the scalar ODE ``dr/dx* = s(x*, r)`` (:func:`adhesive_inflation`, RK4 in ``x*``,
+  a cubic Hermite locked map); unknowns ``(s, p)`` at an edge;
+* fixed zone (deflation, peeling, :class:`RigidLockedZone`): the outer slope ``th^+`` is free;
+  unknowns ``(lam1^+, th^+)``; the edge ring carries the line force ``-t1^+ sin th^+``
+  (``edge_line_force``, tensile > 0), and ``G`` has the closed form of :func:`edge_G`;
+* the pole height is ``t0 = l`` in every contact state, and ``sigma = -p`` on the zone.
 
-the radial and vertical membrane forces per radian (``H`` and ``V`` are the momenta
-``dL/drho'``, ``dL/deta' - (p/2) rho^2`` of ``L = w x + (p/2) rho^2 eta'``).
+The free membrane (no contact, up to the onset) is the same at any ``k``: it is the free path of
+:mod:`membrane_contact.continuation`. Here only the contact zones and their free parts are
+integrated: RK4 in ``u = x^2`` on ``(lam2, eta, lam1, T = th/x)`` plus the energy, on ``n``
+uniform cells of ``[x*, 1/beta]`` (smooth in ``x*``, as energy differences need), with a graded
+entry from the edge (steps ``H <= EDGE_GRADE u``: the free zone of a small zone varies on the
+scale ``x*`` itself). Each state is a small Newton (:func:`_newton`: forward-difference
+Jacobian, backtracking, accepted at ``residual_tol`` or at its round-off floor,
+:func:`membrane_contact.newton.at_roundoff`). The frictionless contact path is followed by
+pseudo-arclength in ``(lam0, x*, p)``, which passes maxima of ``p`` and turning points of
+``x*``; a listed pressure is landed on by Newton at fixed ``p`` or by Illinois on the path
+parameter.
 
-Energy
-------
-With the contact zone flat (``eta' = 0`` there, so no pressure term)::
+Why a run stops (docs/physics.md, 'Physical stops and reason codes'): ``pressure_maximum`` (a
+listed pressure above the path's maximum; ``lam0 > continuation.LAM_LIMIT``),
+``compressive_stress``, ``meridian_axis`` (a stretch at the axis; at a held edge the meridian
+folding back, ``rho'(x*+) = lam1^+ cos th^+ -> 0``, or the free part rising above the plane,
+``th^+ > 0`` or ``eta > l`` on the free zone), ``contact_at_edge`` (the zone reaches the clamp).
+A state that fails numerically is retried at half the step down to
+:data:`~membrane_contact.fixed_zone.STEP_FLOOR` of the run's scale; only there does the run stop,
+with the physical reason of its last converged state or the numerical error.
 
-    Pi = int_0^{x*} w(rho', rho/x) x dx + int_{x*}^{1/beta} [w x + (p/2) rho^2 eta'] dx.
-
-Flat zone, frictionless contact
--------------------------------
-No shear traction: ``rho`` is free on the zone and only the radial equation holds, with
-``eta' = 0`` (so ``lam1 = rho'``, ``th = 0``)::
-
-    (x W1(rho', rho/x))' = W2(rho', rho/x)        [ d(rho t1)/d rho = t2 ]
-
-The vertical equation ``(x W1 eta'/lam1)' = -q rho rho'`` with ``eta' = 0`` gives ``q = 0``: the
-contact stress is ``sigma = -p`` (compressive, eq. 26 sign) everywhere on the zone. The regular
-solution at the pole is the one-parameter family ``rho = lam0 x`` (``W1 = W2`` at equal
-stretches makes ``(x W1)' = W1 = W2`` hold identically; the other solution is singular), so *the
-frictionless contact zone is stretched uniformly and equibiaxially*, ``lam1 = lam2 = lam0``, and
-only the free zone needs integrating.
-
-Flat zone, adhesive (no-slip) contact
--------------------------------------
-``rho = r(x)`` (the locked map), ``eta = l``: both are prescribed, no equation is left on the zone
-(the radial equation's imbalance ``(x W1)' - W2`` is the tangential traction the substrate supplies,
-and ``q = 0`` again gives the distributed contact stress ``-p``). ``lam1 = r'``, ``lam2 = r/x``.
-The free zone sees the locked zone only through ``rho(x*) = r(x*)``.
-
-Edge conditions
----------------
-``rho`` is continuous (a membrane), ``eta(x*) = l``. Across the edge ring the substrate can exert
-a line force (per radian) ``(F_H, F_V)``; ring equilibrium gives ``F_H = H^- - H^+`` and
-``F_V = V^- - V^+ = -V^+`` (``V^- = 0`` on the flat side). Reported as ``line_force = -t1^+ sin th^+``
-per unit deformed edge length, positive when the substrate pulls the membrane towards itself
-(tensile, adhesive).
-
-* Frictionless, edge position free: ``F_H = 0`` (no friction) and stationarity of ``Pi`` in ``x*``
-  (Weierstrass-Erdmann: the "Hamiltonian" ``rho' H + eta' P - L`` continuous, the pressure terms
-  cancel) give::
-
-      W1^- = W1^+ cos th^+,     lam1^- W1^- - w^- = lam1^+ W1^+ - w^+.
-
-  With ``a = lam1^-``, ``b = lam1^+``, ``c = cos th^+``: the first gives ``a <= b`` (``W11 > 0``);
-  eliminating ``W1^-``, ``w(b) - w(a) = W1(b) (b - a c)``, while convexity of ``w`` in ``lam1``
-  gives ``w(b) - w(a) <= W1(b) (b - a)``, so ``c >= 1``: ``th^+ = 0``, ``a = b``. Everything is
-  continuous: ``rho, rho', lam1, eta' = 0`` and ``V = 0`` (no line force). The membrane leaves the
-  plane tangentially. (Unilateral reading, same result: ``th^+ > 0`` penetrates the plane, ``th^+ < 0``
-  needs a tensile line force.)
-* Adhesive inflation (the edge advances, locking points as they touch): in the limit of small load
-  steps the advancing edge carries no tangential line load, ``rho'`` is continuous
-  (``lam1^- = lam1^+ cos th^+``, PHYSICS.md sec. 4), and with no work of adhesion the edge position
-  is stationary (``G = 0`` below, unilateral contact). With ``a = b c``: ``w(b) - w(bc) =
-  W1(b) b (1 - c^2) >= W1(b) b (1 - c)``, against convexity ``<= W1(b) b (1 - c)``: ``c = 1``. So
-  ``th^+ = 0``, ``lam1`` continuous, no line force, as in the frictionless case; what differs is that
-  the zone keeps the history ``r(x)``.
-* Deflation and peeling (fixed locked zone): the edge is not free to move, ``rho'`` may jump and the
-  outer slope ``th^+`` is free (an unknown); the line force ``-V^+`` is what the adhesion carries.
-
-Unknowns and conditions of each state (conditions always ``rho(1/beta) = 1``, ``eta(1/beta) = 0``)
-------------------------------------------------------------------------------------------------
-==============================  ==========================  ====================================
-state                           unknowns                    free-zone start at ``x*``
-==============================  ==========================  ====================================
-free (no contact), fixed ``p``  ``(lam0, t0)``              pole series at ``x0``
-free, fixed ``t0`` (onset t0=l) ``(lam0, p)``               pole series at ``x0``
-frictionless at ``p``           ``(lam0, x*)``              ``(lam0 x*, l, lam0, 0)``
-adhesive inflation at ``x*``    ``(s, p)``                  ``(r(x*), l, s, 0)``
-fixed zone at ``(p, x*)``       ``(lam1^+, th^+)``          ``(r(x*), l, lam1^+, th^+)``
-==============================  ==========================  ====================================
-
-(state = ``(rho, eta, lam1, th)``.) The pole height is ``t0 = l`` in every contact state.
-
-Adhesive inflation history
---------------------------
-A point locks with the slope of the state whose edge passes it: ``r'(x*) = s(x*)``, where
-``(s, p) = S(x*, r(x*))`` solves the adhesive-inflation state above. Since the free zone depends on
-the locked zone only through ``r(x*)``, the history is a *scalar* ODE::
-
-    dr/dx* = S_1(x*, r),   r(0) = 0,   S(0, 0) = (lam0_onset, p_onset)
-
-(the onset: the free membrane with ``t0 = l``). It is marched by classical RK4 in ``x*`` (steps
-``1/(beta n)``, each stage one 2x2 Newton solve; a step whose stages fail is halved, the extra
-node kept); the locked map is the cubic Hermite interpolant of the nodes ``(x_j, r_j, s_j)``
-(fourth order, ``C^1``). A listed pressure is reached by root finding on ``x*`` along the Hermite
-interpolant inside the step of its first crossing (:func:`edge_at_pressure`; ``p(x*)`` may pass a
-maximum, the march goes on past it).
-
-Energy release rate at the edge (rigid, no slip)
-------------------------------------------------
-Peel at fixed ``p``: ``Pi(x*)`` with ``rho(x*+) = r(x*)``, ``eta(x*+) = l``. Differentiating at
-equilibrium leaves the edge terms (the moving end point of the free zone contributes
-``-L^+ - H^+ (r' - rho'^+) + P^+ eta'^+`` with ``P^+ = V^+ + (p/2) rho^2``)::
-
-    dPi/dx* = x w^- - [x w^+ + (p/2) rho^2 eta'^+] - x W1^+ cos th (lam1^- - lam1^+ cos th)
-              + (x W1^+ sin th + (p/2) rho^2) lam1^+ sin th
-            = x [ w^- - w^+ + W1^+ (lam1^+ - lam1^- cos th^+) ]
-
-(the pressure terms cancel). Per unit deformed area of the contact zone (eq. 25,
-``G = dPi/dx* / (rho* lam1^-)``, ``rho* = x lam2``)::
-
-    G = (w^- - w^+) / (lam1^- lam2) + t1^+ (lam1^+ / lam1^- - cos th^+)
-
-with ``w^-  = w(lam1^-, lam2)`` (contact side, ``lam1^- = r'(x*)``), ``w^+ = w(lam1^+, lam2)``,
-``t1^+ = W1(lam1^+, lam2)/lam2`` the meridional stress resultant and ``th^+`` the slope angle on the
-free side (``lam2`` is continuous). This is the counterpart, for this model (strain energy per
-reference area, a Mooney-Rivlin sheet, locked positions from the inflation history), of the
-Long-Shull-Hui (2010) rigid no-slip edge formula: the jump of the strain energy density (per
-deformed contact area) plus the work of the meridional tension through the jump of the tangent
-(the "1 - cos" term) and of the stretch. It vanishes at an adhesive-inflation edge (``th = 0``,
-``lam1^+ = lam1^-``) and, by the convexity argument above, only there. It is the ``k -> inf``
-limit of the Winkler edge formula of :mod:`membrane_contact.peel` (``eta'^- -> 0``, the spring
-energy ``-> 0``), but is checked here directly against energy differences of two rigid
-equilibria (:func:`G_energy`).
-
-Admissibility and why a run stops
----------------------------------
-A trial shot is rejected only where the integration breaks down: ``lam1 <= 0``, ``lam2 <= 0``
-or a non-finite state (as :func:`membrane_contact.integrator.bad_state` for Winkler). A free
-meridian past the vertical (``th < -pi/2``, ``rho' < 0`` towards the clamp: a balloon bulging
-beyond a hemisphere, as at ``l = 1``) is a physical state, not a fold: nothing in the free-zone
-equations is singular there (``rho = x lam2 > 0`` still). Every rigid run in the box
-(README, "Robustness") converges or raises :class:`RigidError` with a physical reason code
-(``err.reason``, :data:`membrane_contact.types.REASONS`); one without a code is a numerical
-failure:
-
-* ``pressure_maximum``: a listed pressure above the maximum of the load path. The free path is
-  followed in ``t0`` (displacement control passes its maxima) up to the onset ``t0 = l``; the
-  frictionless contact path by pseudo-arclength in ``(lam0, x*, p)`` past its maxima (``p`` and
-  ``x*`` may both turn back, ``lam0`` grows: at ``alpha = 0``, ``l = 1`` the maximum is near
-  ``lam0 = 2.9``) up to ``lam0 = 25`` (``continuation.LAM_LIMIT``) or the clamp; the adhesive
-  march in ``x*`` up to the clamp (or its last solvable edge step). The message gives the maximum
-  and how far the path was followed.
-* ``compressive_stress``: a principal stress resultant turned negative (``W1 < 0`` or
-  ``W2 < 0``: membrane theory stops, the sheet would wrinkle) at the last converged state where
-  the next one cannot be solved. Compressive converged states are *flagged, not stopped*, as on a
-  Winkler substrate: each state records ``t_min = min(t1, t2)`` (the run datasets' ``t_min``);
-  the locked zone keeps the stresses of the inflation states that locked it.
-* ``meridian_axis``: a principal stretch below ``continuation.LAM_AXIS`` where the next state
-  cannot be solved, or the meridian *folding back at a held contact edge*: on a fixed locked zone
-  (deflation, peeling) the free side leaves the edge at the free angle ``th^+``; when the outer
-  slope ``rho'(x*+) = lam1^+ cos th^+`` reaches 0 the meridian turns back under the contact zone.
-  A deflation or peel run stops there and names the pressure (or extent) of the fold, located by
-  root finding on ``rho'(x*+) = 0`` between the last unfolded and the first folded state. Also
-  here: the free part crossing the substrate plane (``th^+ > 0`` at a held edge, or ``eta > l``
-  anywhere on the free zone of a contact state): it would penetrate the rigid substrate.
-* ``contact_at_edge``: the contact zone reached the clamped edge (within two grid cells,
-  ``x* >= 1/beta - 2/(beta n)``) before the pressure.
-
-Numerics
---------
-The free zone ``[x_a, 1/beta]`` is integrated by classical RK4 in ``u = x^2`` on the state
-``(lam2, eta, lam1, T = th/x)`` (the right-hand side is :func:`physics.rhs_free` with ``k = 0``)
-plus the energy ``Pi``; ``n`` uniform cells in ``x`` whatever ``x_a`` (so the discrete solution is
-smooth in ``x*``, as energy differences need), with a graded entry: steps ``H <= u`` from the pole
-series (the solution is a power series in ``u`` there) and ``H <= EDGE_GRADE u`` (0.1, steps of
-~5 % in ``x``) from a contact edge, where the free zone of a small zone varies on the scale ``x*``
-itself (``lam1^+ -> inf`` as ``x* -> 0`` under a finite line force): with ``H <= u`` the error
-of ``G`` (= 3.12) at ``x* = 0.0046`` (alpha = 0.1, beta = 1, l = 0.3, p = 0.3 p_onset) is 8e-2
-whatever ``n``, with 0.1 it is 2.6e-5 at ``n = 100`` (falling as about ``EDGE_GRADE^4``); zones
-wider than ``20/(beta n)`` are not affected. Newton with
-a forward-difference Jacobian and backtracking solves each system (:func:`_newton`: 2 unknowns,
-3 on the pseudo-arclength path). A state is accepted when the max-norm of its clamp residual
-``(rho(1/beta) - 1, eta(1/beta))`` (both of order one) is below ``residual_tol``, or, when the
-line search can lower it no further, when it sits at its round-off floor
-(:func:`membrane_contact.newton.at_roundoff`, the Winkler code's test: each residual within 16 ulps
-of the unknowns' effect on it, or the Newton update within 16 ulps of every unknown, and below
-``1e3 residual_tol``). Every step of a run that fails is retried at half the distance from the
-last converged state (free path in ``t0``, adhesive march in ``x*``, deflation in ``p``, peel
-extents in ``x*``; the pseudo-arclength step), down to ``STEP_FLOOR`` of the run's scale; only
-there does the run stop, with the physical reason of its last converged state (above) or, if none
-holds, the numerical error. Where nothing fails the steps are the uniform ones and the states are
-those of a plain march. A free state at given ``t0`` whose direct solve from the spherical-cap
-guess fails (a tall cap, ``t0 >= 1``) is reached by continuation in ``t0`` from a small cap.
-
-The Winkler edge layer and the limit of its G
----------------------------------------------
-On a Winkler zone with no slip only ``rho`` is locked; in a layer of width ``sqrt(T/k)`` inside
-the edge the membrane tilts (``rho' = r'`` held, ``lam1 = r'/cos th``) and the springs carry the
-line force of the rigid model as a distributed tension. With ``V = f(th) = x W1(r'/cos th) sin th``
-the layer obeys ``V' = k (eta - l) r r'``, ``eta' = r' tan th``, so the spring energy density at
-the edge is ``(k/2)(eta - l)^2 r r' = r' int_0^{th^-} tan(th) f'(th) dth`` (finite as
-``k -> inf``) and ``V`` continuity fixes ``f(th^-) = V^+``. Inserting this in the Winkler edge
-formula of :mod:`membrane_contact.peel` and integrating by parts (``r' int f sec^2 = int W1 dlam1``)
-the layer terms cancel exactly: ``dPi/dx*`` tends to the rigid ``dPi/dx*``. But eq. 25 divides by
-the deformed length ``lam1^- dx*`` on the contact side, and the layer keeps its tilt ``th^-`` at
-the edge as ``k -> inf``: the Winkler ``G`` tends to ``G_rigid cos th^-``, not to ``G_rigid``
-(:func:`winkler_edge_limit`). Per unit substrate (projected) area the two agree.
-
-Which G is reported (decision, issue 12 item 4)
------------------------------------------------
-Every ``G`` the package reports (``peel_sweep``'s ``G`` and ``G_fd``, the figures, claims and
-studies) is eq. 25 as the paper defines it: the energy released per unit *deformed contact area*,
-``dPi/dx* / (rho* lam1^-)`` with ``lam1^-`` the meridional stretch on the contact side of the edge.
-At ``k = inf`` that is the closed form above (``G_rigid``). For a stiff Winkler substrate the same
-definition tends to ``G_rigid cos th^-``, *not* to ``G_rigid``: at the deflated state below
-(p = 1.4) ``G_winkler -> 0.2411`` while ``G_rigid = 0.2599`` (``th^- = -0.3821``,
-``cos th^- = 0.928``), because the Winkler contact-side length ``lam1^- dx*`` is measured on the
-tilted edge layer (``lam1^- -> r'/cos th^- = 1.3679`` against the rigid ``r' = 1.2692``), while
-``dPi/dx*`` itself converges (0.3298 per ``rho*`` on both sides). The two are the same energy
-release per unit *projected* (substrate) area. We keep the paper's definition and do not
-rescale either model; a comparison across ``k`` must compare ``G`` with ``G_rigid cos th^-``
-(:func:`winkler_edge_limit`) or compare ``dPi/dx*``. README, "The rigid substrate (k = inf)".
-
-Through the public API
-----------------------
-``contact_onset``, ``inflate`` (frictionless, adhesive), ``deflate`` and ``peel_sweep`` dispatch
-here when ``case.k`` is inf (:func:`inflation_run`, :func:`deflation_run`, :func:`peel_run`;
-``contact: none`` has no substrate and uses the free solver at any ``k``). The datasets have the
-schema of every run: profiles on the material grid (flat zone in closed form, free zone integrated
-through the grid nodes), ``sigma = -p`` on the contact zone (the distributed reaction; zero
-outside), ``edge_line_force`` (declared variable: ``-t1^+ sin th^+`` per unit deformed edge
-length, tensile > 0; 0 during inflation and frictionless contact), the locked map of an adhesive
-inflation as its Hermite nodes (``lock_x``, ``rho_lock``, ``lock_s``; rebuilt exactly by
-:meth:`RigidLockedMap.from_dataset`), the inflation path as the free path in ``t0`` up to the
-onset and then the contact path (frictionless: the pseudo-arclength states of
-:func:`frictionless_path`; adhesive: the nodes of the edge march).
-Near the pole (``x*`` of a few grid cells) the free zone of a contact state varies on the scale
-``x*``, finer than its ``n`` uniform cells; the graded entry (``EDGE_GRADE``, "Numerics") keeps
-its error small (same case: at ``x* = 0.09``, ``n = 60``, 6e-7 in ``G``, against 4e-5 with
-steps ``H <= u``).
-
-The approach ``k -> inf`` (measured, tests/test_rigid.py; MR alpha = 0.1, beta = 1, l = 0.5)
-----------------------------------------------------------------------------------------------
-Winkler: the package's shooting solver (public ``inflate``/``peel_sweep``), n = 200, residual
-1e-10 (n = 400 agrees to 2e-8); it does not converge at k >= 2e3 (single shooting). Rigid: this
-module, n = 120-200. Orders between successive k (100 -> 300, 300 -> 1000) of the difference from
-the k = inf value.
-
-==========================================  ========  ========  ========  ========  ==============
-quantity                                    k = 1e2   k = 3e2   k = 1e3   k = inf   orders
-==========================================  ========  ========  ========  ========  ==============
-frictionless p = 4: t0                      0.536913  0.513227  0.504000  0.5       0.93, 0.99
-frictionless p = 4: rho*                    0.551710  0.509175  0.479400  0.439744  0.44, 0.47
-adhesive inflation p = 3.477: t0            0.530782  0.511408  0.503476  0.5       0.90, 0.99
-adhesive inflation p = 3.477: rho*          0.460716  0.426580  0.401106  0.365135  0.40, 0.45
-deflated to p = 1.4: t0                     0.506610  0.504102  0.501394  0.5       0.43, 0.90
-deflated p = 1.4: dPi/dx* / rho* (G lam1-)  0.291294  0.308425  0.318425  0.329841  0.54, 0.52
-deflated p = 1.4: lam1 at x*-               1.346770  1.357075  1.362435  1.367885  0.61, 0.56
-deflated p = 1.4: G (eq. 25)                0.216289  0.227271  0.233721  0.241133  0.53, 0.52
-==========================================  ========  ========  ========  ========  ==============
-
-(``k = inf`` of the last two rows: the layer limit ``r'/cos th^-`` and ``G_rigid cos th^-`` with
-``th^- = -0.3821``; the rigid model itself has ``lam1^- = r' = 1.269218``, ``G = 0.259879``.)
-Pole heights converge as ``1/k`` (the penetration ``p/k``), contact radii and edge quantities as
-``k^(-1/2)`` (the layer width).
+Through the public API: ``inflate`` (frictionless, adhesive) runs the free path and then
+:func:`inflation_run` here; ``deflate`` and ``peel_sweep`` drive :class:`RigidLockedZone`, this
+substrate's locked-zone model, through the stage drivers of :mod:`membrane_contact.fixed_zone`.
+The datasets have the schema of every run (README, "The rigid substrate (k = inf)", with the
+measured approach ``k -> inf`` of the Winkler model).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
 
+from . import continuation
 from .continuation import LAM_LIMIT, physical_stop
 from .continuation import adaptive_step as _adaptive, secant as _secant
+from .fixed_zone import STEP_FLOOR, Edge, FixedState, Step, advance, substeps
 from .jit import njit
 from .newton import at_roundoff
-from .physics import dw_dlam1, pole_series, rhs_free, strain_energy, stress_resultants
-from .types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, Kind, Profile, SolveError, stop
+from .physics import dw_dlam1, rhs_free, strain_energy, stress_resultants
+from .solvers import MembraneSolver
+from .types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, Kind, Profile, SolveError, State, stop
 
 __all__ = [
-    "RigidError", "FreeState", "FrictionlessState", "EdgeState", "FixedZoneState",
-    "InflationState", "RigidLockedMap", "AdhesiveInflation", "free_state", "onset_state",
+    "RigidError", "FrictionlessState", "EdgeState", "FixedZoneState",
+    "InflationState", "RigidLockedMap", "AdhesiveInflation", "onset_state",
     "frictionless_state", "adhesive_inflation", "fixed_zone_state", "adhesive_deflation",
-    "edge_G", "G_energy", "winkler_edge_limit", "free_zone_profile", "is_rigid",
+    "edge_G", "RigidLockedZone", "winkler_edge_limit", "free_zone_profile", "is_rigid",
     "frictionless_path", "edge_at_pressure", "edge_slope", "STEP_FLOOR", "EDGE_GRADE",
 ]
 
@@ -304,10 +94,7 @@ def is_rigid(case) -> bool:
 
 
 def _describe(case) -> str:
-    d = getattr(case, "describe", None)
-    if callable(d):
-        return d()
-    return f"case (alpha={case.alpha}, beta={case.beta}, k={case.k}, l={case.l})"
+    return case.describe()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -422,17 +209,6 @@ def shoot_free(xa, z0, z1, z2, z3, p, alpha, beta, n, out, grade=1.0):
 # small named results
 
 
-class FreeState(NamedTuple):
-    """A free (no contact) equilibrium."""
-    p: float
-    t0: float
-    lam0: float
-    Pi: float
-    iterations: int
-    residual: float
-    status: str = "ok"
-
-
 class FrictionlessState(NamedTuple):
     """Rigid frictionless contact: flat zone ``[0, x*]`` uniformly stretched by ``lam0``."""
     p: float
@@ -492,22 +268,13 @@ class InflationState(NamedTuple):
 # numerical set-up, Newton, adaptive steps
 
 
-STEP_FLOOR = 1e-6  #: smallest retried step, relative to the run's scale (as runs.DP_FLOOR)
 PATH_DS_FLOOR = 1e-7  #: smallest pseudo-arclength step (as continuation.DS_FLOOR)
 TH_CROSS = 1e-8  #: th+ above this at a held edge: the free part rises above the plane
 
 
 def _num(settings):
-    """``(n, x0_frac, residual tolerance, Newton iterations)`` of a Settings object (either the
-    ``residual_tol``/``newton_max_iter`` or the older ``tol``/``max_iter`` names)."""
-    def get(names, default):
-        for nm in names:
-            if getattr(settings, nm, None) is not None:
-                return getattr(settings, nm)
-        return default
-    return (int(get(("n",), 100)), float(get(("x0_frac",), 1e-2)),
-            float(get(("residual_tol", "tol"), 1e-12)),
-            int(get(("newton_max_iter", "max_iter"), 40)))
+    """``(n, x0_frac, residual tolerance, Newton iterations)`` of the :class:`Settings`."""
+    return settings.n, settings.x0_frac, settings.residual_tol, settings.newton_max_iter
 
 
 def _newton(fun, z, tol, max_iter, what, case, lower=None, upper=None, typ=None):
@@ -617,11 +384,6 @@ def _shoot_from(case, n, xa, rho_a, lam1_a, th_a, p, out=_EMPTY):
                       EDGE_GRADE)
 
 
-def _shoot_pole(case, n, x0, lam0, t0, p, out=_EMPTY):
-    rho, eta, lam1, th = pole_series(x0, lam0, t0, p, case.alpha)
-    return shoot_free(x0, rho / x0, eta, lam1, th / x0, p, case.alpha, case.beta, n, out)
-
-
 def _clamp(r):
     """``(status, residual)`` of a free-zone shot: ``(rho(1/beta) - 1, eta(1/beta))``."""
     return r[0], np.array([r[1] - 1.0, r[2]])
@@ -654,114 +416,6 @@ def _illinois(f, a, b, fa, fb, tol, max_iter=80):
 # free states and onset
 
 
-def _cap_guess(case, t0):
-    """Spherical-cap guess ``(lam0, p)`` for a free membrane of pole height ``t0``: a cap of
-    radius ``R = (1 + t0^2)/(2 t0)`` through the clamp, half-angle ``phi = acos(1 - t0/R)``
-    (``> pi/2`` past the hemisphere, ``t0 > 1``), uniform stretch ``lam = beta R phi`` and
-    Laplace's ``p = 2 t/R`` with ``t = W1(lam, lam)/lam``."""
-    R = (1.0 + t0 * t0) / (2.0 * t0)
-    lam = case.beta * R * math.acos(max(-1.0, min(1.0, 1.0 - t0 / R)))
-    return lam, 2.0 * float(dw_dlam1(lam, lam, case.alpha)) / lam / R
-
-
-def _x0(case, settings):
-    n, x0f = _num(settings)[:2]
-    return x0f / (case.beta * n)
-
-
-def _free_solve(case, settings, t0=None, p=None, guess=None):
-    """Newton on a free state at fixed ``t0`` (unknowns ``lam0, p``) or fixed ``p``
-    (``lam0, t0``); returns :class:`FreeState`."""
-    n, _, tol, mi = _num(settings)
-    x0 = _x0(case, settings)
-    if t0 is not None:
-        z, it, res = _newton(lambda z: _clamp(_shoot_pole(case, n, x0, z[0], t0, z[1])), guess,
-                             tol, mi, f"free state t0={t0:.6g}", case, typ=_typ_p(guess, 1))
-        lam0, tt, pp = z[0], t0, z[1]
-    else:
-        z, it, res = _newton(lambda z: _clamp(_shoot_pole(case, n, x0, z[0], z[1], p)), guess,
-                             tol, mi, f"free state p={p:.6g}", case)
-        lam0, tt, pp = z[0], z[1], p
-    r = _shoot_pole(case, n, x0, lam0, tt, pp)
-    return FreeState(float(pp), float(tt), float(lam0), float(r[3]), it, res)
-
-
-def _free_profile(case, settings, fs):
-    return _profile(case, settings, fs.p, fs.t0, lam0=fs.lam0)
-
-
-def _free_march(case, settings, t0_end, p_target=None):
-    """Free states by continuation in ``t0`` from a small cap (``t0 = min(0.05, t0_end/2)``, where
-    the cap guess is good) up to ``t0_end``, steps of at most ``0.05`` halved where a solve fails
-    (:func:`_adaptive`). Returns the states; with ``p_target``, stops at its first crossing and
-    returns the states up to the bracketing one."""
-    t_a = min(0.05, 0.5 * t0_end)
-    states = [_free_solve(case, settings, t0=t_a, guess=_cap_guess(case, t_a))]
-    where = f"{_describe(case)}: free inflation"
-    hist = [(t_a, np.array([states[0].lam0, states[0].p]))]
-
-    def take(t, fs):
-        states.append(fs)
-        hist.append((t, np.array([fs.lam0, fs.p])))
-
-    def why(a, b, err):
-        fs = states[-1]
-        return _stopped(f"{where} from t0={a:.6g} to t0={b:.6g}",
-                        lambda: _free_profile(case, settings, fs),
-                        f"the free state t0={fs.t0:.6g} (p={fs.p:.6g})", err)
-
-    while states[-1].t0 < t0_end and not (
-            p_target is not None and len(states) > 1
-            and (states[-2].p - p_target) * (states[-1].p - p_target) <= 0.0):
-        t_to = min(t0_end, states[-1].t0 + 0.05)
-        fs = _adaptive(lambda t, g: _free_solve(case, settings, t0=t, guess=g),
-                       lambda t: _secant(hist, t), states[-1].t0, t_to, take,
-                       STEP_FLOOR * t0_end, why)
-        take(t_to, fs)
-    return states
-
-
-def free_state(case, settings, p=None, t0=None, guess=None) -> FreeState:
-    """Free equilibrium at fixed ``p`` (unknowns ``lam0, t0``) or fixed ``t0`` (``lam0, p``).
-
-    With no guess: at fixed ``t0`` the spherical-cap guess, and where that solve fails
-    continuation in ``t0`` from a small cap (:func:`_free_march`); at fixed ``p`` the cap whose
-    pressure first reaches ``p``, and where that fails the free path in ``t0`` up to its first
-    crossing of ``p``.
-    """
-    if (p is None) == (t0 is None):
-        raise ValueError("give exactly one of p, t0")
-    if p is not None and p == 0.0:
-        return FreeState(0.0, 0.0, case.beta, 0.0, 0, 0.0)
-    if t0 is not None:
-        if guess is not None:
-            return _free_solve(case, settings, t0=t0, guess=guess)
-        try:
-            return _free_solve(case, settings, t0=t0, guess=_cap_guess(case, t0))
-        except RigidError as err:
-            if err.reason is not None:
-                raise
-        return _free_march(case, settings, t0)[-1]
-    if guess is not None:
-        return _free_solve(case, settings, p=p, guess=guess)
-    ts = np.linspace(1e-3, 2.0, 400)
-    ps = np.array([_cap_guess(case, tt)[1] for tt in ts])
-    above = np.flatnonzero(ps >= p)
-    i = int(above[0]) if above.size else int(np.argmin(np.abs(ps - p)))
-    try:
-        return _free_solve(case, settings, p=p, guess=(_cap_guess(case, ts[i])[0], ts[i]))
-    except RigidError as err:
-        if err.reason is not None:
-            raise
-    states = _free_march(case, settings, 3.0, p_target=p)
-    a, b = states[-2], states[-1]
-    if (a.p - p) * (b.p - p) > 0.0:
-        raise _stop(PRESSURE_MAXIMUM, _describe(case),
-                    f"p={p:.6g} is not reached on the free path (maximum p="
-                    f"{max(s.p for s in states):.6g} up to t0={b.t0:.4g})")
-    return _free_between(case, settings, a, b, p)
-
-
 def _at_pressure_between(a, b, p, s_name, solve_p, solve_s, where):
     """The state at pressure ``p`` between the states ``a`` and ``b`` of a path (``p`` between
     their pressures; the path parameter ``s`` is the field ``s_name``: ``t0`` of a free path,
@@ -792,18 +446,15 @@ def _at_pressure_between(a, b, p, s_name, solve_p, solve_s, where):
     return st._replace(p=float(p))
 
 
-def _free_between(case, settings, a: FreeState, b: FreeState, p) -> FreeState:
-    """The free state at pressure ``p`` between the free states ``a`` and ``b`` of a path
-    (:func:`_at_pressure_between` in ``t0``)."""
-    return _at_pressure_between(
-        a, b, p, "t0", lambda g: _free_solve(case, settings, p=p, guess=g),
-        lambda t, g: _free_solve(case, settings, t0=t, guess=g),
-        f"{_describe(case)}: free state p={p:.6g}")
+def onset_state(case, settings) -> State:
+    """The contact onset: the free membrane whose pole touches the plane (``t0 = l``; the free
+    membrane does not see the substrate, :func:`membrane_contact.continuation.onset_state`)."""
+    return continuation.onset_state(case, settings)
 
 
-def onset_state(case, settings) -> FreeState:
-    """The contact onset: the free membrane whose pole touches the plane (``t0 = l``)."""
-    return free_state(case, settings, t0=case.l)
+def _onset_profile(case, settings, on: State) -> Profile:
+    """The profile of the onset (a free state) on the material grid."""
+    return MembraneSolver(replace(case, contact="none"), settings).profile(on)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -875,7 +526,7 @@ def _fric_profile(case, settings, fs):
                     lambda x: (lam0 * x, np.full_like(x, lam0)), (fs.rho_star, lam0, 0.0))
 
 
-def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_step=0.02):
+def frictionless_path(case, settings, onset: State, pressures, p_end, path_step=0.02):
     """The rigid frictionless contact path from the onset to ``p_end``: ``[(state, kind,
     profile)]`` in path order (``Kind.PATH`` steps, ``Kind.LISTED`` at the first crossing of each
     listed pressure above the onset; the last entry is the state at ``p_end``; ``profile`` on the
@@ -890,115 +541,133 @@ def frictionless_path(case, settings, onset: FreeState, pressures, p_end, path_s
     ``LAM_LIMIT`` or the path, past its maximum, cannot be followed further;
     ``contact_at_edge`` at ``x* >= 1/beta - 2/(beta n)``; else the reason of the last state.
     """
-    n = _num(settings)[0]
-    xb = 1.0 / case.beta
-    where = f"{_describe(case)}: frictionless inflation"
-    todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
-    listed = {float(q) for q in pressures}
-    scale = np.array([onset.lam0, xb, max(float(p_end), onset.p)])
-    on = FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, onset.Pi,
-                           onset.iterations, onset.residual)
-    path = [on]
-    out = []
-    hist = [(0.0, np.array([onset.lam0, onset.p]))]
+    return _FrictionlessPath(case, settings, onset, pressures, p_end).run(path_step)
 
-    def step_of(fs):
-        return f"path step {len(path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, lam0={fs.lam0:.6g})"
 
-    def profile_of(fs):
-        return _free_profile(case, settings, onset) if fs.x_star == 0.0 else \
-            _fric_profile(case, settings, fs)
+class _FrictionlessPath:
+    """The states of one :func:`frictionless_path`: the path so far, the pressures still to land
+    on, and the points (state, kind, profile) it returns."""
 
-    def maximum_stop(fs, what):
-        p_max = max(s.p for s in path)
+    def __init__(self, case, settings, onset: State, pressures, p_end):
+        self.case, self.settings, self.onset, self.p_end = case, settings, onset, float(p_end)
+        self.n, self.xb = _num(settings)[0], 1.0 / case.beta
+        self.where = f"{_describe(case)}: frictionless inflation"
+        self.todo = sorted({float(q) for q in pressures if q > onset.p} | {float(p_end)})
+        self.listed = {float(q) for q in pressures}
+        self.scale = np.array([onset.lam0, self.xb, max(float(p_end), onset.p)])
+        self.path = [FrictionlessState(onset.p, onset.lam0, 0.0, 0.0, case.l, -onset.p, math.nan,
+                                       onset.iterations, onset.residual)]
+        self.out = []
+
+    def step_of(self, fs):
+        return (f"path step {len(self.path) - 1} (p={fs.p:.6g}, x*={fs.x_star:.6g}, "
+                f"lam0={fs.lam0:.6g})")
+
+    def profile_of(self, fs):
+        return _onset_profile(self.case, self.settings, self.onset) if fs.x_star == 0.0 else \
+            _fric_profile(self.case, self.settings, fs)
+
+    def maximum_stop(self, fs, what):
+        p_max = max(s.p for s in self.path)
         how = (f"followed beyond it to {what}" if fs.p < p_max else
                f"the highest pressure of the path followed up to {what}")
-        return _stop(PRESSURE_MAXIMUM, where,
-                     f"p={todo[0]:.6g} is not reached on the frictionless contact path (maximum "
-                     f"p={p_max:.6g}; {how} at p={fs.p:.6g}, x*={fs.x_star:.6g}, "
+        return _stop(PRESSURE_MAXIMUM, self.where,
+                     f"p={self.todo[0]:.6g} is not reached on the frictionless contact path "
+                     f"(maximum p={p_max:.6g}; {how} at p={fs.p:.6g}, x*={fs.x_star:.6g}, "
                      f"lam0={fs.lam0:.6g}); lower it below the maximum")
 
-    def accept(fs):
+    def accept(self, fs) -> bool:
         """Record ``fs`` after the crossings since the last state; True at ``p_end``."""
-        a = path[-1]
+        case, settings, todo, a = self.case, self.settings, self.todo, self.path[-1]
         found = []
         for q in list(todo):
             if (a.p - q) * (fs.p - q) <= 0.0 and a.p != fs.p:
                 found.append(((q - a.p) / (fs.p - a.p), q, _fric_between(case, settings, a, fs, q)))
         for _, q, st in sorted(found):
             todo.remove(q)
-            out.append((st, Kind.LISTED if q in listed else Kind.PATH,
-                        _fric_profile(case, settings, st)))
-            if q == p_end:
+            self.out.append((st, Kind.LISTED if q in self.listed else Kind.PATH,
+                             _fric_profile(case, settings, st)))
+            if q == self.p_end:
                 return True
-        out.append((fs, Kind.PATH, _fric_profile(case, settings, fs)))
-        path.append(fs)
-        if fs.x_star >= xb - 2.0 * xb / n:
-            p_max = max(s.p for s in path)
+        self.out.append((fs, Kind.PATH, _fric_profile(case, settings, fs)))
+        self.path.append(fs)
+        xb = self.xb
+        if fs.x_star >= xb - 2.0 * xb / self.n:
+            p_max = max(s.p for s in self.path)
             if todo[0] > p_max and fs.p < (1.0 - 1e-3) * p_max:
-                raise maximum_stop(fs, "the clamp")
-            raise _stop(CLAMPED_EDGE, where, f"x*={fs.x_star:.6g} (rho*={fs.rho_star:.6g}) at "
-                                             f"p={fs.p:.6g}, before p={todo[0]:.6g}")
+                raise self.maximum_stop(fs, "the clamp")
+            raise _stop(CLAMPED_EDGE, self.where, f"x*={fs.x_star:.6g} (rho*={fs.rho_star:.6g}) "
+                                                  f"at p={fs.p:.6g}, before p={todo[0]:.6g}")
         if fs.lam0 > LAM_LIMIT:
-            raise maximum_stop(fs, f"lam0 > {LAM_LIMIT:g}")
+            raise self.maximum_stop(fs, f"lam0 > {LAM_LIMIT:g}")
         return False
 
-    # first step: fixed x*
-    x1 = path_step * xb
+    def first_step(self, path_step) -> bool:
+        """The first step, at fixed ``x* = path_step / beta``; True if the path ended in it."""
+        case, settings, onset = self.case, self.settings, self.onset
+        hist = [(0.0, np.array([onset.lam0, onset.p]))]
 
-    def why_first(a, b, err):
-        return _stopped(f"{where} from x*={a:.6g} to x*={b:.6g}", lambda: profile_of(path[-1]),
-                        step_of(path[-1]), err)
+        def why(a, b, err):
+            return _stopped(f"{self.where} from x*={a:.6g} to x*={b:.6g}",
+                            lambda: self.profile_of(self.path[-1]), self.step_of(self.path[-1]),
+                            err)
 
-    def take_first(xs, fs):
-        hist.append((xs, np.array([fs.lam0, fs.p])))
-        if accept(fs):
-            raise StopIteration
+        def take(xs, fs):
+            hist.append((xs, np.array([fs.lam0, fs.p])))
+            if self.accept(fs):
+                raise StopIteration
 
-    try:
-        fs = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g), lambda xs: _secant(hist, xs),
-                       0.0, x1, take_first, STEP_FLOOR * xb, why_first)
-        if accept(fs):
-            return out
-    except StopIteration:
-        return out
-    # pseudo-arclength
-    ds_max = path_step
-    ds = ds_max
-    while True:
-        a, b = path[-2], path[-1]
+        try:
+            fs = _adaptive(lambda xs, g: _fric_at_x(case, settings, xs, g),
+                           lambda xs: _secant(hist, xs), 0.0, path_step * self.xb, take,
+                           STEP_FLOOR * self.xb, why)
+            return self.accept(fs)
+        except StopIteration:
+            return True
+
+    def arc_step(self, ds):
+        """One pseudo-arclength step of at most ``ds`` from the last two states (the step
+        halved where the corrector fails): ``(state, y_new, y_pred, ds)``."""
+        a, b, scale = self.path[-2], self.path[-1], self.scale
         ya = np.array([a.lam0, a.x_star, a.p]) / scale
         yb = np.array([b.lam0, b.x_star, b.p]) / scale
         tangent = (yb - ya) / np.linalg.norm(yb - ya)
-        new = None
-        while new is None:
+        while True:
             y_pred = yb + ds * tangent
             try:
-                new = _fric_arc(case, settings, y_pred, tangent, scale)
+                new = _fric_arc(self.case, self.settings, y_pred, tangent, scale)
                 y_new = np.array([new.lam0, new.x_star, new.p]) / scale
                 if np.linalg.norm(y_new - y_pred) > ds:
-                    new = None
-                    raise RigidError(f"{where}: the corrector left the path near "
-                                     f"x*={y_pred[1] * xb:.6g} (branch jump)")
+                    raise RigidError(f"{self.where}: the corrector left the path near "
+                                     f"x*={y_pred[1] * self.xb:.6g} (branch jump)")
+                return new, y_new, y_pred, ds
             except RigidError as err:
                 if err.reason is not None:
                     raise
                 ds *= 0.5
                 if ds < PATH_DS_FLOOR:
-                    p_max = max(s.p for s in path)
-                    if todo[0] > p_max and b.p < (1.0 - 1e-3) * p_max:
-                        raise maximum_stop(b, "its last solvable state") from err
-                    raise _stopped(where, lambda: profile_of(b), step_of(b), err) from err
-        if accept(new):
-            return out
-        err = float(np.linalg.norm(y_new - y_pred))
-        ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
+                    p_max = max(s.p for s in self.path)
+                    if self.todo[0] > p_max and b.p < (1.0 - 1e-3) * p_max:
+                        raise self.maximum_stop(b, "its last solvable state") from err
+                    raise _stopped(self.where, lambda: self.profile_of(b), self.step_of(b),
+                                   err) from err
+
+    def run(self, path_step):
+        if self.first_step(path_step):
+            return self.out
+        ds_max = ds = path_step
+        while True:
+            new, y_new, y_pred, ds = self.arc_step(ds)
+            if self.accept(new):
+                return self.out
+            err = float(np.linalg.norm(y_new - y_pred))
+            ds = min(ds_max, ds * (1.3 if err < 0.05 * ds else 0.7 if err > 0.2 * ds else 1.0))
 
 
-def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | FreeState:
+def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | State:
     """Rigid frictionless equilibrium at pressure ``p``; ``guess = (lam0, x*)``.
 
-    Below the onset pressure the membrane does not touch: a :class:`FreeState` is returned. With
+    Below the onset pressure the membrane does not touch: the free state is returned. With
     no guess the contact path is followed from the onset to the first crossing of ``p``
     (:func:`frictionless_path`; a :class:`RigidError` with its reason where it stops first).
     """
@@ -1006,7 +675,7 @@ def frictionless_state(case, settings, p, guess=None) -> FrictionlessState | Fre
         return _fric_at_p(case, settings, p, guess)
     on = onset_state(case, settings)
     if p <= on.p:
-        return free_state(case, settings, p=p)
+        return continuation.free_path(case, settings, [p], p)[1][-1].state
     return frictionless_path(case, settings, on, [p], p)[-1][0]
 
 
@@ -1166,33 +835,11 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
     return float(x), float(s)
 
 
-def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) -> AdhesiveInflation:
-    """Rigid adhesive inflation through the listed ``pressures`` up to ``p_end``.
-
-    The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
-    ``settings.n``; a step whose stage solves fail is retried at half the length, the extra node
-    kept in the locked map); the locked map ends exactly at the state of pressure ``p_end`` (its
-    first crossing). Past a maximum of ``p(x*)`` the march goes on (the path may rise again); it
-    stops with ``pressure_maximum`` where it cannot (the clamp, or no solvable step) and the
-    pressure has fallen, ``contact_at_edge`` at the clamp otherwise, or the reason of the last
-    state (module docstring).
-    """
-    n, _, tol, mi = _num(settings)
-    pressures = sorted(float(p) for p in pressures)
-    p_end = float(max(pressures) if p_end is None else p_end)
-    if pressures and pressures[-1] > p_end:
-        raise ValueError("listed pressures must be <= p_end")
-    on = onset_state(case, settings)
+def _edge_march(case, settings, on: State, p_end: float, hx: float):
+    """The nodes ``(x*, r, s, p)`` of the rigid adhesive edge march from the onset ``on`` (steps
+    of ``hx``, RK4 in ``x*`` on ``dr/dx* = s(x*, r)``, a failed step halved with the extra node
+    kept) up to the first node with ``p >= p_end``; the stops of :func:`adhesive_inflation`."""
     xb = 1.0 / case.beta
-    hx = xb / int(n_lock or n)
-    states = []
-    for p in pressures:
-        if p < on.p:
-            fs = free_state(case, settings, p=p)
-            states.append(InflationState(p, 0.0, 0.0, fs.lam0, fs.t0, "free"))
-    if p_end <= on.p:
-        raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
-                         f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
     where = f"{_describe(case)}: adhesive inflation"
     X, R, S, P = [0.0], [0.0], [on.lam0], [on.p]
     g = np.array([on.lam0, on.p])
@@ -1240,7 +887,7 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) ->
             return maximum_stop("its last solvable edge step")
         def prof():
             if len(X) == 1:
-                return _free_profile(case, settings, on)
+                return _onset_profile(case, settings, on)
             lm_ = RigidLockedMap(case, settings, X, R, S)
             return _profile(case, settings, P[-1], case.l, X[-1], _locked_flat(lm_),
                             (R[-1], S[-1], 0.0))
@@ -1257,7 +904,36 @@ def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None) ->
             raise _stop(CLAMPED_EDGE, where, f"x*={X[-1]:.6g} at p={P[-1]:.6g}, before "
                                              f"p={p_end:.6g}")
         take(x1, _adaptive(rk4, lambda x: None, X[-1], x1, take, STEP_FLOOR * xb, why))
-    X, R, S, P = map(np.array, (X, R, S, P))
+    return tuple(map(np.array, (X, R, S, P)))
+
+
+def adhesive_inflation(case, settings, pressures=(), p_end=None, n_lock=None,
+                       onset: State | None = None) -> AdhesiveInflation:
+    """Rigid adhesive inflation through the listed ``pressures`` above the onset up to ``p_end``
+    (``onset``: the contact onset, default :func:`onset_state`; the listed pressures below it
+    are states of the free path).
+
+    The edge is marched by RK4 in ``x*`` (``n_lock`` steps per ``1/beta``, default
+    ``settings.n``; a step whose stage solves fail is retried at half the length, the extra node
+    kept in the locked map); the locked map ends exactly at the state of pressure ``p_end`` (its
+    first crossing). Past a maximum of ``p(x*)`` the march goes on (the path may rise again); it
+    stops with ``pressure_maximum`` where it cannot (the clamp, or no solvable step) and the
+    pressure has fallen, ``contact_at_edge`` at the clamp otherwise, or the reason of the last
+    state (module docstring).
+    """
+    n, _, tol, mi = _num(settings)
+    pressures = sorted(float(p) for p in pressures)
+    p_end = float(max(pressures) if p_end is None else p_end)
+    if pressures and pressures[-1] > p_end:
+        raise ValueError("listed pressures must be <= p_end")
+    on = onset_state(case, settings) if onset is None else onset
+    xb = 1.0 / case.beta
+    hx = xb / int(n_lock or n)
+    states = []
+    if p_end <= on.p:
+        raise RigidError(f"{_describe(case)}: adhesive inflation to p={p_end:.6g} ends before "
+                         f"the contact onset (p_onset = {on.p:.6g}): no locked zone")
+    X, R, S, P = _edge_march(case, settings, on, p_end, hx)
     lm_all = RigidLockedMap(case, settings, X, R, S)
 
     def state_at(p):
@@ -1325,7 +1001,7 @@ def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> Fixed
 
     ``guess = (lam1^+, th^+)`` (the end of inflation: ``(s_end, 0)``). ``th^+`` is free in
     ``[-pi, pi]``: a solution may be folded (``rho'(x*+) = lam1^+ cos th^+ <= 0``) or rise above
-    the plane (``th^+ > 0``); the runs stop there (:class:`_FixedPath`).
+    the plane (``th^+ > 0``); the runs stop there (:meth:`RigidLockedZone.admissible`).
     """
     lm = locked_map
     case = lm.case
@@ -1359,159 +1035,163 @@ def _fixed_profile(lm, st):
                     (st.rho_star, st.lam1_plus, st.th_plus))
 
 
-class _FixedPath:
-    """States of a fixed locked zone along one parameter: the pressure at a fixed extent
-    (``param = "p"``: deflation) or the extent at a fixed pressure (``"x"``: peeling).
+class RigidLockedZone:
+    """The rigid locked-zone model (the interface of :mod:`membrane_contact.fixed_zone`): the
+    locked zone ``[0, x*]`` flat on the plane at a pressure, unknowns ``z = (lam1^+, th^+)``
+    (:func:`fixed_zone_state`), the closed-form edge ``G`` (:func:`edge_G`) and the edge line
+    force. A state whose free side folds back at the held edge (``rho'(x*+) <= 0``) or rises above
+    the plane (``th^+ > TH_CROSS``) is not admissible: the run stops there with
+    ``meridian_axis`` at the parameter of the crossing (Illinois between the last good and the
+    new state)."""
 
-    :meth:`to` solves at a new value from the last accepted state (secant predictor from the
-    last two), halving a failed step (:func:`_adaptive`, down to ``floor``); where it can go no
-    further the run stops with the reason of the last state (:func:`_stopped`, with its outer
-    slope for the fold test). Every new state is checked: folded at the held edge
-    (``rho'(x*+) <= 0``) or rising above the plane (``th^+ > TH_CROSS``) stops the run with
-    ``meridian_axis`` at the parameter where ``rho'(x*+)`` (or ``th^+``) crosses 0, located by
-    Illinois between the last good and the new state. ``guard=False`` leaves that check out
-    (:func:`G_energy`: the energy differences at an inflation edge probe the other side, where
-    the free part rises above the plane, as a derivative of ``Pi(x*)``, not as states of a run).
-    """
+    line_force = True  #: the edge ring carries a line force (module docstring, "Edge conditions")
 
-    def __init__(self, lm, start: FixedZoneState, param: str, where: str, floor: float, label,
-                 guard=True):
-        self.lm, self.param, self.where, self.floor, self.label = lm, param, where, floor, label
-        self.guard = guard
-        self.last = start
-        self.hist = [(self.s_of(start), _z(start))]
+    def __init__(self, case, settings, lm: RigidLockedMap, p_inflate, p_onset, x_path, p_path):
+        self.case, self.settings, self.locked_map = case, settings, lm
+        self.x_end, self.p_inflate, self.p_onset = lm.x_end, float(p_inflate), float(p_onset)
+        self.lam0 = float(lm.s[0])
+        self._x_path, self._p_path = np.asarray(x_path), np.asarray(p_path)
 
-    def s_of(self, st):
-        return st.p if self.param == "p" else st.x_star
+    @classmethod
+    def from_dataset(cls, inflation, settings, stage="peeling", name=None) -> "RigidLockedZone":
+        """The model of a rigid adhesive inflation dataset (its stored locked map and path) for
+        ``stage``."""
+        case, lm = parent_of(inflation, settings, stage, name)
+        p_onset = float(inflation.attrs["p_onset"])
+        adh = inflation["x_star"].values > 0.0
+        p_path = np.concatenate([[p_onset], inflation["p"].values[adh]])
+        x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
+        order = np.argsort(x_path, kind="stable")  # march order
+        return cls(case, settings, lm, float(inflation.attrs["p_end"]), p_onset, x_path[order],
+                   p_path[order])
 
-    def _solve(self, s, guess):
-        if self.param == "p":
-            return fixed_zone_state(self.lm, s, guess, x_edge=self.last.x_star)
-        return fixed_zone_state(self.lm, self.last.p, guess, x_edge=s)
+    @classmethod
+    def from_inflation(cls, inf: "AdhesiveInflation") -> "RigidLockedZone":
+        lm = inf.locked_map
+        return cls(inf.case, inf.settings, lm, inf.p_end, inf.p_onset,
+                   np.concatenate([[0.0], lm.x]), np.concatenate([[inf.p_onset], inf.nodes_p]))
 
-    def _take(self, s, st):
-        self.hist.append((s, _z(st)))
-        self.last = st
+    def x_inflation(self, p: float) -> float:
+        """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset,
+        ``x_end`` above the path's end): its first crossing of ``p`` along the march
+        (:func:`edge_at_pressure`)."""
+        pp = self._p_path
+        if p <= self.p_onset:
+            return 0.0
+        if p >= pp[-1] and np.all(pp <= pp[-1]):
+            return self.x_end
+        return edge_at_pressure(self.locked_map, p, self._x_path, pp)[0]
 
-    def to(self, s_to, on_sub=None) -> FixedZoneState:
-        """The state at ``s_to``; intermediate (retried) states go to ``on_sub(state)``."""
-        if s_to == self.s_of(self.last):
-            return self.last
+    def start_guess(self) -> np.ndarray:
+        """The inflation's end state: ``th^+ = 0``, ``lam1^+ = r'(x*_end)``."""
+        return np.array([float(self.locked_map.s[-1]), 0.0])
 
-        def solve(s, g):
-            st = self._solve(s, g)
-            if self.guard:
-                self._guard(st)
-            return st
+    def solve(self, p, x_edge, guess) -> FixedState:
+        st = fixed_zone_state(self.locked_map, p, guess, x_edge=x_edge)
+        return FixedState(st.p, st.x_star, np.array([st.lam1_plus, st.th_plus]), st.t0,
+                          st.iterations, st.residual, st)
 
-        def sub(s, st):
-            self._take(s, st)
-            if on_sub is not None:
-                on_sub(st)
+    def edge_slope(self, st: FixedState) -> float:
+        return edge_slope(st.data)
 
-        def why(a, b, err):
-            name = "p" if self.param == "p" else "x*"
-            return _stopped(f"{self.where} from {name}={a:.6g} to {name}={b:.6g}",
-                            lambda: _fixed_profile(self.lm, self.last), self.label(self.last), err,
-                            edge_slope(self.last))
+    def profile(self, st: FixedState):
+        return _fixed_profile(self.locked_map, st.data)
 
-        st = _adaptive(solve, lambda s: _secant(self.hist, s), self.s_of(self.last), s_to, sub,
-                       self.floor, why)
-        self._take(s_to, st)
-        return st
+    def edge(self, st: FixedState) -> Edge:
+        d = st.data
+        prof = self.profile(st)
+        return Edge(d.rho_star, d.t0, edge_slope(d), d.edge.lam1_minus, d.Pi, d.G,
+                    float(min(prof.t1.min(), prof.t2.min())), d.edge.line_force)
 
-    def _guard(self, st):
+    def energy_drop(self, a, edge_a, b, edge_b) -> float:
+        """``Pi(a) - Pi(b)``: the locked-zone energy of ``[x*_b, x*_a]`` plus the difference of
+        the free zones (no cancellation of the whole locked-zone energy)."""
+        n, p, case = _num(self.settings)[0], a.p, self.case
+        free_a = _shoot_from(case, n, a.x_star, a.data.rho_star, a.data.lam1_plus,
+                             a.data.th_plus, p)[3]
+        free_b = _shoot_from(case, n, b.x_star, b.data.rho_star, b.data.lam1_plus,
+                             b.data.th_plus, p)[3]
+        return self.locked_map.energy(b.x_star, a.x_star) + free_a - free_b
+
+    def fd_step(self, x_edge: float) -> float:
+        """A quarter of the march step, kept inside the locked-map piece of ``x_edge`` (the
+        energy is smooth within a piece; across a node its second derivative jumps, which would
+        spoil the Richardson table)."""
+        lm = self.locked_map
+        below = lm.x[lm.x < x_edge * (1.0 - 1e-12)]
+        room = x_edge - (below[-1] if below.size else 0.0)
+        return min(0.25 * lm.h, 0.45 * room, 0.1 * x_edge)
+
+    def attrs(self, stage: str) -> dict:
+        a = {"substrate": "rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge "
+                          "line force in edge_line_force (rigid.py)"}
+        if stage == "peel":
+            a["G_fd_dx"] = "rigid.RigidLockedZone.fd_step: dx* = min(h/4, 0.45 room, x*/10), /2, " \
+                           "/4 with Richardson"
+            a["G_definition"] = ("eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
+                                 "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
+                                 "G cos(th^-), README 'The rigid substrate (k = inf)')")
+        return a
+
+    def admissible(self, prev: FixedState, new: FixedState, where: str, label) -> None:
+        st = new.data
         folded, crossing = edge_slope(st) <= 0.0, st.th_plus > TH_CROSS
         if not (folded or crossing):
             return
-        a, b = self.last, st
+        by_p = new.p != prev.p
         value = edge_slope if folded else (lambda q: TH_CROSS - q.th_plus)
-        sa, sb = self.s_of(a), self.s_of(b)
-        g = {"z": _z(a)}
+        sa, sb = (prev.p, new.p) if by_p else (prev.x_star, new.x_star)
+        g = {"z": prev.z}
 
         def f(s):
-            q = self._solve(s, g["z"])
-            g["z"] = _z(q)
-            return value(q), q
+            q = self.solve(s, new.x_star, g["z"]) if by_p else self.solve(new.p, s, g["z"])
+            g["z"] = q.z
+            return value(q.data), q
 
         try:
-            s_c, _ = _illinois(f, sa, sb, value(a), value(b), 1e-10, max_iter=40)
+            s_c, _ = _illinois(f, sa, sb, value(prev.data), value(st), 1e-10, max_iter=40)
         except RigidError:
             s_c = None
         if s_c is None:
-            at = f"{'p' if self.param == 'p' else 'x*'} between {sa:.6g} and {sb:.6g}"
-        elif self.param == "p":
-            at = f"x*={b.x_star:.6g} at p={s_c:.6g}"
+            at = f"{'p' if by_p else 'x*'} between {sa:.6g} and {sb:.6g}"
+        elif by_p:
+            at = f"x*={new.x_star:.6g} at p={s_c:.6g}"
         else:
-            at = f"x*={s_c:.6g} at p={b.p:.6g}"
+            at = f"x*={s_c:.6g} at p={new.p:.6g}"
+        after = label(prev)
         if folded:
-            raise _stop(AXIS, self.where,
+            raise _stop(AXIS, where,
                         f"the meridian folds back at the held contact edge, {at} (d rho/dx at "
-                        f"x*+ = lam1+ cos th+ -> 0: th+ -> -pi/2), after {self.label(a)}")
-        raise _stop(AXIS, self.where,
+                        f"x*+ = lam1+ cos th+ -> 0: th+ -> -pi/2), after {after}")
+        raise _stop(AXIS, where,
                     f"the free part crosses the substrate plane at the held contact edge, {at} "
-                    f"(th+ -> 0+: it would penetrate the rigid substrate), after "
-                    f"{self.label(a)}")
+                    f"(th+ -> 0+: it would penetrate the rigid substrate), after {after}")
 
 
-def G_energy(locked_map: RigidLockedMap, state: FixedZoneState, d=None, levels=3):
-    """Eq. 25 by energy differences: peel ``state`` by ``dx* = d, d/2, ...`` (``levels``
-    halvings), one-sided quotients ``(Pi(x*) - Pi(x* - dx)) / (rho* lam1^- dx)``, Richardson in
-    powers of ``dx``. Returns ``(G, raw quotients)``."""
-    lm = locked_map
-    case = lm.case
-    n = _num(lm.settings)[0]
-    xe, p = state.x_star, state.p
-    if d is None:
-        d = 0.25 / (case.beta * n)
-    Pi_free_e = _shoot_from(case, n, xe, state.rho_star, state.lam1_plus, state.th_plus, p)[3]
-    rho, lam1m = state.rho_star, state.edge.lam1_minus
-    raw = []
-    for j in range(levels):
-        dx = d / 2**j
-        path = _FixedPath(lm, state, "x", f"{_describe(case)}: G by energy differences at "
-                                          f"p={p:.6g}", STEP_FLOOR * xe,
-                          lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}", guard=False)
-        st = path.to(xe - dx)
-        Pf = _shoot_from(case, n, st.x_star, st.rho_star, st.lam1_plus, st.th_plus, p)[3]
-        dPi = lm.energy(xe - dx, xe) + Pi_free_e - Pf
-        raw.append(dPi / (rho * lam1m * dx))
-    table = list(raw)
-    for order in range(1, len(table)):
-        fac = 2.0 ** order
-        table = [(fac * table[i + 1] - table[i]) / (fac - 1.0) for i in range(len(table) - 1)]
-    return float(table[0]), raw
-
-
-def _substeps(p_from, p_to, dp_max):
-    """Pressures from ``p_from`` (excluded) to ``p_to`` (included), steps of at most ``dp_max``."""
-    nsub = max(1, int(math.ceil((p_from - p_to) / dp_max - 1e-12)))
-    return np.linspace(p_from, p_to, nsub + 1)[1:]
-
-
-def _start_state(lm, p_start):
-    """The fixed-zone state at the inflation's end pressure ``p_start``: the inflation's end
-    state (``th^+ = 0``, ``lam1^+ = r'(x*_end)``)."""
-    return fixed_zone_state(lm, p_start, (float(lm.s[-1]), 0.0))
+def _fixed_label(st: FixedState) -> str:
+    return f"the state p={st.p:.6g}, x*={st.x_star:.6g}"
 
 
 def adhesive_deflation(inflation: AdhesiveInflation, pressures, dp_max=0.1, x_edge=None):
     """Deflation without peeling (or with the zone peeled to ``x_edge``) from the end state of a
-    rigid adhesive inflation through ``pressures`` (decreasing): a list of FixedZoneState."""
-    lm = inflation.locked_map
-    where = f"{_describe(lm.case)}: deflation"
-    path = _FixedPath(lm, _start_state(lm, inflation.p_end), "p", where,
-                      STEP_FLOOR * inflation.p_end, lambda q: f"the state p={q.p:.6g}")
+    rigid adhesive inflation through ``pressures`` (decreasing): a list of FixedZoneState
+    (:func:`membrane_contact.fixed_zone.advance` along the pressures, secant predictor)."""
+    model = RigidLockedZone.from_inflation(inflation)
+    where = f"{_describe(model.case)}: deflation"
+    cur = model.solve(inflation.p_end, model.x_end, model.start_guess())
+    hist = [(cur.p, cur.z)]
     out = []
     for p in sorted((float(q) for q in pressures), reverse=True):
         if p > inflation.p_end:
             raise ValueError("deflation pressures must be <= the inflation's end pressure")
-        for pp in _substeps(path.last.p, p, dp_max) if p < path.last.p else [p]:
-            st = path.to(pp)
+        for pp in substeps(cur.p, p, dp_max) if p < cur.p else [p]:
+            cur = advance(model, cur, p=pp, floor=STEP_FLOOR * inflation.p_end, where=where,
+                          label=_fixed_label, history=hist)
+        st = cur
         if x_edge is not None:
-            st = _FixedPath(lm, st, "x", where, STEP_FLOOR * lm.x_end,
-                            lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}").to(x_edge)
-        out.append(st)
+            st = advance(model, cur, x=x_edge, floor=STEP_FLOOR * model.x_end, where=where,
+                         label=_fixed_label)
+        out.append(st.data)
     return out
 
 
@@ -1537,18 +1217,6 @@ def free_zone_profile(case, settings, x_star, rho_star, lam1_plus, th_plus, p):
 # the edge line force is the declared variable ``edge_line_force``.
 
 
-class RunStep(NamedTuple):
-    """One state of a rigid run, with the fields of ``runs.Step``."""
-
-    kind: Kind
-    p: float
-    t0: float
-    lam0: float
-    iterations: int
-    residual: float
-    profile: Profile
-
-
 class RigidRun(NamedTuple):
     """What :mod:`membrane_contact.runs` turns into a dataset."""
 
@@ -1567,35 +1235,24 @@ def _grid(case, settings) -> np.ndarray:
     return np.arange(n + 1, dtype=float) / (case.beta * n)
 
 
-def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None):
-    """A state on the material grid. Free: ``lam0`` and ``t0`` (pole series at ``x0``).
-    Contact: ``flat(x) -> (rho, lam1)`` on ``[0, x*]`` and ``edge = (rho*, lam1+, th+)``."""
+def _profile(case, settings, p, t0, x_star, flat, edge):
+    """A contact state on the material grid: ``flat(x) -> (rho, lam1)`` on ``[0, x*]`` and
+    ``edge = (rho*, lam1+, th+)`` the start of the free zone (integrated through the grid nodes
+    above ``x*``)."""
     x = _grid(case, settings)
-    n, x0f = _num(settings)[:2]
+    n = _num(settings)[0]
     rho, eta, lam1, th = (np.zeros_like(x) for _ in range(4))
-    if x_star <= 0.0 and p == 0.0:  # the flat (pre-stretched) start
-        lam = np.full_like(x, case.beta)
-        t1, t2 = stress_resultants.py_func(lam, lam, case.alpha)
-        return Profile(x, case.beta * x, np.zeros_like(x), lam, lam.copy(), np.zeros_like(x),
-                       t1, t2, np.zeros_like(x), 0.0, 0.0, 0.0)
-    if x_star <= 0.0:
-        x0 = x0f / (case.beta * n)
-        r0, e0, l0, th0 = pole_series(x0, lam0, t0, p, case.alpha)
-        xa, start, above = x0, (r0 / x0, e0, l0, th0 / x0), np.arange(1, n + 1)
-        rho[0], eta[0], lam1[0] = 0.0, t0, lam0
-    else:
-        above = np.flatnonzero(x > x_star * (1.0 + 1e-14))
-        on = np.setdiff1d(np.arange(n + 1), above)
-        rho[on], lam1[on] = flat(x[on])
-        eta[on] = case.l
-        rs, l1, tp = edge
-        xa, start = x_star, (rs / x_star, case.l, l1, tp / x_star)
+    above = np.flatnonzero(x > x_star * (1.0 + 1e-14))
+    on = np.setdiff1d(np.arange(n + 1), above)
+    rho[on], lam1[on] = flat(x[on])
+    eta[on] = case.l
+    rs, l1, tp = edge
     out = np.zeros((len(above) + 1, 5))
-    st = shoot_nodes(xa, x[above], *start, p, case.alpha, out,
-                     EDGE_GRADE if x_star > 0.0 else 1.0)[0]
+    st = shoot_nodes(x_star, x[above], rs / x_star, case.l, l1, tp / x_star, p, case.alpha, out,
+                     EDGE_GRADE)[0]
     if st != OK:
         raise RigidError(f"{_describe(case)}: profile at p={p:.6g}: {_REASON[st]}")
-    if x_star > 0.0 and above.size and np.max(out[1:, 2]) > case.l + ETA_CROSS:
+    if above.size and np.max(out[1:, 2]) > case.l + ETA_CROSS:
         i = int(np.argmax(out[1:, 2]))
         raise _stop(AXIS, f"{_describe(case)}: the state p={p:.6g}, x*={x_star:.6g}",
                     f"the free part crosses the substrate plane (eta = {out[1 + i, 2]:.6g} > "
@@ -1608,11 +1265,8 @@ def _profile(case, settings, p, t0, x_star=0.0, flat=None, edge=None, lam0=None)
     lam2[0] = lam1[0]
     t1, t2 = stress_resultants.py_func(lam1, lam2, case.alpha)
     sigma = np.zeros_like(x)
-    if x_star > 0.0:
-        sigma[x <= x_star * (1.0 + 1e-14)] = -p
-        return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, x_star, float(edge[0]),
-                       case.l)
-    return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, 0.0, 0.0, 0.0)
+    sigma[x <= x_star * (1.0 + 1e-14)] = -p
+    return Profile(x, rho, eta, lam1, lam2, th, t1, t2, sigma, x_star, float(edge[0]), case.l)
 
 
 def _residual(case, settings, p, xs, rs, l1, tp):
@@ -1630,77 +1284,14 @@ def _locked_flat(lm):
 
 
 
-def _free_path(case, settings, pressures, p_end, path_step):
-    """Free states from the flat start, in pole height ``t0`` up to ``l`` (the onset; uniform
-    steps ``l / ceil(1/path_step)``, a failed one retried at half the distance), through the
-    listed pressures below the onset (first crossing, :func:`_free_between`); stops at ``p_end``
-    if the path reaches it first.
-
-    Returns ``(steps, onset FreeState or None)``."""
-    flat = free_state(case, settings, p=0.0)
-    steps = [RunStep(Kind.LISTED if 0.0 in pressures else Kind.FLAT, 0.0, 0.0, flat.lam0, 0, 0.0,
-                     _profile(case, settings, 0.0, 0.0, lam0=flat.lam0))]
-    todo = sorted(q for q in pressures if q > 0.0)
-    m = max(2, int(math.ceil(1.0 / path_step)))
-    where = f"{_describe(case)}: free inflation"
-    path = [flat]
-    hist = [(0.0, np.array([flat.lam0, 0.0]))]
-
-    def step(kind, fs, q=None):
-        steps.append(RunStep(kind, fs.p, fs.t0, fs.lam0, fs.iterations, fs.residual,
-                             _free_profile(case, settings, fs)))
-
-    def accept(cur, kind=Kind.PATH):
-        """Record ``cur`` after the crossings since the last state; True at ``p_end``."""
-        prev = path[-1]
-        for q in [q for q in todo + [p_end] if prev.p < q <= cur.p]:
-            fs = _free_between(case, settings, prev, cur, q)
-            listed = q in todo
-            step(Kind.LISTED if listed else Kind.PATH, fs)
-            if listed:
-                todo.remove(q)
-            if q == p_end:
-                return True
-        step(kind, cur)
-        path.append(cur)
-        hist.append((cur.t0, np.array([cur.lam0, cur.p])))
-        return False
-
-    def why(a, b, err):
-        fs = path[-1]
-        return _stopped(f"{where} from t0={a:.6g} to t0={b:.6g}",
-                        lambda: _free_profile(case, settings, fs),
-                        f"load step {len(steps) - 1} (p={fs.p:.6g}, t0={fs.t0:.6g})", err)
-
-    class _Done(Exception):
-        pass
-
-    def sub(t, fs):
-        if accept(fs):
-            raise _Done
-
-    for j in range(1, m + 1):
-        t0 = case.l * j / m
-        try:
-            cur = _adaptive(lambda t, g: free_state(case, settings, t0=t, guess=g),
-                            lambda t: None if len(hist) < 2 else tuple(_secant(hist, t)),
-                            path[-1].t0, t0, sub, STEP_FLOOR * case.l, why)
-        except _Done:
-            return steps, None
-        if accept(cur, Kind.ONSET if j == m else Kind.PATH):
-            return steps, None
-    return steps, path[-1]
-
-
-def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
-    """Rigid inflation (``contact`` frictionless or adhesive): the free path to the onset, then
-    the contact path (frictionless: :func:`frictionless_path`, pseudo-arclength from the onset;
-    adhesive: the history march of :func:`adhesive_inflation`, whose nodes are the path states).
-    Stops with a reason code where the path does (module docstring)."""
-    pressures = sorted(float(p) for p in pressures)
-    p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
-    path_step = float(getattr(settings, "path_step", 0.02))
-    steps, on = _free_path(case, settings, pressures, p_end, path_step)
+def inflation_run(case, settings, onset: State | None, steps, pressures, p_end) -> RigidRun:
+    """The contact part of a rigid inflation (``contact`` frictionless or adhesive) after the
+    free path ``steps`` (:func:`membrane_contact.continuation.free_path`), which ends at the
+    contact ``onset`` (None: at ``p_end`` before it): frictionless, :func:`frictionless_path`
+    (pseudo-arclength from the onset); adhesive, the history march of
+    :func:`adhesive_inflation`, whose nodes are the path states. Stops with a reason code where
+    the path does (module docstring)."""
+    on, path_step = onset, settings.path_step
     attrs = dict(p_onset=on.p if on else -1.0, listed_pressures=pressures, p_end=p_end,
                  substrate="rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge "
                            "line force in edge_line_force (rigid.py)")
@@ -1709,7 +1300,7 @@ def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
         if on is None:
             raise RigidError(f"{_describe(case)}: adhesive run ends at p={p_end} before contact "
                              f"onset")
-        inf = adhesive_inflation(case, settings, pressures, p_end)
+        inf = adhesive_inflation(case, settings, pressures, p_end, onset=on)
         lm = inf.locked_map
         flat = _locked_flat(lm)
         rows = [(x, r, s, p, Kind.PATH, 0) for x, r, s, p in
@@ -1720,12 +1311,12 @@ def inflation_run(case, settings, pressures, p_end=None) -> RigidRun:
         rows.sort(key=lambda r: (r[0], r[5]))
         rows.append((lm.x_end, float(lm.r[-1]), float(lm.s[-1]), p_end, end_kind, 1))
         for xs, rs, ss, p, kind, _ in rows:
-            steps.append(RunStep(kind, p, case.l, inf.lam0_onset, 0,
+            steps.append(Step(kind, p, case.l, inf.lam0_onset, 0,
                                  _residual(case, settings, p, xs, rs, ss, 0.0),
                                  _profile(case, settings, p, case.l, xs, flat, (rs, ss, 0.0))))
     elif on is not None:
         for fs, kind, prof in frictionless_path(case, settings, on, pressures, p_end, path_step):
-            steps.append(RunStep(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual, prof))
+            steps.append(Step(kind, fs.p, case.l, fs.lam0, fs.iterations, fs.residual, prof))
     extra = {"edge_line_force": np.zeros(len(steps))}
     return RigidRun(case, steps, attrs, lm, extra)
 
@@ -1741,193 +1332,3 @@ def parent_of(inflation, settings, stage, name=None):
         raise ValueError(f"{stage} must use the inflation's grid (solver.n)")
     case = Case.from_attrs(inflation.attrs, name)
     return case, RigidLockedMap.from_dataset(inflation, case, settings)
-
-
-def _fixed_step(case, settings, lm, st, kind):
-    return RunStep(kind, st.p, case.l, float(lm.s[0]), st.iterations, st.residual,
-                   _fixed_profile(lm, st))
-
-
-def deflation_run(inflation, settings, pressures, p_start, dp_max=0.1, peel_dx=None,
-                  name=None) -> RigidRun:
-    """Rigid deflation of the fixed locked zone (runs.deflate's kinds; ``p_start`` the
-    inflation's end pressure and ``pressures`` descending, both checked by runs.deflate): each
-    state :func:`fixed_zone_state`, a failed pressure step retried at half the size (the extra
-    states are path steps; :class:`_FixedPath`, which also stops at a fold of the held edge);
-    with ``peel_dx`` each listed state is followed by its partner peeled to ``x* - peel_dx``
-    (``Kind.PEELED``)."""
-    case, lm = parent_of(inflation, settings, "deflation", name)
-    stops = [p_start]
-    for q in pressures:
-        if q < stops[-1]:
-            stops.extend(_substeps(stops[-1], q, dp_max).tolist())
-    listed = set(pressures)
-    steps, force = [], []
-    where = f"{_describe(case)}: deflation"
-
-    def record(kind, st):
-        steps.append(_fixed_step(case, settings, lm, st, kind))
-        force.append(st.edge.line_force)
-
-    path = _FixedPath(lm, _start_state(lm, p_start), "p", where, STEP_FLOOR * p_start,
-                      lambda q: f"load step {len(steps) - 1} (p={q.p:.6g})")
-    for i, p in enumerate(stops):
-        st = path.last if i == 0 else path.to(p, lambda q: record(Kind.PATH, q))
-        kind = Kind.LISTED if (p in listed and i > 0) or (i == 0 and p_start in listed) \
-            else Kind.PATH
-        record(kind, st)
-        if peel_dx and kind == Kind.LISTED:
-            xp = lm.x_end - peel_dx
-            if xp <= 0.0:
-                raise ValueError(f"peel_dx={peel_dx} must be smaller than x*={lm.x_end:.6g}")
-            sp = _FixedPath(lm, st, "x", f"{where}, peeled partner", STEP_FLOOR * lm.x_end,
-                            lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}").to(xp)
-            record(Kind.PEELED, sp)
-    t0 = case.l
-    attrs = dict(p_onset=float(inflation.attrs["p_onset"]), listed_pressures=pressures,
-                 p_start=p_start, parent_run=str(inflation.attrs["run"]),
-                 parent_state=f"p={p_start} t0={t0:.12g} x_star={lm.x_end:.12g}",
-                 parent_git_commit=str(inflation.attrs["git_commit"]),
-                 peel_dx=float(peel_dx or 0.0),
-                 substrate=str(inflation.attrs.get("substrate", "rigid (k = inf)")))
-    return RigidRun(case, steps, attrs, lm, {"edge_line_force": np.array(force)})
-
-
-def inflation_extent(lm, p, p_onset, x_path, p_path):
-    """Material contact extent ``x*`` the adhesive inflation reaches at ``p`` (0 below onset,
-    ``x_end`` above the path's end): its first crossing of ``p`` along the path ``(x_path,
-    p_path)`` in march order (:func:`edge_at_pressure`)."""
-    if p <= p_onset:
-        return 0.0
-    if p >= p_path[-1] and np.all(np.asarray(p_path) <= p_path[-1]):
-        return lm.x_end
-    return edge_at_pressure(lm, p, x_path, p_path)[0]
-
-
-def _pull_off(lm, p, xs, states, G, where):
-    """Interior minimum of ``G`` over the extents (bounded scalar minimisation between the
-    neighbours of the discrete minimum, each state from the nearest curve state): ``(x*, G)`` or
-    None."""
-    from scipy.optimize import minimize_scalar
-
-    i = int(np.argmin(G))
-    if not 0 < i < len(xs) - 1:
-        return None
-    label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
-
-    def g_of(xe):
-        j = int(np.argmin(np.abs(np.asarray(xs) - xe)))
-        return _FixedPath(lm, states[j], "x", where, STEP_FLOOR * lm.x_end, label).to(xe).G
-
-    lo, hi = sorted((xs[i - 1], xs[i + 1]))
-    opt = minimize_scalar(g_of, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
-    return float(opt.x), float(opt.fun)
-
-
-def fd_step(lm, xe) -> float:
-    """First peel step ``dx*`` of :func:`G_energy` at ``xe``: a quarter of the march step, kept
-    inside the locked-map piece of ``xe`` (the energy is smooth within a piece; across a node its
-    second derivative jumps, which would spoil the Richardson table)."""
-    h = lm.h
-    below = lm.x[lm.x < xe * (1.0 - 1e-12)]
-    room = xe - (below[-1] if below.size else 0.0)
-    return min(0.25 * h, 0.45 * room, 0.1 * xe)
-
-
-def peel_run(inflation, settings, pressures, n_extent=40, x_min_frac=0.02, dp_max=0.1,
-             name=None, log=None):
-    """Rigid peel sweeps (runs.peel_sweep's arguments): ``G`` by the closed form
-    :func:`edge_G` (eq. 25 per deformed contact length ``lam1^- dx*``) and ``G_fd`` by energy
-    differences (:func:`G_energy`), the pull-off points. Returns ``(case, data, coords, attrs)``
-    for ``runs._dataset`` with ``datasets.PEEL_VARIABLES``.
-
-    As on a Winkler substrate (peel.py) the full zone is deflated to each pressure and the
-    extents are swept from the end extent down, each from the last converged one; a failed
-    pressure or extent step is retried at half the distance (:class:`_FixedPath`), and the
-    sweep stops with a physical reason (a fold of the held edge, a compressive stress) where it
-    can go no further.
-    """
-    case, lm = parent_of(inflation, settings, "peeling", name)
-    p_onset, p_inflate = float(inflation.attrs["p_onset"]), float(inflation.attrs["p_end"])
-    pressures = sorted(float(p) for p in pressures)
-    if pressures and pressures[-1] > p_inflate:
-        raise ValueError(f"peel pressures must be <= the inflation's end pressure {p_inflate}")
-    adh = inflation["x_star"].values > 0.0
-    p_path = np.concatenate([[p_onset], inflation["p"].values[adh]])
-    x_path = np.concatenate([[0.0], inflation["x_star"].values[adh]])
-    order = np.argsort(x_path, kind="stable")  # march order
-    p_path, x_path = p_path[order], x_path[order]
-    where = f"{_describe(case)}: peel"
-    full = _FixedPath(lm, _start_state(lm, p_inflate), "p", f"{where}, full-zone deflation",
-                      STEP_FLOOR * p_inflate, lambda q: f"the full-zone state at p={q.p:.6g}")
-    label = lambda q: f"the state p={q.p:.6g}, x*={q.x_star:.6g}"
-    rows, prow = [], []
-
-    def parts(done=None):
-        from dataclasses import replace
-
-        from . import datasets
-        data, coords = datasets.peel_columns(rows, prow, (
-            "p", "x_star", "rho_star", "t0", "s_plus", "lam1_contact", "Pi", "G", "G_fd",
-            "edge_line_force", "t_min"))
-        a = inflation.attrs
-        d0 = 0.25 / (case.beta * _num(settings)[0])
-        attrs = dict(p_onset=p_onset, p_inflate=p_inflate, parent_run=str(a["run"]),
-                     parent_git_commit=str(a["git_commit"]), n_extent=n_extent,
-                     G_fd_dx=f"rigid.G_energy: dx* = {d0:.6g}, /2, /4 with Richardson",
-                     G_definition="eq. 25 per deformed contact area: dPi/dx* / (rho* lam1^- ); "
-                                  "rigid closed form rigid.edge_G (a stiff Winkler G tends to "
-                                  "G cos(th^-), README 'The rigid substrate (k = inf)')",
-                     substrate=str(a.get("substrate", "rigid (k = inf)")))
-        if done is not None:
-            attrs["stopped"] = done
-        return replace(case, name=name or f"{a['run']}_peel"), data, coords, attrs
-
-    try:
-        _peel_pressures(lm, full, pressures, inflation, p_onset, x_path, p_path, x_min_frac,
-                        n_extent, dp_max, where, label, case, rows, prow, log)
-    except SolveError as err:
-        # a physical stop: the pressures completed before it go with the error
-        # (runs.peel_sweep makes them a dataset, err.partial)
-        if err.reason is not None and prow:
-            err.partial = parts(f"{err.reason}: {err}")
-        raise
-    return parts()
-
-
-def _peel_pressures(lm, full, pressures, inflation, p_onset, x_path, p_path, x_min_frac,
-                    n_extent, dp_max, where, label, case, rows, prow, log):
-    """The sweeps of :func:`peel_run` from the highest pressure down; each completed pressure
-    appends its rows (``rows``, one per extent; ``prow``, the pull-off point)."""
-    x_end = lm.x_end
-    for p in sorted(pressures, reverse=True):
-        st = full.last
-        for pp in (_substeps(full.last.p, p, dp_max) if p < full.last.p else []):
-            st = full.to(pp)
-        x_inf = inflation_extent(lm, p, p_onset, x_path, p_path)
-        x_lo = max(x_inf, x_min_frac * x_end)
-        sweep = _FixedPath(lm, st, "x", f"{where} at p={p:.6g}", STEP_FLOOR * x_end, label)
-        curve = []
-        for xe in np.linspace(x_end, x_lo, n_extent):
-            sx = sweep.to(float(xe))
-            curve.append((float(xe), sx, G_energy(lm, sx, d=fd_step(lm, xe))[0]))
-        G = np.array([c[1].G for c in curve])
-        q = _pull_off(lm, p, [c[0] for c in curve], [c[1] for c in curve], G, f"{where} at "
-                                                                               f"p={p:.6g}")
-        has_q = q is not None
-        qx, qG = q if has_q else (0.0, 0.0)
-        qrho = float(lm(qx)[0]) if has_q else 0.0
-        G_inf = rho_inf = 0.0
-        if x_inf > 0.0:
-            si = sweep.to(x_inf)
-            G_inf, rho_inf = si.G, si.rho_star
-        prow.append((p, qx, qrho, qG, int(has_q), int(p > p_onset), rho_inf, G_inf))
-        for xe, sx, G_fd in reversed(curve):
-            prof = _fixed_profile(lm, sx)
-            rows.append((p, xe, sx.rho_star, sx.t0, edge_slope(sx), sx.edge.lam1_minus, sx.Pi,
-                         sx.G, G_fd, sx.edge.line_force,
-                         float(min(prof.t1.min(), prof.t2.min()))))
-        if log is not None:
-            log(f"[{case.name}] rigid peel p={p}: {len(curve)} extents, x* in [{x_lo:.4f}, "
-                f"{x_end:.4f}], min G={G.min():.4g}"
-                + (f", pull-off rho*={qrho:.4f} G={qG:.4g}" if has_q else ""))

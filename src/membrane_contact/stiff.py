@@ -4,7 +4,7 @@ r"""Single or multiple shooting of each state: the solvers' hooks and their per-
 :func:`solve_free_dispatch`, :class:`~.adhesive.AdhesiveSolver` every locked-zone state through
 :func:`locked_dispatch`: by single shooting, or by multiple shooting (:mod:`~.ms_free`,
 :mod:`~.ms_locked`) where the contact zone is stiff (the selection rule of :mod:`~.layouts`;
-docs/physics.md, 'Stiff contact zones'). Each solver keeps a :class:`StiffState`: the last
+docs/physics.md, 'Stiff substrates'). Each solver keeps a :class:`StiffState`: the last
 converged states (the neighbours whose profiles give the joint guesses of the next multiple
 shot and whose contact extent the rule reads), the nodal profiles of recent multiple-shooting
 solves (the output: a single shot through a stiff zone cannot rebuild them;
