@@ -16,6 +16,9 @@ of all residuals, converged below ``tol``, with
   below :func:`floor_cap`, or a Newton update below ``FLOOR_UPDATE`` of the unknowns there;
 - early failure: a trial whose fresh-Jacobian steps the line search cuts short far above the
   floor (``STUCK_STEPS`` in a row), or more than ``MAX_REBUILDS`` Jacobians.
+
+Imports: numpy, scipy's LAPACK (lazily), and of the package only :mod:`~.newton`'s round-off
+constants and :mod:`~.types`' status codes; nothing of the physics.
 """
 from __future__ import annotations
 

@@ -66,17 +66,17 @@ class MembraneSolver:
         """``single`` or ``multiple(<segments>)``: how the states were shot (dataset attribute)."""
         return self.stiff_state.attr
 
-    @property
-    def case_args(self) -> tuple:
-        """``(alpha, beta, k, l, contact code)``: the case as the compiled kernels take it."""
-        c = self.case
-        return c.alpha, c.beta, c.k, c.l, self._contact
-
     def residual(self, lam0: float, t0: float, p: float) -> tuple[float, float]:
         """Edge residual ``(rho(1/beta) - 1, eta(1/beta))`` (fast method's conditions)."""
         st, r0, r1 = free_residual(np.array([lam0, t0, p]), *self.case_args, self.nodes,
                                    self.settings.n, self.x0)
         return (r0, r1) if st == OK else (math.nan, math.nan)
+
+    @property
+    def case_args(self) -> tuple:
+        """``(alpha, beta, k, l, contact code)``: the case as the compiled kernels take it."""
+        c = self.case
+        return c.alpha, c.beta, c.k, c.l, self._contact
 
     def _fail(self, what: str, guess, detail: str, status: int | None = None):
         """A numerical failure of one solve (no physical reason: the continuation halves its

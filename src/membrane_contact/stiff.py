@@ -15,8 +15,9 @@ the largest number of segments used (the dataset attribute ``shooting``: ``singl
 What the hooks use of a solver is public: ``case``, ``settings``, ``nodes``, ``x0``, ``h``,
 ``case_args``, ``stiff_state`` and ``newton_single``.
 
-Imports: :mod:`~.integrator`, :mod:`~.layouts`, :mod:`~.ms_free`, :mod:`~.ms_locked`,
-:mod:`~.physics`.
+Imports: :mod:`~.banded` (its ``DEBUG`` switch), :mod:`~.integrator`, :mod:`~.layouts`,
+:mod:`~.ms_free`, :mod:`~.ms_locked`, :mod:`~.physics`; the solvers import this module, never
+the other way round.
 """
 from __future__ import annotations
 
