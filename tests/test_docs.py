@@ -23,14 +23,6 @@ ROOT = Path(__file__).resolve().parents[1]
 DOC = Path("docs") / "physics.md"
 THIS = Path("tests") / "test_docs.py"
 
-# TEMPORARY allow-list. These two modules are being rewritten elsewhere; until those rewrites
-# land they still cite the old, external formulation notes ("PHYSICS.md sec. N"). The exemption
-# covers only that (not "shared/"), and only these files. When a file no longer cites it,
-# test_allow_list_is_not_stale fails: delete its entry then; delete the set when it is empty.
-ALLOWED_OLD_NOTES = {
-    "src/membrane_contact/multishoot.py",
-}
-
 OLD_NOTES = re.compile(r"(?<!docs/)\bphysics\.md", re.IGNORECASE)  # PHYSICS.md and the like
 SHARED = re.compile(r"shared/")
 _PATH = r"docs/physics\.md"
@@ -114,17 +106,9 @@ def broken_references(root: Path):
 
 
 def test_no_file_cites_notes_outside_the_repository():
-    found = foreign_mentions(ROOT, ALLOWED_OLD_NOTES)
+    found = foreign_mentions(ROOT)
     assert not found, ("cite docs/physics.md, '<heading>' instead (the material outside the "
                        f"repository is background, never a reference): {found}")
-
-
-def test_allow_list_is_not_stale():
-    """Each allow-listed file still needs its exemption; once it does not, remove its entry."""
-    for rel in sorted(ALLOWED_OLD_NOTES):
-        text = (ROOT / rel).read_text(encoding="utf-8")
-        assert OLD_NOTES.search(text), (f"{rel} no longer cites the old notes: remove it from "
-                                        f"ALLOWED_OLD_NOTES in {THIS.as_posix()}")
 
 
 def test_every_reference_names_a_heading_of_the_physics_document():
