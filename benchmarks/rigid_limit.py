@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from membrane_contact import Case, Settings, SolveError, inflate, peel_sweep
-from membrane_contact import rigid
+from membrane_contact import fixed_zone, rigid
 
 ALPHA, BETA, L = 0.1, 1.0, 0.5
 P_FRIC, P_END, P_DEF = 4.0, 3.477, 1.4
@@ -93,9 +93,11 @@ def main():
           f" with th^- = {th_m:.4f}; the rigid model itself has lam1^- = r' = {rig['lam1']:.6f},"
           f" G_rigid = {rig['G']:.6f} (eq. 25 per deformed contact length, the value peel_sweep"
           f" reports at k = inf).")
-    G_fd, raw = rigid.G_energy(lm, fz)
+    model = rigid.RigidLockedZone.from_dataset(rig["_a"], st)
+    G_fd, raw = fixed_zone.G_by_energy(model, model.solve(P_DEF, fz.x_star,
+                                                          (fz.lam1_plus, fz.th_plus)))
     print(f"rigid G check at p = {P_DEF}, x* = {fz.x_star:.6f}: closed form (rigid.edge_G) "
-          f"{fz.G:.10f}, energy differences (rigid.G_energy, Richardson) {G_fd:.10f}, "
+          f"{fz.G:.10f}, energy differences (fixed_zone.G_by_energy, Richardson) {G_fd:.10f}, "
           f"difference {abs(G_fd - fz.G):.2e}; peel_sweep G_fd {rig['G_fd']:.10f}")
     print("timings: " + "; ".join(notes))
 
