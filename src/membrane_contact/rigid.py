@@ -59,7 +59,8 @@ from .continuation import adaptive_step as _adaptive, secant as _secant
 from .fixed_zone import STEP_FLOOR, Edge, FixedState, Step, advance, substeps
 from .jit import njit
 from .newton import at_roundoff
-from .physics import dw_dlam1, rhs_free, strain_energy, stress_resultants
+from .locked import rk4_free
+from .physics import dw_dlam1, strain_energy, stress_resultants
 from .solvers import MembraneSolver
 from .types import (AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, ContactRun, Kind, Profile, SolveError,
                     State, stop)
@@ -99,35 +100,8 @@ def _describe(case) -> str:
 
 
 # ----------------------------------------------------------------------------------------------
-# compiled free-zone integration in u = x^2
-
-
-@njit(cache=True)
-def _dz(u, z0, z1, z2, z3, p, alpha):
-    """``d(lam2, eta, lam1, T, Pi)/du`` of the free zone (no substrate)."""
-    x = math.sqrt(u)
-    drho, deta, dlam1, dth = rhs_free(x, x * z0, z1, z2, x * z3, p, alpha, 0.0, 0.0, 0)
-    two_u = 2.0 * u
-    w = strain_energy(z2, z0, alpha)
-    # dPi/dx = w x + (p/2) rho^2 eta'  ->  dPi/du = w/2 + (p/4) x lam2^2 eta'
-    dpi = 0.5 * w + 0.25 * p * x * z0 * z0 * deta
-    return (drho - z0) / two_u, deta / (2.0 * x), dlam1 / (2.0 * x), (dth - z3) / two_u, dpi
-
-
-@njit(cache=True)
-def _rk4(u, H, z0, z1, z2, z3, p, alpha):
-    a0, a1, a2, a3, a4 = _dz(u, z0, z1, z2, z3, p, alpha)
-    h2 = 0.5 * H
-    b0, b1, b2, b3, b4 = _dz(u + h2, z0 + h2 * a0, z1 + h2 * a1, z2 + h2 * a2, z3 + h2 * a3,
-                             p, alpha)
-    c0, c1, c2, c3, c4 = _dz(u + h2, z0 + h2 * b0, z1 + h2 * b1, z2 + h2 * b2, z3 + h2 * b3,
-                             p, alpha)
-    d0, d1, d2, d3, d4 = _dz(u + H, z0 + H * c0, z1 + H * c1, z2 + H * c2, z3 + H * c3,
-                             p, alpha)
-    f = H / 6.0
-    return (z0 + f * (a0 + 2.0 * b0 + 2.0 * c0 + d0), z1 + f * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
-            z2 + f * (a2 + 2.0 * b2 + 2.0 * c2 + d2), z3 + f * (a3 + 2.0 * b3 + 2.0 * c3 + d3),
-            f * (a4 + 2.0 * b4 + 2.0 * c4 + d4))
+# compiled free-zone integration in u = x^2 (the RK4 step of every free zone with its energy,
+# locked.rk4_free; here the grid of n uniform cells of [x*, 1/beta] and the graded entry)
 
 
 @njit(cache=True)
@@ -170,7 +144,7 @@ def shoot_nodes(xa, nodes, z0, z1, z2, z3, p, alpha, out, grade=1.0):
             H = ue - u
             if H > grade * u:
                 H = grade * u
-            y0, y1, y2, y3, dpi = _rk4(u, H, z0, z1, z2, z3, p, alpha)
+            y0, y1, y2, y3, dpi = rk4_free(u, H, z0, z1, z2, z3, p, alpha, 0.0, 0.0)
             if not (y0 > 0.0 and y2 > 0.0 and math.isfinite(y1) and math.isfinite(y3)):
                 return BREAKDOWN, 0.0, 0.0, 0.0, math.sqrt(u)
             z0, z1, z2, z3 = y0, y1, y2, y3
