@@ -1,11 +1,13 @@
 # Helpers shared by the rules: the code each job tracks (derived from its script's imports:
 # editing solver code reruns the solves, editing plotting code the figures only), which figures
-# have runs at a stage, the archive name. No rules here.
+# have runs at a stage, the archive name, the resolved parameter studies and their chunks. No
+# rules here.
 import json
 import os
 
 import membrane_contact
 from membrane_contact import sources
+from membrane_contact import studies as mcstudies
 from membrane_contact.archive import archive_name
 
 PKG = Path(membrane_contact.__file__).parent
@@ -49,3 +51,18 @@ def target_run_dirs():
 
 def target_figures():
     return expand("results/figures/{fig}.{ext}", fig=CFG["targets"], ext=["pdf", "png"])
+
+
+# Parameter studies (config `studies:`, rules in studies.smk): each study resolved against the
+# defaults, and its points in content-defined chunks ({chunk id: points}).
+try:
+    STUDIES = {name: mcstudies.resolve(name, st, CFG["defaults"])
+               for name, st in CFG.get("studies", {}).items()}
+except mcconfig.ConfigError as err:
+    print(err, file=sys.stderr)
+    sys.exit(1)
+STUDY_CHUNKS = {name: mcstudies.chunks(st, CFG["solver"]) for name, st in STUDIES.items()}
+
+
+def study_names():
+    return "|".join(STUDIES) if STUDIES else "(?!x)x"

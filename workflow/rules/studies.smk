@@ -1,20 +1,8 @@
 # Parameter studies (config `studies:`, membrane_contact.studies): `snakemake --cores 2 studies`,
 # not part of `all`. Each study's points go to jobs in content-defined chunks
 # (results/studies/{study}/chunks/{chunk}.nc: extending a sweep reruns only the chunks of the
-# new points), gathered into one dataset on the grid and drawn.
-from membrane_contact import studies as mcstudies
-
-try:
-    STUDIES = {name: mcstudies.resolve(name, st, CFG["defaults"])
-               for name, st in CFG.get("studies", {}).items()}
-except mcconfig.ConfigError as err:
-    print(err, file=sys.stderr)
-    sys.exit(1)
-STUDY_CHUNKS = {name: mcstudies.chunks(st, CFG["solver"]) for name, st in STUDIES.items()}
-
-
-def study_names():
-    return "|".join(STUDIES) if STUDIES else "(?!x)x"
+# new points), gathered into one dataset on the grid and drawn. The resolved studies and their
+# chunks (STUDIES, STUDY_CHUNKS, study_names) are in common.smk.
 
 
 rule study_chunk:
