@@ -5,6 +5,9 @@ the reference integrator below uses scipy's DOP853 on x-form equations written o
 PHYSICS.md sec. 2 (its own material law, right-hand side and pole start; nothing from
 ``membrane_contact.physics`` or the compiled u-form RK4), with its own event handling at the
 contact edge.
+
+The session fixture ``built_workflow`` at the end is one real run of the workflow (every figure),
+shared by the end-to-end tests.
 """
 from __future__ import annotations
 
@@ -130,3 +133,28 @@ def fig3_paths():
     """Fig 3 frictionless runs (alpha 0.1, k 50, l 0.5), beta 1 and 2: (solver, points)."""
     return {beta: traced(0.1, beta, "frictionless", max(ps), 100, "fast", ps)
             for beta, ps in FIG3_PRESSURES.items()}
+
+
+# ----------------------------------------------------------------------------------------------
+# one real workflow run, shared by the end-to-end tests
+
+FIGS = [f"fig{i:02d}" for i in range(1, 13)]
+
+
+@pytest.fixture(scope="session")
+def built_workflow(tmp_path_factory):
+    """A workflow copy (``test_workflow.copy_workflow``) in which every figure target was built
+    by ``snakemake --cores 2`` (numba_cache, every run, every figure): the real datasets of
+    tests/test_figures.py, the reference run of the interrupted-run test, and (copied with
+    ``test_workflow.copy_built``) the starting point of the rerun, report and archive tests.
+    Read it; a test that runs Snakemake or edits files works on a copy.
+
+    Every test using it carries ``@pytest.mark.xdist_group("built_workflow")``: under
+    ``pytest -n 2`` (``--dist loadgroup``, pyproject.toml) they all run on one worker, so this
+    runs once, not once per worker."""
+    from test_workflow import copy_workflow, smk
+
+    wf = copy_workflow(tmp_path_factory.mktemp("figures_wf"))
+    res = smk(wf, *[f"results/figures/{f}.png" for f in FIGS], timeout=1200)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return wf

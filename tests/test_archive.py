@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import yaml
 
-from test_workflow import ROOT, copy_workflow, smk
+from test_workflow import ROOT, copy_built, smk
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("built_workflow")]
 
 SMALL = {"targets": ["fig03", "fig07"],
          "studies": {"tiny": {"sweep": {"beta": [1.0, 2.0]}, "quantities": [{"name": "onset"}],
@@ -19,9 +19,10 @@ SMALL = {"targets": ["fig03", "fig07"],
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    """A workflow copy with the archive of Fig 3 + Fig 7 built, and the archive unpacked."""
-    root = copy_workflow(tmp_path_factory.mktemp("wf"))
+def built(built_workflow, tmp_path_factory):
+    """A workflow copy with the archive of Fig 3 + Fig 7 built, and the archive unpacked (from
+    the session's complete run: the runs and figures of Fig 3 and Fig 7 are up to date there)."""
+    root = copy_built(built_workflow, tmp_path_factory.mktemp("wf") / "wf")
     # (the config itself is edited: --configfile merges, it could not remove the shipped studies)
     cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())
     cfg.update(SMALL)

@@ -1,8 +1,8 @@
 """Every figure, drawn from REAL run datasets (the workflow run once in a copy), shows its data.
 
-One session fixture runs the figure targets of the workflow in a temporary copy of the repository
-(``test_workflow.copy_workflow``); the tests then redraw each figure from those datasets with the
-copy's config and read the drawn lines back:
+One session fixture (conftest ``built_workflow``) runs the figure targets of the workflow in a
+temporary copy of the repository (``test_workflow.copy_workflow``); the tests then redraw each
+figure from those datasets with the copy's config and read the drawn lines back:
 
 - every axes carries data, and nearly all finite points of every curve lie inside the view (an
   empty panel - a curve above a fixed axis, or an edited ``ylim`` - fails);
@@ -19,18 +19,18 @@ import pytest
 
 from membrane_contact import analysis, claims, datasets, plotting
 from membrane_contact import config as C
-from test_workflow import copy_workflow, smk
 
 FIGS = [f"fig{i:02d}" for i in range(1, 13)]
 INSIDE_MIN = 0.9  # "nearly all" of a curve's finite points inside the view
 
+# every test here reads the session's built workflow: one xdist worker for all of them
+pytestmark = pytest.mark.xdist_group("built_workflow")
+
 
 @pytest.fixture(scope="session")
-def real(tmp_path_factory):
+def real(built_workflow):
     """``(cfg, runs)``: the copy's config and every run dataset of the figure targets."""
-    wf = copy_workflow(tmp_path_factory.mktemp("figures_wf"))
-    res = smk(wf, *[f"results/figures/{f}.png" for f in FIGS], timeout=1200)
-    assert res.returncode == 0, res.stderr[-3000:]
+    wf = built_workflow
     runs = {p.stem: datasets.read(p) for p in sorted((wf / "results" / "runs").glob("*/*/*.nc"))}
     cfg = C.load(wf / "config" / "config.yaml")
     return cfg, runs

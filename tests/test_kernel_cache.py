@@ -93,6 +93,10 @@ def filled(tmp_path_factory):
     return base, src, root, ra
 
 
+# The two tests below compile the kernels cold in fresh processes (four compiles, ~15-30 s of
+# CPU each): slow. They share the module fixture ``filled``: one xdist worker for both.
+@pytest.mark.slow
+@pytest.mark.xdist_group("kernel_cache")
 def test_unchanged_tree_loads_every_kernel_from_the_cache(filled):
     base, src, root, cold = filled
     before = cache_files(root)
@@ -105,6 +109,8 @@ def test_unchanged_tree_loads_every_kernel_from_the_cache(filled):
     assert not list(src.rglob("*.nb[ic]"))  # nothing cached next to the sources
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("kernel_cache")
 def test_edited_callee_is_never_served_from_the_cache(filled, tmp_path):
     base, _, _, before = filled
     src, root = tmp_path / "src", tmp_path / "cache"

@@ -3,12 +3,15 @@ paper's figure number, the runs and their parameters."""
 import pytest
 import yaml
 
-from test_workflow import smk, wf  # noqa: F401 - wf is a fixture
+from test_workflow import copy_built, smk
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("built_workflow")]
 
 
-def test_report_builds_with_figure_captions(wf):
+def test_report_builds_with_figure_captions(built_workflow, tmp_path):
+    # from the session's complete run: Fig 7 is up to date, the run with targets [fig07] redoes
+    # the bookkeeping (the run table, the paper comparison) and solves nothing
+    wf = copy_built(built_workflow, tmp_path / "wf")
     (wf / "small.yaml").write_text(yaml.safe_dump({"targets": ["fig07"]}))
     res = smk(wf, "--configfile", "small.yaml")
     assert res.returncode == 0, res.stderr[-3000:]

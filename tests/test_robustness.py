@@ -42,7 +42,13 @@ def sample_cases(n=30, seed=12):
 # reason. (Three adhesive marches at k ~ 4e5 ... 1e6 on this n = 40 grid, once known open, stalled
 # because the plateau's RK4 sub-steps were longer than RK4's stability on the decaying mode:
 # multishoot.stable_substeps. The n = 100 robustness map is the full record, benchmarks/README.md.)
-CASES = [pytest.param(c, id="a{}_b{}_k{:g}_l{}".format(*c)) for c in sample_cases()]
+# The fast loop runs the box's corners and the rigid substrate (the extremes: soft and tall,
+# stiff and low, stiff and tall, k = inf); the 30 sampled interior cases are slow (a sweep, ~40 s
+# on 2 cores).
+_SAMPLE = sample_cases()
+CASES = [pytest.param(c, id="a{}_b{}_k{:g}_l{}".format(*c),
+                      marks=() if i >= len(_SAMPLE) - 4 else pytest.mark.slow)
+         for i, c in enumerate(_SAMPLE)]
 
 
 def test_reason_codes_are_a_small_named_set():

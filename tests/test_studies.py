@@ -9,7 +9,7 @@ import yaml
 
 from membrane_contact import config as C
 from membrane_contact import studies as S
-from test_workflow import ROOT, _fake_complete_run, copy_workflow, planned, smk
+from test_workflow import ROOT, _fake_complete_run, copy_built, copy_workflow, planned, smk
 
 SOLVER = {"method": "fast", "n": 100}
 
@@ -139,6 +139,7 @@ def _chunk_ids(wf, name):
     return set(S.chunks(S.resolve(name, cfg["studies"][name], cfg["defaults"]), cfg["solver"]))
 
 
+@pytest.mark.slow
 def test_extension_reruns_only_new_chunks_and_other_studies_stay(tmp_path):
     wf = copy_workflow(tmp_path)
     a = _study(beta={"start": 1, "stop": 3, "num": 5}, k=[10, 100, 1000])
@@ -160,7 +161,8 @@ def test_extension_reruns_only_new_chunks_and_other_studies_stay(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_small_study_end_to_end(tmp_path):
+@pytest.mark.xdist_group("built_workflow")
+def test_a_small_study_end_to_end(built_workflow, tmp_path):
     """A 2 x 2 study through the workflow: the dataset is on the grid, every point equals a direct
     evaluation of that point, failed points keep their place with a reason, and the figure is
     drawn; the indentation's sign follows the onset (no contact below it)."""
@@ -169,7 +171,7 @@ def test_a_small_study_end_to_end(tmp_path):
     from membrane_contact import Settings
     from membrane_contact.quantities import evaluate
 
-    wf = copy_workflow(tmp_path)
+    wf = copy_built(built_workflow, tmp_path / "wf")  # its kernels are built: the study solves
     st = {"sweep": {"beta": [1.0, 2.0], "k": [50.0, math.inf]}, "fixed": {"alpha": 0.1, "l": 0.5},
           "quantities": [{"name": "onset"}, {"name": "indentation", "p": 3.0}],
           "chunk_size": 2}

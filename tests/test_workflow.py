@@ -17,14 +17,26 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 
 def copy_workflow(dst: Path) -> Path:
-    """A self-contained copy of the workflow in ``dst`` (numba caches come along with src/)."""
+    """A self-contained copy of the workflow in ``dst`` (the bytecode caches come along with
+    src/; not the temporary files a concurrent import writes them through, ``*.pyc.<id>``, which
+    may vanish mid-copy under ``pytest -n 2``)."""
     dst.mkdir(parents=True, exist_ok=True)
     for name in ("Snakefile", "workflow", "config", "src"):
         src = ROOT / name
         if src.is_dir():
-            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("*.egg-info"))
+            shutil.copytree(src, dst / name,
+                            ignore=shutil.ignore_patterns("*.egg-info", "*.pyc.*"))
         else:
             shutil.copy2(src, dst / name)
+    return dst
+
+
+def copy_built(built: Path, dst: Path) -> Path:
+    """A copy at ``dst`` of the session's built workflow (conftest ``built_workflow``) with its
+    results and Snakemake metadata, times preserved: up to date there
+    (:func:`test_moved_or_copied_checkout_plans_nothing`), so a test starts from a complete run
+    without solving it again."""
+    shutil.copytree(built, dst, symlinks=True)
     return dst
 
 
@@ -72,6 +84,7 @@ def test_dry_run_fig07_plans_only_fig07_runs(wf):
     assert {r["case"]["beta"] for r in runs.values()} == {1.0}
 
 
+@pytest.mark.slow
 def test_dry_run_all_plans_every_figure(wf):
     res = smk(wf, "-n")
     assert res.returncode == 0, res.stderr
@@ -86,6 +99,7 @@ def test_dry_run_all_plans_every_figure(wf):
     assert "archive" not in jobs  # a separate target
 
 
+@pytest.mark.slow
 def test_dry_run_archive_target(wf):
     jobs = planned(smk(wf, "-n", "archive_verify").stdout)
     sys.path.insert(0, str(wf / "src"))
@@ -96,6 +110,7 @@ def test_dry_run_archive_target(wf):
     assert len(jobs["figure"]) == 12 and jobs["paper_comparison"]
 
 
+@pytest.mark.slow
 def test_profiles(wf):
     """The default profile is picked up automatically; the SLURM profile parses and plans (with
     the executor overridden: the tests do not need snakemake-executor-plugin-slurm)."""
@@ -113,16 +128,22 @@ def test_profiles(wf):
     assert runs_of(planned(res.stdout)) == {"fig07/inflation"}
 
 
+# the first case in the fast loop (the workflow's config-error path); the others are the same
+# path with other messages (in-process: tests/test_config.py), so they run with the slow tests
 @pytest.mark.parametrize("where, key, value, expected", [
     (("figures", "fig03", "panels", "a"), "beta", 0.5,
      "config error: figures.fig03.panels.a.beta = 0.5: must be >= 1"),
-    (("figures", "fig07", "panels", "b"), "k", -1,
-     "config error: figures.fig07.panels.b.k = -1: must be >= 0"),
-    (("defaults",), "l", 0.0, "config error: defaults.l = 0.0: must be > 0"),
-    (("figures", "fig07", "panels", "a"), "alpha", -0.5,
-     "config error: figures.fig07.panels.a.alpha = -0.5: must be >= 0"),
-    (("figures", "fig07", "panels", "a"), "colour", "red",
-     "config error: figures.fig07.panels.a.colour: unknown key (allowed: "),
+    pytest.param(("figures", "fig07", "panels", "b"), "k", -1,
+                 "config error: figures.fig07.panels.b.k = -1: must be >= 0",
+                 marks=pytest.mark.slow),
+    pytest.param(("defaults",), "l", 0.0, "config error: defaults.l = 0.0: must be > 0",
+                 marks=pytest.mark.slow),
+    pytest.param(("figures", "fig07", "panels", "a"), "alpha", -0.5,
+                 "config error: figures.fig07.panels.a.alpha = -0.5: must be >= 0",
+                 marks=pytest.mark.slow),
+    pytest.param(("figures", "fig07", "panels", "a"), "colour", "red",
+                 "config error: figures.fig07.panels.a.colour: unknown key (allowed: ",
+                 marks=pytest.mark.slow),
 ])
 def test_bad_config_fails_before_any_work(wf, where, key, value, expected):
     cfg = yaml.safe_load((wf / "config" / "config.yaml").read_text())
@@ -144,13 +165,16 @@ def test_bad_config_fails_before_any_work(wf, where, key, value, expected):
 
 
 @pytest.mark.slow
-def test_edit_fig07_entry_reruns_only_fig07(wf):
-    res = smk(wf, "results/figures/fig07.pdf", "results/figures/fig03.pdf")
-    assert res.returncode == 0, res.stderr
+@pytest.mark.xdist_group("built_workflow")
+def test_edit_fig07_entry_reruns_only_fig07(built_workflow, tmp_path):
+    # a copy of the session's complete run (the same runs and figures of Fig 3 and Fig 7 as a
+    # fresh run of the two targets), up to date there
+    wf = copy_built(built_workflow, tmp_path / "wf")
     assert (wf / "results/runs/fig07/inflation/fig07a.nc").is_file()
     assert (wf / "results/figures/fig07.png").is_file()
-    assert planned(smk(wf, "-n", "results/figures/fig07.pdf", "results/figures/fig03.pdf").stdout) \
-        == {}
+    res = smk(wf, "-n", "results/figures/fig07.pdf", "results/figures/fig03.pdf")
+    assert res.returncode == 0, res.stderr
+    assert planned(res.stdout) == {}
 
     cfg = yaml.safe_load((wf / "config" / "config.yaml").read_text())
     cfg["figures"]["fig07"]["panels"]["a"]["pressures"][-1] = 5.9
@@ -223,6 +247,7 @@ def _edit(path: Path):
         fh.write("# edited\n")
 
 
+@pytest.mark.slow
 def test_code_inputs_follow_the_imports(wf):
     """An edit to a module reruns exactly the jobs whose scripts import it (directly or not)."""
     _fake_complete_run(wf)
@@ -250,6 +275,7 @@ def test_code_inputs_follow_the_imports(wf):
     assert "grid" not in jobs  # the run table imports no solver code
 
 
+@pytest.mark.slow
 def test_moved_or_copied_checkout_plans_nothing(wf, tmp_path_factory):
     """Code inputs are relative paths: a checkout moved (or copied with its metadata and times)
     to another folder is up to date there."""
@@ -268,28 +294,29 @@ def test_moved_or_copied_checkout_plans_nothing(wf, tmp_path_factory):
 # an interrupted run
 
 
-def _datasets(wf):
+def _datasets(wf, fig="*"):
     import xarray as xr
 
     out = {}
-    for f in sorted((wf / "results" / "runs").rglob("*.nc")):
+    for f in sorted((wf / "results" / "runs").glob(f"{fig}/*/*.nc")):
         with xr.open_dataset(f) as ds:
             out[str(f.relative_to(wf))] = ds.load()
     return out
 
 
 @pytest.mark.slow
-def test_killed_run_unlock_and_rerun_equals_an_uninterrupted_run(tmp_path):
+@pytest.mark.xdist_group("built_workflow")
+def test_killed_run_unlock_and_rerun_equals_an_uninterrupted_run(built_workflow, tmp_path):
     """kill -9 mid-run: the next run stops on Snakemake's lock, ``--unlock`` clears it, and the
     rerun finishes with datasets equal to those of a run that was never interrupted (README,
-    "After an interrupted run")."""
+    "After an interrupted run"): the session's complete run (its Fig 5 datasets)."""
     import os
     import signal
     import time
 
     target = "results/figures/fig05.pdf"
-    ref = copy_workflow(tmp_path / "ref")
-    assert smk(ref, target).returncode == 0
+    ref = built_workflow
+    assert (ref / target).is_file()
 
     wf = copy_workflow(tmp_path / "killed")
     shutil.copytree(ROOT / "profiles", wf / "profiles")  # as a user runs it: rerun-incomplete
@@ -309,7 +336,7 @@ def test_killed_run_unlock_and_rerun_equals_an_uninterrupted_run(tmp_path):
     assert smk(wf, "--unlock").returncode == 0
     res = smk(wf, target)
     assert res.returncode == 0, res.stderr
-    got, want = _datasets(wf), _datasets(ref)
+    got, want = _datasets(wf), _datasets(ref, "fig05")
     assert set(got) == set(want) and got
     for name, ds in want.items():
         for var in ds.variables:
