@@ -207,6 +207,14 @@ def test_edit_fig07_entry_reruns_only_fig07(built_workflow, tmp_path):
     assert runs_of(jobs) == {"fig07/inflation"}
 
 
+@pytest.mark.slow
+def test_lint_is_clean(wf):
+    """`snakemake --lint` reports nothing (rules only in the stage files, helpers in common.smk)."""
+    res = smk(wf, "--lint")
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "Congratulations, your workflow is in a good condition!" in res.stdout + res.stderr
+
+
 def test_readme_schema_is_generated():
     """The README's dataset-schema section equals `python -m membrane_contact.archive schema`."""
     from membrane_contact.archive import schema_tables
