@@ -562,23 +562,25 @@ def test_peel_stops_where_the_meridian_folds_at_the_edge(peel_cases):
     """l = 0.5 at 0.3 p_onset: peeled towards the pole, the free side of the held edge turns
     past the vertical (rho'(x*+) -> 0, th+ -> -pi/2; the hoop tension of the small, strongly
     stretched zone pulls it in). The sweep stops with meridian_axis at the fold, which
-    collocation confirms: th+ = -pi/2 at the named extent, not above it."""
+    collocation confirms: th+ = -pi/2 at the named extent, not above it; the extents before the
+    fold are kept (sweep_stopped), every one of them above it."""
     import re
 
     from membrane_contact import peel_sweep, types
 
     c, s, p_on, a = peel_cases[0.5]
-    with pytest.raises(rigid.RigidError) as ei:
-        peel_sweep(a, s, [0.3 * p_on], n_extent=10)
-    err = ei.value
-    assert err.reason == types.AXIS and "folds back at the held contact edge" in str(err)
-    m = re.search(r"edge, x\*=([0-9.e+-]+) at p=([0-9.e+-]+)", str(err))
+    ds = peel_sweep(a, s, [0.3 * p_on], n_extent=10)
+    msg = ds.attrs["sweep_stops"]
+    assert int(ds["sweep_stopped"].values[0]) == 1 and 0 < ds.sizes["point"] < 10
+    assert msg.split(": ")[1] == types.AXIS and "folds back at the held contact edge" in msg
+    m = re.search(r"edge, x\*=([0-9.e+-]+) at p=([0-9.e+-]+)", msg)
     x_f, p_f = float(m.group(1)), float(m.group(2))
     assert abs(p_f - 0.3 * p_on) < 1e-5 * p_on
     lm = rigid.RigidLockedMap.from_dataset(a, c, s)
     chain = _colloc_chain(lm, 0.3 * p_on, list(np.geomspace(0.1, 1.1 * x_f, 12)) + [x_f])
     assert chain[-2][2] + 0.5 * math.pi > 0.02  # at 1.1 x_f: still leaving outwards
     assert abs(chain[-1][2] + 0.5 * math.pi) < 1e-4  # at x_f: vertical
+    assert float(ds["x_star"].min()) > x_f
 
 
 def test_deflation_stops_at_the_fold_of_the_held_edge():
