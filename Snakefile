@@ -34,6 +34,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/products.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/studies.smk"
+include: "workflow/rules/fits.smk"
 
 
 # cheap bookkeeping jobs run on the submitting host under a cluster executor (profiles/slurm)

@@ -203,3 +203,37 @@ studies:
       - {name: onset}
       - {name: indentation, p: 6}
     chunk_size: 6
+
+# Fits of measured data (membrane_contact.fits; every key documented in the schema). Built by
+# `snakemake --cores 2 fits`, not by `all`: results/fits/<name>.nc, .pdf/.png, _corner.pdf/.png,
+# .md and results/fits/summary.md. Both data files are synthetic, made from the constants in
+# their header (python -m membrane_contact.fits.synthetic NAME FILE SEED), so the fit shows
+# the method recovering them.
+fits:
+  prestretched_stiff:
+    description: >-
+      Pre-stretched membrane (beta = 1.2) on a stiff substrate, frictionless: 30 inflation points
+      made by collocation (independent of the shooting), four free constants, unknown noise.
+    data: config/fits/prestretched_stiff.csv
+    geometry: {Rf: 0.01, h: 1.0e-4, gap: 0.005}
+    contact: frictionless
+    parameters:
+      C1: {min: 5.0e+4, max: 1.0e+6}
+      alpha: {min: 0.0, max: 0.5}
+      beta: {min: 1.0, max: 2.0}
+      K: {min: 1.0e+6, max: 1.0e+10}
+    noise: estimate
+  adhesive_beta1:
+    description: >-
+      No pre-stretch, adhesive contact: inflation, deflation with the contact zone held and the
+      detachment pressure give C1, alpha, K and the work of adhesion w (given sigmas).
+    data: config/fits/adhesive_beta1.csv
+    geometry: {Rf: 0.01, h: 1.0e-4, gap: 0.005}
+    contact: adhesive
+    parameters:
+      C1: {min: 5.0e+4, max: 1.0e+6}
+      alpha: {min: 0.0, max: 0.5}
+      beta: 1.0
+      K: {min: 1.0e+6, max: 1.0e+9}
+      w: {min: 0.1, max: 20.0}
+    noise: given

@@ -49,3 +49,25 @@ def target_run_dirs():
 
 def target_figures():
     return expand("results/figures/{fig}.{ext}", fig=CFG["targets"], ext=["pdf", "png"])
+
+
+def fit_specs(cfg):
+    """The checked spec of every `fits:` entry, data files read and checked too: a bad key or a
+    bad row stops the workflow here, with one line, before any job runs."""
+    from membrane_contact.fits import spec as fitspec
+    from membrane_contact.fits.data import DataError
+
+    try:
+        specs = {name: fitspec.from_config(name, entry) for name, entry in
+                 cfg.get("fits", {}).items()}
+        for s in specs.values():
+            fitspec.load(s)
+    except (fitspec.FitError, DataError) as err:
+        print(err, file=sys.stderr)
+        sys.exit(1)
+    return specs
+
+
+def names_pattern(names):
+    """A wildcard constraint matching exactly ``names`` (nothing if empty)."""
+    return "|".join(names) if names else "(?!x)x"

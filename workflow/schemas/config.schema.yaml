@@ -115,8 +115,91 @@ properties:
     default: {}
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_-]*$"}
     additionalProperties: {$ref: "#/$defs/study"}
+  fits:
+    description: "fits of measured data to the model (membrane_contact.fits), keyed by name; built by `snakemake fits`, not by `all`: results/fits/<name>.nc/.pdf/.png, <name>_corner.pdf/.png, <name>.md"
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_-]*$"}
+    additionalProperties: {$ref: "#/$defs/fit"}
 
 $defs:
+  # ---- fits (membrane_contact.fits; SI units throughout)
+  fit_parameter:
+    description: "a physical constant: a number (fixed) or {min, max, start} (free; searched in log for C1, K, w)"
+    anyOf:
+      - type: number
+      - type: object
+        additionalProperties: false
+        required: [min, max]
+        properties:
+          min: {description: lower bound of the search, units: "SI (of the parameter)", type: number}
+          max: {description: upper bound of the search (finite), units: "SI (of the parameter)", type: number}
+          start: {description: "start of the search (default: geometric mean of the bounds for C1, K, w; else their midpoint)", units: "SI (of the parameter)", type: number}
+  fit:
+    type: object
+    additionalProperties: false
+    required: [data, geometry, parameters]
+    properties:
+      description: {description: what the fit is, units: "-", type: string}
+      data:
+        description: "CSV data file (relative to the working directory): comment lines '# key: value', a header naming each column with its unit (stage, pressure_Pa, pole_height_m, contact_radius_m, optional sigma_pole_height_m, sigma_contact_radius_m, sigma_pressure_Pa; units Pa|kPa|MPa|mbar, m|mm|um), rows stage = inflation | deflation | detachment (membrane_contact.fits.data)"
+        units: "-"
+        type: string
+      geometry:
+        description: the known geometry
+        type: object
+        additionalProperties: false
+        required: [Rf, h, gap]
+        properties:
+          Rf: {description: "clamp radius Rf (the stretched radius)", units: m, type: number, exclusiveMinimum: 0}
+          h: {description: "unstretched thickness h", units: m, type: number, exclusiveMinimum: 0}
+          gap: {description: "gap L: substrate height above the clamp plane", units: m, type: number, exclusiveMinimum: 0}
+      contact:
+        description: "contact model of the forward runs; deflation and detachment rows need adhesive"
+        units: "-"
+        type: string
+        enum: [none, frictionless, adhesive]
+        default: frictionless
+      parameters:
+        description: "C1 [Pa], alpha [1] (C2/C1), beta [1] (Rf/R0, >= 1), K [Pa/m] (Winkler stiffness, .inf: rigid), w [J/m^2] (work of adhesion; needs a detachment row); each fixed (a number) or free ({min, max, start})"
+        type: object
+        additionalProperties: false
+        required: [C1, alpha, beta, K]
+        properties:
+          C1: {$ref: "#/$defs/fit_parameter", units: Pa}
+          alpha: {$ref: "#/$defs/fit_parameter", units: "1"}
+          beta: {$ref: "#/$defs/fit_parameter", units: "1"}
+          K: {$ref: "#/$defs/fit_parameter", units: Pa/m}
+          w: {$ref: "#/$defs/fit_parameter", units: J/m^2}
+      noise:
+        description: "given: every measured value has its sigma_* column; estimate: one unknown sigma per measured quantity (pole height, contact radius), profiled out. The detachment pressure always needs sigma_pressure_Pa"
+        units: "-"
+        type: string
+        enum: [given, estimate]
+        default: estimate
+      solver:
+        description: grids of the forward model
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n: {description: "grid of the fit's solves (Settings.n); checked against n_check at the best fit", units: "1", type: integer, minimum: 10, maximum: 2000, default: 40}
+          n_check: {description: "grid of the check of the best fit (its difference is reported in units of sigma)", units: "1", type: integer, minimum: 10, maximum: 4000, default: 160}
+          n_extent: {description: "contact extents per peel sweep of the detachment model", units: "1", type: integer, minimum: 4, maximum: 200, default: 12}
+      samples:
+        description: "importance draws of the posterior (corner plot, curve band); 0: none"
+        units: "1"
+        type: integer
+        minimum: 0
+        maximum: 5000
+        default: 120
+      curve_points:
+        description: "pressures of the plotted inflation curve (half as many for deflation)"
+        units: "1"
+        type: integer
+        minimum: 4
+        maximum: 200
+        default: 30
   # ---- parameter studies
   sweep_values:
     description: "the values of one swept parameter: a list, or {start, stop, num, scale}"
