@@ -25,6 +25,7 @@ Layout (one concept per module; imports run downwards)::
     runs          the run of every stage (the API functions) and the one dataset builder
     collocation   scipy collocation, the independent third method
     datasets, config, analysis, claims, archive, plotting/, warmup, workflow_io, jit, sources
+    fits/         measurements -> constants with intervals (``fit``; its own subpackage)
 """
 from importlib import import_module
 
@@ -37,6 +38,7 @@ _LAZY = {
     "inflate": "runs",
     "deflate": "runs",
     "peel_sweep": "runs",
+    "fit": "fits",
 }
 
 __all__ = sorted(_LAZY)
