@@ -146,7 +146,7 @@ def _attrs(r) -> dict:
              effective_samples=r.samples.ess if r.samples else 0.0,
              spec=json.dumps({k: (str(x) if isinstance(x, float) and math.isinf(x) else x)
                               for k, x in _spec_dict(spec).items()}, sort_keys=True),
-             description=spec.description, **r.timing)
+             description=spec.description, **r.timing, **r.smallstrain)
     for n, p in spec.params.items():
         if not p.free:
             a[f"fixed_{n}"] = p.value
@@ -193,4 +193,13 @@ def markdown(ds: xr.Dataset) -> str:
                   f"{int(ds.sizes['obs'])} observations, effective samples "
                   f"{ds.attrs['effective_samples']:.0f}; total {ds.attrs['timing_total_s']} s.",
               ""]
+    if "smallstrain_law" in ds.attrs:
+        a = ds.attrs
+        lines.append(f"Small-strain reading ({a['smallstrain_law']}, {a['smallstrain_points']} "
+                     f"free points): E1 = {a['smallstrain_E1']:.5g} Pa, C1 = "
+                     f"{a['smallstrain_C1']:.5g} Pa (full fit: E1 = {a['fit_E1']:.5g} Pa)"
+                     + (f"; bias against the truth: small-strain E1 {a['smallstrain_E1_bias']:+.1%}, "
+                        f"C1 {a['smallstrain_C1_bias']:+.1%}; full fit E1 {a['fit_E1_bias']:+.1%}, "
+                        f"C1 {a['fit_C1_bias']:+.1%}" if "true_E1" in a else "") + ".")
+        lines.append("")
     return "\n".join(lines)

@@ -51,3 +51,39 @@ def fit_free(P, Z, g: units.Geometry, beta: float) -> dict:
         return {"law": "hencky", "C1_1_plus_alpha": float(np.exp(logE))}
     logE = np.mean(np.log(P * g.Rf / (8 * g.h)) - np.log(Z / g.Rf))
     return {"law": "tension", "C1_tension": float(np.exp(logE))}
+
+
+def compare(m, g: units.Geometry, estimate: dict, truth: dict) -> dict:
+    """The small-strain reading of the free inflation points of ``m`` beside the full fit.
+
+    The law fixes one modulus combination ``E1`` (``fit_free``); with ``alpha`` (and ``beta``)
+    taken as the full fit's estimates it gives a ``C1``. Returned as attributes: ``E1`` from
+    the small-strain law, from the full fit and (synthetic data) from the truth, the implied
+    ``C1`` and the relative biases against the truth. Points in contact (a contact radius > 0,
+    or a pole height at or above the gap) are left out; ``{}`` if fewer than 2 remain.
+    """
+    inf = m.where("inflation")
+    Z, A = m.pole_height[inf], m.contact_radius[inf]
+    free = np.isfinite(Z) & ~(A > 0) & (Z < g.gap)
+    if free.sum() < 2:
+        return {}
+    beta = float(estimate["beta"])
+    ss = fit_free(m.pressure[inf][free], Z[free], g, beta)
+    E1_ss = ss.get("C1_1_plus_alpha", ss.get("C1_tension"))
+
+    def comb(v):
+        if ss["law"] == "hencky":
+            return v["C1"] * (1 + v["alpha"])
+        b = float(v["beta"])
+        return v["C1"] * (1 - b ** -6) * (1 + v["alpha"] * b ** 2)
+
+    C1_ss = E1_ss / comb({**estimate, "C1": 1.0})
+    out = {"smallstrain_law": ss["law"], "smallstrain_points": int(free.sum()),
+           "smallstrain_E1": E1_ss, "fit_E1": comb(estimate), "smallstrain_C1": C1_ss}
+    if all(k in truth for k in ("C1", "alpha", "beta")):
+        E1_true = comb(truth)
+        out.update(true_E1=E1_true, smallstrain_E1_bias=E1_ss / E1_true - 1,
+                   fit_E1_bias=comb(estimate) / E1_true - 1,
+                   smallstrain_C1_bias=C1_ss / truth["C1"] - 1,
+                   fit_C1_bias=estimate["C1"] / truth["C1"] - 1)
+    return out

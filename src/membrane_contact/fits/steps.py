@@ -20,7 +20,7 @@ from typing import Mapping, NamedTuple
 
 import numpy as np
 
-from . import results, spec as fspec
+from . import results, smallstrain, spec as fspec
 from .estimate import best_fit, correlated_pairs, laplace
 from .forward import Forward
 from .objective import Objective
@@ -50,6 +50,7 @@ class FitResult(NamedTuple):
     grid_error: float
     timing: dict
     flags: dict
+    smallstrain: dict
 
 
 def _curves(fwd: Forward, spec, m, zs, log) -> Curves:
@@ -135,8 +136,11 @@ def run(spec: fspec.FitSpec, log=print, seed: int = 0) -> FitResult:
     timing["timing_grid_check_s"] = round(time.perf_counter() - t, 3)
     timing["timing_total_s"] = round(time.perf_counter() - tic, 3)
     flags = _flags(spec, lap, profiles, active)
+    truth = {k[5:]: float(v) for k, v in m.meta.items() if k.startswith("true_")}
+    small = smallstrain.compare(m, spec.geometry, spec.physical(best.z), {**{
+        n: p.value for n, p in spec.params.items() if not p.free}, **truth})
     return FitResult(spec, m, obj, best, lap, delta, profiles, smp, curves, grid_error, timing,
-                     flags)
+                     flags, small)
 
 
 def fit(config: Mapping | fspec.FitSpec, name: str = "fit", *, base=None, log=print,
