@@ -192,7 +192,7 @@ $defs:
         type: integer
         minimum: 0
         maximum: 5000
-        default: 120
+        default: 60
       curve_points:
         description: "pressures of the plotted inflation curve (half as many for deflation)"
         units: "1"

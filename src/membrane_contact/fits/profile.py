@@ -11,7 +11,7 @@ is 4.9 instead of 3.84, the small-sample width that Wilks' limit leaves out.
 Each end is found on the signed root ``R(c) = sign(c - c_hat) sqrt(D_j(c) - D_min)``, which is
 linear in ``c`` for a linear model (``R = (c - c_hat)/se``) and close to it otherwise: a first
 point at the Laplace end ``c_hat +- sqrt(Delta) se``, then secant steps on ``R = +-sqrt(Delta)``
-until within 1 % of it. The other parameters follow by the conditional mean of the Laplace
+until within 2 % of it (an interval end to ~2 % of a standard error). The other parameters follow by the conditional mean of the Laplace
 Gaussian (predictor) and Gauss-Newton steps with the Jacobian evaluated once per side at the
 first point (corrector; it changes little along one side), each step one solve, so one end
 costs ``P`` solves for the Jacobian plus 3-4 per secant point. An end that reaches the
@@ -28,9 +28,10 @@ from scipy import stats
 from .estimate import BestFit, Laplace
 from .objective import Objective
 
-RTOL_ROOT = 0.01
+RTOL_ROOT = 0.02
 MAX_SECANT = 6
 MAX_INNER = 8
+INNER_TOL = 0.05  # a corrector step below 5 % of every standard error ends it (D error ~ 1e-3)
 
 
 class Side(NamedTuple):
@@ -70,7 +71,7 @@ def _inner(obj, z, j, pinv, sigma, lo, hi, se):
         if obj.deviance(zn) > obj.deviance(z):  # chord step overshoots: halve it
             zn[others] = z[others] + 0.5 * (zn[others] - z[others])
         z = zn
-        if step < 1e-2:
+        if step < INNER_TOL:
             break
     return z, n
 

@@ -3,8 +3,8 @@
 Target: the posterior of the free parameters with a prior uniform within the bounds in the
 internal coordinates (spec.py: log-uniform for C1, K, w) and, for estimated sigmas, the prior
 ``1/sigma`` integrated out, i.e. ``pi(z) ~ exp(-D(z)/2)`` with D of objective.py. Proposal: a
-multivariate Student t (4 degrees of freedom: heavier tails than the target, so that the weights
-stay bounded) centred at the best fit with the Laplace covariance widened by 1.5, uniform within
+multivariate Student t (6 degrees of freedom: heavier tails than the target, so that the weights
+stay bounded) centred at the best fit with the Laplace covariance widened by 1.2, uniform within
 the bounds for a parameter the data do not touch (its posterior is its prior). Each draw costs
 one solve; the weights ``pi/q`` make the weighted draws a sample of the target whatever its
 shape near the mode, and the effective sample size ``(sum w)^2/sum w^2`` says how well the
@@ -21,8 +21,8 @@ from scipy import stats
 from .estimate import BestFit, Laplace
 from .objective import Objective
 
-DF = 4
-WIDEN = 1.5
+DF = 6
+WIDEN = 1.2
 
 
 class Samples(NamedTuple):

@@ -74,7 +74,7 @@ class FitSpec:
     n: int = 40
     n_check: int = 160
     n_extent: int = 12
-    samples: int = 120
+    samples: int = 60
     curve_points: int = 30
     description: str = ""
     extra: dict = field(default_factory=dict)
@@ -149,7 +149,7 @@ def from_config(name: str, entry: Mapping, base: str | None = None) -> FitSpec:
     s = entry.get("solver", {})
     spec = FitSpec(name, path, geom, contact, params, entry.get("noise", "estimate"),
                    int(s.get("n", 40)), int(s.get("n_check", 160)), int(s.get("n_extent", 12)),
-                   int(entry.get("samples", 120)), int(entry.get("curve_points", 30)),
+                   int(entry.get("samples", 60)), int(entry.get("curve_points", 30)),
                    str(entry.get("description", "")))
     if not spec.free:
         raise _err(name, "parameters", None, "no free parameter to fit")
