@@ -201,3 +201,34 @@ def test_w_without_detachment_is_flagged(tmp_path):
     j = list(ds["param"].values).index("C1")
     assert ds["ci95_low"].values[j] < 2.0e5 * 1.02 and ds["ci95_high"].values[j] > 2.0e5 / 1.02
     assert ds.attrs["true_C1"] == 2.0e5
+
+
+def test_correlated_pair_is_flagged():
+    """|correlation| > 0.98 flags both parameters as determined only in combination."""
+    from membrane_contact.fits.estimate import Laplace, correlated_pairs
+
+    cov = np.array([[1.0, 0.99, 0.0], [0.99, 1.0, 0.1], [0.0, 0.1, 1.0]])
+    lap = Laplace(None, cov, np.ones(3), cov, np.zeros(3, bool))
+    pairs = correlated_pairs(lap, ["alpha", "beta", "K"])
+    assert [b for b, _ in pairs["alpha"]] == ["beta"] and [b for b, _ in pairs["beta"]] == ["alpha"]
+    assert pairs["K"] == []
+
+
+def test_config_fits_section_is_valid_and_its_data_load():
+    """The worked examples of config/config.yaml pass the schema, the spec checks and the data
+    checks (what `snakemake fits` runs before any job), and carry their generating constants."""
+    from pathlib import Path
+
+    from membrane_contact import config as mcconfig
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = mcconfig.validate(mcconfig.load(root / "config/config.yaml"),
+                            root / "workflow/schemas/config.schema.yaml")
+    assert set(cfg["fits"]) == {"prestretched_stiff", "adhesive_beta1"}
+    for name, entry in cfg["fits"].items():
+        m = fspec.load(fspec.from_config(name, entry, base=root))
+        assert {"true_C1", "true_alpha", "true_beta", "true_K"} <= set(m.meta)
+    bad = {**cfg["fits"]["adhesive_beta1"], "noise": "sometimes"}
+    with pytest.raises(mcconfig.ConfigError, match=r"fits\.adhesive_beta1\.noise"):
+        mcconfig.validate({**cfg, "fits": {"adhesive_beta1": bad}},
+                          root / "workflow/schemas/config.schema.yaml")
