@@ -38,7 +38,7 @@ include: "workflow/rules/fits.smk"
 
 
 # cheap bookkeeping jobs run on the submitting host under a cluster executor (profiles/slurm)
-localrules: all, grid, paper_comparison, archive, archive_verify
+localrules: all, grid, paper_comparison, archive, archive_verify, fits
 
 
 rule all:

@@ -38,5 +38,9 @@ rule fits:
                        ext=["pdf", "png"]),
     output:
         "results/fits/summary.md",
+    log:
+        "results/logs/fits/summary.log",
+    conda:
+        "../envs/membrane-contact.yaml"
     shell:
-        "cat {input.md:q} > {output:q}"
+        "cat {input.md:q} > {output:q} 2> {log:q}"
