@@ -10,6 +10,7 @@ half-width; pooled coverage over all intervals. Acceptance (issue 24): pooled co
 
     PYTHONPATH=src python benchmarks/fit_recovery.py [--replicas 30] [--cases A B] [--jobs 2]
         [--out results/benchmarks/fit_recovery]
+    PYTHONPATH=src python benchmarks/fit_recovery.py --from-log LOG [LOG ...]   # partial runs
 
 Writes <out>.json (every replica) and <out>.md (the table). A 30-replica run costs about
 30 x 25 s (frictionless) + 30 x 75 s (adhesive with w) of single-core time on an idle machine.
@@ -80,7 +81,13 @@ def main():
     ap.add_argument("--cases", nargs="+", default=["prestretched_stiff", "adhesive_beta1"])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="results/benchmarks/fit_recovery")
+    ap.add_argument("--from-log", nargs="+", help="only summarise the JSON lines of earlier runs")
     a = ap.parse_args()
+    if a.from_log:
+        rows = [json.loads(ln) for f in a.from_log for ln in Path(f).read_text().splitlines()
+                if ln.startswith("{")]
+        print(summary(rows)[0])
+        return
     from membrane_contact.fits import synthetic
 
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())["fits"]

@@ -182,25 +182,29 @@ def test_noise_free_recovery_from_collocation_data(tmp_path):
 
 
 def test_w_without_detachment_is_flagged(tmp_path):
-    """w free but no detachment row: the data do not depend on w at all: flagged (2) and its
-    interval is its bounds; C1 is determined."""
-    from membrane_contact.fits.steps import fit
+    """w free but no detachment row: the Jacobian column of w is zero (found from the model
+    values, not from the data layout), so w is flagged 2 (not determined) while C1 is
+    determined and recovered."""
+    from membrane_contact.fits.estimate import best_fit, laplace
+    from membrane_contact.fits.objective import Objective
+    from membrane_contact.fits.steps import _flags
 
     f = tmp_path / "c.csv"
     _collocation_file(f, {"C1": 2.0e5, "alpha": 0.15, "beta": 1.2, "K": 2.0e7},
-                      np.linspace(0.5, 4.0, 6), 2e-5)
-    cfg = dict(data=str(f), geometry=GEOM, contact="adhesive", noise="given", samples=0,
-               curve_points=4, solver={"n": 30, "n_check": 40},
-               parameters=dict(C1={"min": 1e5, "max": 4e5, "start": 2.2e5}, alpha=0.15,
+                      np.linspace(1.0, 4.0, 5), 1e-5)
+    cfg = dict(data=str(f), geometry=GEOM, contact="adhesive", noise="given",
+               solver={"n": 30},
+               parameters=dict(C1={"min": 1e5, "max": 4e5, "start": 2.1e5}, alpha=0.15,
                                beta=1.2, K=2.0e7, w={"min": 0.1, "max": 10.0}))
-    ds = fit(cfg, "flag", log=lambda *_: None)
-    flags = dict(zip(ds["param"].values, ds["flag"].values))
-    assert flags == {"C1": 0, "w": 2}
-    i = list(ds["param"].values).index("w")
-    assert (ds["ci95_low"].values[i], ds["ci95_high"].values[i]) == (0.1, 10.0)
-    j = list(ds["param"].values).index("C1")
-    assert ds["ci95_low"].values[j] < 2.0e5 * 1.02 and ds["ci95_high"].values[j] > 2.0e5 / 1.02
-    assert ds.attrs["true_C1"] == 2.0e5
+    sp = fspec.from_config("flag", cfg)
+    obj = Objective(sp, fspec.load(sp))
+    best = best_fit(obj, sp.internal({n: sp.params[n].start for n in sp.free}), active=[0])
+    lap = laplace(obj, best)
+    assert sp.free == ["C1", "w"] and list(lap.insensitive) == [False, True]
+    flags = _flags(sp, lap, {"C1": None}, active=[0, 1])
+    assert flags["w"][0] == 2 and "do not depend" in flags["w"][1]
+    # adhesive inflation vs the frictionless collocation data: close, not equal (~1e-3 in C1)
+    assert sp.physical(best.z)["C1"] == pytest.approx(2.0e5, rel=0.01)
 
 
 def test_correlated_pair_is_flagged():

@@ -85,8 +85,8 @@ def _flags(spec, lap, profiles, active) -> dict:
         if j not in active or lap.insensitive[j]:
             out[n] = (2, "not determined: the data do not depend on it")
             continue
-        pr = profiles[n]
-        open_ = [s for s, sd in (("low", pr.low), ("high", pr.high)) if sd.open]
+        pr = profiles.get(n)
+        open_ = [s for s, sd in (("low", pr.low), ("high", pr.high)) if sd.open] if pr else []
         if open_:
             out[n] = (2, f"not determined: the interval reaches the {' and '.join(open_)} bound")
         elif pairs[n]:
