@@ -58,13 +58,13 @@ def _inside(z, lo, hi):
 
 def weights(obj: Objective, e: np.ndarray) -> np.ndarray:
     """Per-observation weights of the Gauss-Newton step: ``1/sigma_i^2`` where given,
-    ``n_g/RSS_g`` in an estimated group (the gradient of ``n_g log RSS_g`` is
-    ``2 (n_g/RSS_g) J_g^T e_g``)."""
+    ``nu_g/RSS_g`` in an estimated group (the gradient of ``nu_g log RSS_g`` is
+    ``2 (nu_g/RSS_g) J_g^T e_g``)."""
     o = obj.obs
     W = 1.0 / np.where(np.isfinite(o.sigma), o.sigma, 1.0) ** 2
     for g in obj.estimated:
-        sel = (o.group == g) & np.isnan(o.sigma)
-        W[sel] = sel.sum() / max(np.sum(e[sel] ** 2), 1e-300)
+        sel = obj.group_mask(g)
+        W[sel] = obj.dof[g] / max(np.sum(e[sel] ** 2), 1e-300)
     return W
 
 
@@ -126,3 +126,37 @@ def correlated_pairs(lap: Laplace, names) -> dict[str, list[tuple[str, float]]]:
             if i != j and np.isfinite(lap.corr[i, j]) and abs(lap.corr[i, j]) > CORR_LIMIT:
                 out[a].append((b, float(lap.corr[i, j])))
     return out
+
+
+def refit_dof(obj: Objective, best: BestFit, lap: Laplace, active) -> tuple[BestFit, Laplace]:
+    """Residual degrees of freedom ``nu_g = n_g - h_g`` of the estimated groups from the
+    leverages at the best fit (objective.py), then the fit and its Laplace approximation again
+    with them (a few iterations from the best fit). Without estimated sigmas: unchanged."""
+    if not obj.estimated:
+        return best, lap
+    keep = ~lap.insensitive
+    Jk = lap.J[:, keep]
+    lev = np.einsum("ij,jk,ik->i", Jk, np.linalg.pinv(Jk.T @ Jk), Jk)
+    for g in obj.estimated:
+        sel = obj.group_mask(g)
+        obj.dof[g] = max(float(sel.sum() - lev[sel].sum()), 1.0)
+    best = best_fit(obj, best.z, active)
+    return best, laplace(obj, best)
+
+
+def satterthwaite(obj: Objective, lap: Laplace) -> np.ndarray:
+    """Effective degrees of freedom of each parameter's error (inf: all sigmas given).
+
+    The Laplace variance ``C_jj`` is a sum of group shares ``a_gj = (C J_g^T J_g C)_jj``, each
+    scaling with its group's ``sigma_g^2``; a share whose sigma is estimated on ``nu_g`` degrees
+    of freedom carries the relative variance ``2/nu_g``, so (Satterthwaite)
+    ``nu_j = C_jj^2 / sum_g a_gj^2/nu_g`` over the estimated groups."""
+    P = lap.cov.shape[0]
+    C = np.nan_to_num(lap.cov)
+    num = np.diag(C) ** 2
+    den = np.zeros(P)
+    for g in obj.estimated:
+        Jg = lap.J[obj.group_mask(g)]
+        den += np.diag(C @ Jg.T @ Jg @ C) ** 2 / obj.dof[g]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / den, np.inf)

@@ -11,11 +11,18 @@ normalised residuals are ``r_i = (f_i - y_i)/sigma_i`` and
 (pole height, contact radius); maximising over ``sigma_g`` gives ``sigma_g^2 = RSS_g/n_g``
 (``RSS_g`` the unweighted residual sum of squares of the group) and the profiled deviance
 
-    D = sum_g n_g log RSS_g + sum_(given) r_i^2 + const,
+    D = sum_g nu_g log RSS_g + sum_(given) r_i^2 + const,     nu_g = n_g.
 
-which is also, up to a constant, -2 log of the likelihood integrated over ``sigma_g`` with the
-scale-invariant prior ``1/sigma_g``: the same function serves the intervals (profile.py) and
-the samples. The detachment pressure is a single value and always has its sigma given.
+``n_g`` counts every point as a free one, but the fit spends some on the parameters: a group of
+10 contact radii that pins K and beta has fewer than 10 residual degrees of freedom, and its
+maximum-likelihood sigma is biased low, which narrows every interval it weighs in. After the
+best fit, ``nu_g = n_g - h_g`` (``h_g`` the sum of the leverages, the diagonal of the hat
+matrix ``J (J^T J)^-1 J^T``, over the group; the residual degrees of freedom of a linear model,
+group by group) replaces ``n_g``: the weights ``nu_g/RSS_g = 1/sigma_g^2`` are then those of the
+unbiased sigmas (estimate.refit_dof), and ``nu_g`` enters the interval thresholds (profile.py).
+For one group this changes nothing but a factor on D and on its threshold. ``D`` is, up to a
+constant, -2 log of the likelihood integrated over ``sigma_g`` with the prior ``1/sigma_g``:
+the same function serves the intervals (profile.py) and the samples. The detachment pressure is a single value and always has its sigma given.
 
 Derivatives are forward differences in the internal coordinates (spec.py) with step
 :data:`FD_STEP` (the solver converges to 1e-12, so the difference error is ~1e-8 relative), a
@@ -70,6 +77,13 @@ class Objective:
         self.estimated = [g for g in range(3) if np.any(np.isnan(self.obs.sigma)
                                                         & (self.obs.group == g))]
         self._memo: dict[bytes, np.ndarray] = {}
+        #: degrees of freedom of each estimated group: n_g, then n_g - (its leverage) once
+        #: the best fit has set it (estimate.refit_dof)
+        self.dof = {g: float(self.group_mask(g).sum()) for g in self.estimated}
+
+    def group_mask(self, g) -> np.ndarray:
+        """Observations of estimated group ``g``."""
+        return (self.obs.group == g) & np.isnan(self.obs.sigma)
 
     def model(self, z) -> np.ndarray:
         """Model values at the observations (raises ForwardError)."""
@@ -92,13 +106,13 @@ class Objective:
         return self.model(z) - self.obs.y
 
     def sigmas(self, z) -> np.ndarray:
-        """Per-observation sigma: the given ones, and ``sqrt(RSS_g/n_g)`` at ``z`` for the
-        estimated groups (their maximum-likelihood value)."""
+        """Per-observation sigma: the given ones, and ``sqrt(RSS_g/dof_g)`` at ``z`` for the
+        estimated groups."""
         s = self.obs.sigma.copy()
         e = self.raw(z)
         for g in self.estimated:
-            sel = (self.obs.group == g) & np.isnan(self.obs.sigma)
-            s[sel] = max(np.sqrt(np.mean(e[sel] ** 2)), 1e-300)
+            sel = self.group_mask(g)
+            s[sel] = max(np.sqrt(np.sum(e[sel] ** 2) / self.dof[g]), 1e-300)
         return s
 
     def residuals(self, z, sigma) -> np.ndarray:
@@ -119,8 +133,8 @@ class Objective:
         given = np.isfinite(o.sigma)
         D += float(np.sum((e[given] / o.sigma[given]) ** 2))
         for g in self.estimated:
-            sel = (o.group == g) & ~given
-            D += sel.sum() * np.log(max(np.sum(e[sel] ** 2), 1e-300))
+            sel = self.group_mask(g)
+            D += self.dof[g] * np.log(max(np.sum(e[sel] ** 2), 1e-300))
         return D
 
     def jacobian_raw(self, z, cols=None) -> np.ndarray:

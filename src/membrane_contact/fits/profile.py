@@ -2,11 +2,14 @@
 
 For one free parameter ``z_j`` the profile deviance is ``D_j(c) = min D(z)`` over the other
 parameters with ``z_j = c`` fixed. The 95 % interval is ``{c : D_j(c) - D_min <= Delta}``.
-With given sigmas ``Delta = chi2_1(0.95) = 3.841`` (Wilks). With estimated sigmas the deviance is
-``N log RSS`` (objective.py) and in a linear model ``(RSS_j - RSS)/(RSS/nu)`` is ``F(1, nu) = t_nu^2``
-distributed (``N`` estimated-sigma observations, ``nu = N - P``), so the exact-for-linear
-threshold ``Delta = N log(1 + t_nu(0.975)^2/nu)`` is used: for 30 points and 4 parameters it
-is 4.9 instead of 3.84, the small-sample width that Wilks' limit leaves out.
+With given sigmas ``Delta = chi2_1(0.95) = 3.841`` (Wilks). With estimated sigmas
+the deviance is ``sum_g nu_g log RSS_g`` (objective.py). For one group in a linear model
+``(RSS_j - RSS)/(RSS/nu)`` is ``F(1, nu) = t_nu^2`` distributed, so ``D_j - D_min =
+nu log(1 + t_nu^2/nu)`` at the exact 95 % end: that is the threshold, with ``nu`` the effective
+degrees of freedom ``nu_j`` of the parameter (estimate.satterthwaite: the groups weighted by
+their share of its variance), ``Delta -> 3.841`` as ``nu_j -> inf``. For 40 points, four
+parameters and one group it is 4.3 instead of 3.84 (the small-sample width Wilks' limit leaves
+out); a parameter pinned by a group of 10 contact radii gets ``nu_j`` near 7 and 5.6.
 
 Each end is found on the signed root ``R(c) = sign(c - c_hat) sqrt(D_j(c) - D_min)``, which is
 linear in ``c`` for a linear model (``R = (c - c_hat)/se``) and close to it otherwise: a first
@@ -46,14 +49,13 @@ class Profile(NamedTuple):
     high: Side
 
 
-def threshold(obj: Objective, n_free: int, level: float = 0.95) -> float:
-    """``Delta`` of the module docstring."""
-    N = obj.n_estimated
-    if N == 0:
+def threshold(nu: float, level: float = 0.95) -> float:
+    """``Delta`` of the module docstring for ``nu`` effective degrees of freedom."""
+    if not np.isfinite(nu) or nu > 1e6:
         return float(stats.chi2.ppf(level, 1))
-    nu = max(N - n_free, 1)
+    nu = max(float(nu), 1.0)
     t = stats.t.ppf(0.5 + level / 2, nu)
-    return float(N * np.log1p(t * t / nu))
+    return float(nu * np.log1p(t * t / nu))
 
 
 def _inner(obj, z, j, pinv, sigma, lo, hi, se):

@@ -32,6 +32,8 @@ FIT_VARIABLES = {
     "bound_low": (("param",), MIXED, "lower search bound"),
     "bound_high": (("param",), MIXED, "upper search bound"),
     "start": (("param",), MIXED, "start of the search"),
+    "interval_threshold": (("param",), "1", "profile deviance rise that ends the 95 % interval "
+                                            "(fits.profile: 3.84, more for estimated sigmas)"),
     "flag": (("param",), "1", "identifiability: 0 determined, 1 only in combination with "
                               "another parameter (|correlation| > 0.98), 2 not determined"),
     "flag_reason": (("param",), "1", "identifiability in words"),
@@ -88,6 +90,7 @@ def _param_vars(r) -> dict:
             "laplace_high": lhi, "bound_low": [spec.params[n].lo for n in names],
             "bound_high": [spec.params[n].hi for n in names],
             "start": [spec.params[n].start for n in names],
+            "interval_threshold": np.asarray(r.delta, float),
             "flag": np.array([r.flags[n][0] for n in names], np.int8),
             "flag_reason": np.array([r.flags[n][1] for n in names]), "correlation": corr}
 
@@ -142,7 +145,7 @@ def _attrs(r) -> dict:
                         "proposal (membrane_contact.fits)",
              data_file=m.path, Rf_m=spec.geometry.Rf, h_m=spec.geometry.h,
              gap_m=spec.geometry.gap, noise=spec.noise, deviance=best.deviance,
-             interval_threshold=r.delta, grid_error_over_sigma=r.grid_error,
+             grid_error_over_sigma=r.grid_error,
              effective_samples=r.samples.ess if r.samples else 0.0,
              spec=json.dumps({k: (str(x) if isinstance(x, float) and math.isinf(x) else x)
                               for k, x in _spec_dict(spec).items()}, sort_keys=True),
@@ -157,6 +160,7 @@ def _attrs(r) -> dict:
         sel = r.obj.obs.group == g
         if sel.any() and g in r.obj.estimated:
             a[f"sigma_{q}"] = float(best.sigma[sel][0])
+            a[f"dof_{q}"] = float(r.obj.dof[g])
     return a
 
 

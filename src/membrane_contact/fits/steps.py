@@ -3,7 +3,8 @@
 1. the spec and the data are checked (spec.py, data.py: one-line errors, no solve yet);
 2. best fit by (reweighted) least squares (estimate.py), a parameter the data cannot touch
    (``w`` without a detachment pressure) held at its start and flagged;
-3. Laplace covariance and correlations at the best fit (estimate.py);
+3. Laplace covariance and correlations at the best fit; the residual degrees of freedom of
+   the estimated sigmas from the leverages, and the fit once more with them (estimate.py);
 4. a profile-likelihood interval for every free parameter (profile.py);
 5. importance samples of the posterior (samples.py) for the corner plot and the curve band;
 6. the fitted curves on a fine pressure list, and the band of ``BAND_DRAWS`` resampled draws;
@@ -21,7 +22,7 @@ from typing import Mapping, NamedTuple
 import numpy as np
 
 from . import results, smallstrain, spec as fspec
-from .estimate import best_fit, correlated_pairs, laplace
+from .estimate import best_fit, correlated_pairs, laplace, refit_dof, satterthwaite
 from .forward import Forward
 from .objective import Objective
 from .profile import profile, threshold
@@ -43,7 +44,7 @@ class FitResult(NamedTuple):
     obj: Objective
     best: object
     lap: object
-    delta: float
+    delta: np.ndarray  # interval threshold per free parameter
     profiles: dict
     samples: object
     curves: Curves
@@ -118,10 +119,11 @@ def run(spec: fspec.FitSpec, log=print, seed: int = 0) -> FitResult:
     mark("lsq", t, r)
     t, r = time.perf_counter(), fwd.runs
     lap = laplace(obj, best)
+    best, lap = refit_dof(obj, best, lap, active)
     mark("laplace", t, r)
-    delta = threshold(obj, len(active))
+    delta = np.array([threshold(nu) for nu in satterthwaite(obj, lap)])
     t, r = time.perf_counter(), fwd.runs
-    profiles = {names[j]: profile(obj, best, lap, j, delta) for j in active
+    profiles = {names[j]: profile(obj, best, lap, j, delta[j]) for j in active
                 if not lap.insensitive[j]}
     mark("profiles", t, r)
     t, r = time.perf_counter(), fwd.runs
