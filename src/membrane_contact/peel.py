@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from . import multishoot
+from . import stiff
 from .adhesive import AdhesiveSolver, parent_of
 from .fixed_zone import Edge, FixedState
 from .locked import shoot
@@ -120,7 +120,7 @@ class WinklerLockedZone:
         """The edge quantities of ``st``, ``G`` by the edge formula (module docstring)."""
         c, sv, p, x_edge, zz = self.case, self.solver, st.p, st.x_star, st.z
         lm = self.locked_map
-        ms = multishoot.locked_profile(sv, zz[0], p, x_edge, 1, zz[1])
+        ms = stiff.locked_profile(sv, zz[0], p, x_edge, 1, zz[1])
         if ms is not None:  # solved by multiple shooting: its nodes and edge (no single shot)
             out, r = sv.integrate(lm, zz[0], p, x_edge, 1, zz[1])
         else:
