@@ -236,3 +236,26 @@ def test_config_fits_section_is_valid_and_its_data_load():
     with pytest.raises(mcconfig.ConfigError, match=r"fits\.adhesive_beta1\.noise"):
         mcconfig.validate({**cfg, "fits": {"adhesive_beta1": bad}},
                           root / "workflow/schemas/config.schema.yaml")
+
+
+def test_workflow_stops_on_bad_data_before_any_job(tmp_path):
+    """`snakemake -n fits` with a fit whose data file has a NaN: one line naming file, row and
+    column on stderr, non-zero exit, no job planned."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    bad = tmp_path / "bad.csv"
+    bad.write_text(HEADER + "inflation,1000,0.001,\ninflation,1200,NaN,\n")
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("fits:\n  bad:\n    data: " + str(bad) + "\n    geometry: {Rf: 0.01, h: 1.0e-4, "
+                   "gap: 0.005}\n    parameters: {C1: {min: 1.0e+4, max: 1.0e+6}, alpha: 0.1, "
+                   "beta: 1.0, K: 1.0e+7}\n")
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--cores", "1", "fits",
+                          "--configfile", str(cfg), "--workflow-profile", "none"], cwd=root,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0
+    lines = [ln for ln in out.stderr.splitlines() if ln.startswith("data error")]
+    assert lines == [f"data error: {bad}, row 3, column pole_height_m: NaN (leave the cell "
+                     f"empty for 'not measured')"]
