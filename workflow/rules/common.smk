@@ -66,3 +66,25 @@ STUDY_CHUNKS = {name: mcstudies.chunks(st, CFG["solver"]) for name, st in STUDIE
 
 def study_names():
     return "|".join(STUDIES) if STUDIES else "(?!x)x"
+
+
+def fit_specs(cfg):
+    """The checked spec of every `fits:` entry, data files read and checked too: a bad key or a
+    bad row stops the workflow here, with one line, before any job runs."""
+    from membrane_contact.fits import spec as fitspec
+    from membrane_contact.fits.data import DataError
+
+    try:
+        specs = {name: fitspec.from_config(name, entry) for name, entry in
+                 cfg.get("fits", {}).items()}
+        for s in specs.values():
+            fitspec.load(s)
+    except (fitspec.FitError, DataError) as err:
+        print(err, file=sys.stderr)
+        sys.exit(1)
+    return specs
+
+
+def names_pattern(names):
+    """A wildcard constraint matching exactly ``names`` (nothing if empty)."""
+    return "|".join(names) if names else "(?!x)x"
