@@ -153,14 +153,16 @@ class TimedSolver:
 
     def __getattr__(self, name):
         attr = getattr(self._s, name)
-        if name not in ("solve_at_t0", "solve_at_p"):
+        # the continuation's entry points into the path model (continuation.trace)
+        if name not in ("solve_at", "solve_between", "solve_onset", "path_start"):
             return attr
 
         def timed(*a, **kw):
             t = time.perf_counter()
             try:
                 st = attr(*a, **kw)
-                self.its += st.iterations
+                self.its += (st[2] if isinstance(st, tuple) and name == "path_start"
+                             else st).iterations
                 return st
             finally:
                 self.t += time.perf_counter() - t
