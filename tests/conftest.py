@@ -23,7 +23,7 @@ from membrane_contact.types import Case, Settings
 
 K, L = 50.0, 0.5
 
-# Fig 3 of the paper (FIGURES.md): frictionless inflation, MR alpha = 0.1
+# Fig 3 of the paper: frictionless inflation, MR alpha = 0.1
 FIG3_PRESSURES = {1.0: (0.409, 1.659, 4.83, 7.10), 2.0: (2.66, 4.49, 6.81, 8.63)}
 
 

@@ -70,7 +70,7 @@ def test_first_listed_state_is_free_membrane_before_contact(fig3_runs, beta):
     first = datasets.listed(ds).isel(step=0)
     assert float(first["t0"]) < ds.attrs["l"]
     assert float(first["rho_star"]) == 0.0
-    assert float(first["t0"]) == pytest.approx(0.25, abs=0.01)  # FIGURES.md: pole near 0.25
+    assert float(first["t0"]) == pytest.approx(0.25, abs=0.01)  # the paper's Fig. 3: pole near 0.25
     assert np.all(first["sigma"].values == 0.0)
     # contact onset recorded at t0 = l, above the first listed pressure and below the first
     # listed state in contact (p = 1.659 (beta 1) and 4.49 (beta 2) are still free: t0 ~ 0.45)

@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DOC = Path("docs") / "physics.md"
 THIS = Path("tests") / "test_docs.py"
 
-OLD_NOTES = re.compile(r"(?<!docs/)\bphysics\.md", re.IGNORECASE)  # PHYSICS.md and the like
+# PHYSICS.md, FIGURES.md and the like: the background notes outside the repository
+OLD_NOTES = re.compile(r"(?<!docs/)\b(?:physics|figures)\.md", re.IGNORECASE)
 SHARED = re.compile(r"shared/")
 _PATH = r"docs/physics\.md"
 _NAME = r"'[^'\n]*'"

@@ -147,7 +147,7 @@ PRINTED_AXES = {
     ("fig11", "a"): ((0, 0.6), (0, 0.4)), ("fig11", "b"): ((0, 0.6), (0, 0.4)),
     ("fig12", "a"): ((0, 0.6), (0, 0.5)), ("fig12", "b"): ((0, 0.6), (0, 0.4)),
 }
-"""``(xlim, ylim)`` as printed in the paper (FIGURES.md), per figure or per (figure, panel)."""
+"""``(xlim, ylim)`` as printed in the paper's figures, per figure or per (figure, panel)."""
 
 FILL_MIN = 0.5       # the data must cover at least this fraction of a printed range
 OUTSIDE_TOL = 0.02   # a point within this fraction of the span beyond a printed end is inside

@@ -17,7 +17,7 @@ from matplotlib.patches import Rectangle
 from .. import analysis
 from .style import label, panels, style
 
-# (xlim, ylim) as printed in the paper (FIGURES.md); per figure, or per (figure, panel)
+# (xlim, ylim) as printed in the paper's figures; per figure, or per (figure, panel)
 AXES = analysis.PRINTED_AXES
 
 LINESTYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2))]
