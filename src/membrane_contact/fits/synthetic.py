@@ -90,8 +90,6 @@ def shooting_branches(case, p_inf, p_def, w_nd, n=N_FINE, n_extent=24):
     detachment pressure for ``w_nd = W/(C1 h)`` (NaN if none)."""
     from membrane_contact import Settings, datasets, deflate, inflate
 
-    from .forward import DETACH_OFFSETS, invert_gmin
-
     s = Settings(n=n)
     ds = inflate(case, s, p_inf)
     L = datasets.listed(ds)
