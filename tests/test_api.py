@@ -6,10 +6,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow  # a fresh interpreter loading every kernel (~10 s on 2 cores)
 def test_readme_example_runs():
     text = (ROOT / "README.md").read_text()
     section = text[text.index("## Use the solver from Python"):]

@@ -30,6 +30,7 @@ def test_solver_adapter_tracks_the_physics_through_the_lazy_api():
     assert {"runs.py", "physics.py", "integrator.py", "jit.py"} <= got
 
 
+@pytest.mark.slow  # a fresh interpreter per workflow adapter (~10 s on 2 cores)
 def test_closure_matches_what_python_actually_imports(tmp_path):
     """The modules a fresh interpreter loads for a script are inside the closure (no lazy
     import is missed), for every workflow adapter."""
