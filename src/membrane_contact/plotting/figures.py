@@ -86,22 +86,23 @@ def _profiles(ax, ds, panel, mark_edge=False):
     ax.legend(handles, labels, loc="upper right")
 
 
-def _panel_figure(runs, spec, draw):
-    """One axes per panel: ``draw(ax, letter, dataset, panel)``, then the shared axes and label."""
+def _panel_figure(spec, draw, title=None):
+    """One axes per panel: ``draw(ax, letter, panel)``, then the shared axes and the label
+    ``title(letter, panel)`` (default: the panel's parameters)."""
     with style():
         letters = list(spec["panels"])
         fig, axes = panels(len(letters))
         for ax, letter in zip(axes, letters):
             panel = spec["panels"][letter]
-            draw(ax, letter, runs[panel["run"]], panel)
+            draw(ax, letter, panel)
             _axes(ax, spec, letter, panel)
-            label(ax, letter, _params(panel))
+            label(ax, letter, (title or (lambda _, pn: _params(pn)))(letter, panel))
     return fig
 
 
 def _profile_figure(runs, spec, mark_edge=False):
-    return _panel_figure(runs, spec,
-                         lambda ax, letter, ds, panel: _profiles(ax, ds, panel, mark_edge))
+    return _panel_figure(spec, lambda ax, letter, panel: _profiles(
+        ax, runs[panel["run"]], panel, mark_edge))
 
 
 def fig03(runs, spec):
@@ -121,27 +122,23 @@ def fig05(runs, spec):
 
 def fig06(runs, spec):
     """Four profiles per panel at one pressure: beta 1/2 x frictionless/adhesive."""
-    with style():
-        letters = list(spec["panels"])
-        fig, axes = panels(len(letters))
-        for ax, letter in zip(axes, letters):
-            panel = spec["panels"][letter]
-            p = panel["pressures"][0]
-            for curve in panel["curves"]:
-                st = analysis.listed_states(runs[curve["run"]], [p])[0]
-                adh = curve["contact"] == "adhesive"
-                ax.plot(st["rho"].values, st["eta"].values,
-                        color="k" if adh else "#c0392b", ls="-" if curve["beta"] == 1 else "--",
-                        label=curve.get("label") or
-                        f"$\\beta$ = {curve['beta']:g}, {curve['contact']}")
-            ax.axhline(runs[panel["curves"][0]["run"]].attrs["l"], color="0.3", ls=":", lw=0.7)
-            ax.set_xlabel(r"$\rho$")
-            ax.set_ylabel(r"$\eta$")
-            ax.legend(loc="upper right")
-            _axes(ax, spec, letter, panel)
-            a = panel["alpha"]
-            label(ax, letter, f"{MODEL.get(float(a), '')} ($\\alpha$ = {a:g}), {_p(p)}")
-    return fig
+    def draw(ax, letter, panel):
+        p = panel["pressures"][0]
+        for curve in panel["curves"]:
+            st = analysis.listed_states(runs[curve["run"]], [p])[0]
+            adh = curve["contact"] == "adhesive"
+            ax.plot(st["rho"].values, st["eta"].values,
+                    color="k" if adh else "#c0392b", ls="-" if curve["beta"] == 1 else "--",
+                    label=curve.get("label") or f"$\\beta$ = {curve['beta']:g}, {curve['contact']}")
+        ax.axhline(runs[panel["curves"][0]["run"]].attrs["l"], color="0.3", ls=":", lw=0.7)
+        ax.set_xlabel(r"$\rho$")
+        ax.set_ylabel(r"$\eta$")
+        ax.legend(loc="upper right")
+
+    def title(letter, panel):
+        a = panel["alpha"]
+        return f"{MODEL.get(float(a), '')} ($\\alpha$ = {a:g}), {_p(panel['pressures'][0])}"
+    return _panel_figure(spec, draw, title)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -199,8 +196,8 @@ def fig07(runs, spec):
 def _stretch_pair(runs, spec):
     """(a) lam1 and (b) lam2 along X."""
     which = {"a": ("lam1", r"$\lambda_1$"), "b": ("lam2", r"$\lambda_2$")}
-    return _panel_figure(runs, spec, lambda ax, letter, ds, panel: _along_X(
-        ax, ds, panel, (which[letter][0],), which[letter][1]))
+    return _panel_figure(spec, lambda ax, letter, panel: _along_X(
+        ax, runs[panel["run"]], panel, (which[letter][0],), which[letter][1]))
 
 
 def fig08(runs, spec):
@@ -217,16 +214,11 @@ def fig10(runs, spec):
     """Contact stress sigma vs X over the contact zone, one panel per contact model/stage."""
     titles = {"a": "frictionless inflation", "b": "adhesive inflation",
               "c": "adhesive deflation"}
-    with style():
-        letters = list(spec["panels"])
-        fig, axes = panels(len(letters))
-        for ax, letter in zip(axes, letters):
-            panel = spec["panels"][letter]
-            _along_X(ax, runs[panel["run"]], panel, ("sigma",), r"$\sigma$", contact_only=True)
-            ax.axhline(0.0, color="0.5", lw=0.5)
-            _axes(ax, spec, letter, panel)
-            label(ax, letter, titles.get(letter, panel["stage"]))
-    return fig
+
+    def draw(ax, letter, panel):
+        _along_X(ax, runs[panel["run"]], panel, ("sigma",), r"$\sigma$", contact_only=True)
+        ax.axhline(0.0, color="0.5", lw=0.5)
+    return _panel_figure(spec, draw, lambda letter, panel: titles.get(letter, panel["stage"]))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -234,26 +226,21 @@ def fig10(runs, spec):
 
 
 def _peel_figure(runs, spec):
-    with style():
-        letters = list(spec["panels"])
-        fig, axes = panels(len(letters))
-        for ax, letter in zip(axes, letters):
-            panel = spec["panels"][letter]
-            curves = analysis.peel_curves(runs[panel["run"]])
-            cols = _colors(ax, len(curves))
-            for cv, c, ls in zip(curves, cols, LINESTYLES):
-                ax.plot(cv["rho_star"], cv["G"], color=c, ls=ls, label=_p(cv["p"]))
-                if cv["q"] is not None:
-                    ax.plot(*cv["q"], "o", color=c, ms=4)
-                    ax.annotate("q", cv["q"], textcoords="offset points", xytext=(3, 3),
-                                fontsize=7)
-            ax.set_xlabel(r"$\rho^*$")
-            ax.set_ylabel("G")
-            ax.legend(loc="upper center")  # G(rho*) is U-shaped: the top middle is free
-            _axes(ax, spec, letter, panel)
-            extra = f", k = {panel['k']:g}" if panel.get("k", 50) != 50 else ""
-            label(ax, letter, _params(panel) + extra)
-    return fig
+    def draw(ax, letter, panel):
+        curves = analysis.peel_curves(runs[panel["run"]])
+        cols = _colors(ax, len(curves))
+        for cv, c, ls in zip(curves, cols, LINESTYLES):
+            ax.plot(cv["rho_star"], cv["G"], color=c, ls=ls, label=_p(cv["p"]))
+            if cv["q"] is not None:
+                ax.plot(*cv["q"], "o", color=c, ms=4)
+                ax.annotate("q", cv["q"], textcoords="offset points", xytext=(3, 3), fontsize=7)
+        ax.set_xlabel(r"$\rho^*$")
+        ax.set_ylabel("G")
+        ax.legend(loc="upper center")  # G(rho*) is U-shaped: the top middle is free
+
+    def title(letter, panel):
+        return _params(panel) + (f", k = {panel['k']:g}" if panel.get("k", 50) != 50 else "")
+    return _panel_figure(spec, draw, title)
 
 
 def fig11(runs, spec):
