@@ -9,10 +9,16 @@ the cases laid out by k and l, alpha x beta inside each cell, marked by outcome)
 Box: alpha in [0, 1], beta in [1, 3], k in [1, 1e6] (and k = inf when the package supports it),
 l in [0.1, 1]. Stages per case, ``p_on`` the contact-onset pressure (default settings):
 
+    low            free inflation through 1e-8, 1e-5 and 1e-3 p_on (not below p = 1e-12);
+                   only with ``--edges``
     frictionless   frictionless inflation to 2 p_on
     adhesive       adhesive inflation to 1.5 p_on
     deflation      deflation of that adhesive state down to 0.05 p_on
     peel           peel sweeps at 0.3 and 0.95 p_on, 10 extents each
+
+``--edges``: the edges of what users try (:data:`EDGES`: alpha in [0, 5], beta in [1, 5] with
+beta = 1 and 1.001, k in [1e-2, 1e9] and inf, l in [1e-4, 2]), with the ``low`` stage and the
+deflation taken down to 1e-3 p_on.
 
 Outcome per case and stage: ``ok`` (converged), ``stopped`` (a :class:`SolveError` with one of
 the physical reason codes of :data:`membrane_contact.types.REASONS`), ``failed`` (any other
@@ -37,11 +43,17 @@ if str(ROOT / "src") not in sys.path:
 
 from membrane_contact import Case, Settings, SolveError  # noqa: E402
 
-STAGES = ("frictionless", "adhesive", "deflation", "peel")
+STAGES = ("low", "frictionless", "adhesive", "deflation", "peel")  # "low": --edges only
+BOX_STAGES = STAGES[1:]
 OUTCOMES = ("ok", "stopped", "failed", "skipped")
 GRID = dict(alpha=(0.0, 0.3, 1.0), beta=(1.0, 2.0, 3.0), k=(1.0, 10.0, 100.0, 1e3, 1e4, 1e6),
             l=(0.1, 0.3, 1.0))
 QUICK = dict(alpha=(0.0, 1.0), beta=(1.0, 3.0), k=(1.0, 100.0, 1e4), l=(0.1, 1.0))
+# the edges of what users try: near-flat membranes, tiny and large gaps, soft and very stiff
+# substrates; with the low-pressure stage and deflation to P_DEFLATE_EDGES of the onset
+EDGES = dict(alpha=(0.0, 1.0, 5.0), beta=(1.0, 1.001, 2.0, 5.0),
+             k=(1e-2, 1.0, 1e3, 1e6, 1e9), l=(1e-4, 1e-2, 0.3, 2.0))
+P_LOW, P_FLOOR, P_DEFLATE_EDGES = (1e-8, 1e-5, 1e-3), 1e-12, 1e-3
 P_FRICTIONLESS, P_ADHESIVE, P_DEFLATE, P_PEEL, N_EXTENT = 2.0, 1.5, 0.05, (0.3, 0.95), 10
 
 
@@ -50,7 +62,7 @@ def reason_of(err: BaseException) -> str:
     return str(getattr(err, "reason", None) or "")
 
 
-def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=STAGES,
+def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STAGES,
              p_deflate=P_DEFLATE, p_peel=P_PEEL, n_extent=N_EXTENT):
     """Run the stages of one case. Returns ``{stage: (outcome, reason, message, seconds, states)}``;
     the contact onset is part of the first stage's time. ``states`` is the number of states the
@@ -84,6 +96,10 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=STAGES,
             state["p_on"] = contact_onset(fr, s)
         return state["p_on"]
 
+    if "low" in stages:
+        stage("low", lambda: inflate(Case(alpha, beta, k, l, "none",
+                                          fr.name + "_low"), s,
+                                     [max(f * onset(), P_FLOOR) for f in P_LOW]))
     if "frictionless" in stages:
         stage("frictionless", lambda: inflate(fr, s, [P_FRICTIONLESS * onset()]))
     parent = None
@@ -117,6 +133,10 @@ def _one(args):
     return args, run_case(*args)
 
 
+def _one_edges(args):
+    return args, run_case(*args, stages=STAGES, p_deflate=P_DEFLATE_EDGES)
+
+
 def cases_of(grid, with_rigid=False):
     ks = tuple(grid["k"]) + ((math.inf,) if with_rigid else ())
     return list(itertools.product(grid["alpha"], grid["beta"], ks, grid["l"]))
@@ -132,37 +152,44 @@ def rigid_supported() -> bool:
         return False
 
 
-def sweep(cases, jobs=1, log=print):
+def sweep(cases, jobs=1, log=print, edges=False):
     import multiprocessing as mp
 
+    one = _one_edges if edges else _one
     results = []
     if jobs > 1:
         with mp.get_context("fork").Pool(jobs) as pool:
-            for i, r in enumerate(pool.imap(_one, cases)):
+            for i, r in enumerate(pool.imap(one, cases)):
                 results.append(r)
                 log(f"{i + 1}/{len(cases)} {r[0]}: "
                     + " ".join(f"{k}={v[0]}{'(' + v[1] + ')' if v[1] else ''}"
                                for k, v in r[1].items()))
     else:
         for i, c in enumerate(cases):
-            r = _one(c)
+            r = one(c)
             results.append(r)
             log(f"{i + 1}/{len(cases)} {c}: " + " ".join(f"{k}={v[0]}" for k, v in r[1].items()))
     return results
+
+
+def stages_of(results):
+    """The stages of the dataset: all of :data:`STAGES` if the ``low`` stage ran (``--edges``)."""
+    return STAGES if any("low" in r for _, r in results) else BOX_STAGES
 
 
 def to_dataset(results):
     import numpy as np
     import xarray as xr
 
-    nc, ns = len(results), len(STAGES)
+    stages = stages_of(results)
+    nc, ns = len(results), len(stages)
     outcome = np.full((nc, ns), "", dtype=object)
     reason = np.full((nc, ns), "", dtype=object)
     message = np.full((nc, ns), "", dtype=object)
     seconds = np.zeros((nc, ns))
     count = np.zeros((nc, ns), dtype=int)
     for i, (_, r) in enumerate(results):
-        for j, st in enumerate(STAGES):
+        for j, st in enumerate(stages):
             o, c, m, t, q = r.get(st, ("skipped", "", "", 0.0, 0))
             outcome[i, j], reason[i, j], message[i, j], seconds[i, j], count[i, j] = o, c, m, t, q
     par = np.array([c for c, _ in results], dtype=float)
@@ -175,7 +202,7 @@ def to_dataset(results):
          "time": (("case", "stage"), seconds, {"units": "s"}),
          "states": (("case", "stage"), count,
                     {"units": "1", "long_name": "states returned (0: the stage stopped)"})},
-        coords={"case": np.arange(nc), "stage": list(STAGES)},
+        coords={"case": np.arange(nc), "stage": list(stages)},
         attrs={"title": "robustness map (benchmarks/robustness.py)",
                "p_frictionless": P_FRICTIONLESS, "p_adhesive": P_ADHESIVE,
                "p_deflate": P_DEFLATE, "p_peel": list(P_PEEL), "n_extent": N_EXTENT})
@@ -187,7 +214,7 @@ def summary(ds) -> str:
     lines = ["| stage | ok | stopped (reason: count) | failed | skipped | median time | max time "
              "| per state, k >= 1e3 finished: median / max |",
              "|---|---|---|---|---|---|---|---|"]
-    for st in STAGES:
+    for st in ds["stage"].values.tolist():
         o = ds["outcome"].sel(stage=st).values
         rs = ds["reason"].sel(stage=st).values
         t = ds["time"].sel(stage=st).values[o != "skipped"]
@@ -219,8 +246,9 @@ def plot(ds, path_base):
     style = {"ok": ("o", "tab:green"), "failed": ("x", "tab:red"), "skipped": (".", "0.7")}
     rcol = dict(zip(reasons, ["tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:olive",
                               "tab:cyan"]))
-    fig, axes = plt.subplots(1, len(STAGES), figsize=(4.2 * len(STAGES), 4.0), sharey=True)
-    for ax, st in zip(axes, STAGES):
+    stages = ds["stage"].values.tolist()
+    fig, axes = plt.subplots(1, len(stages), figsize=(4.2 * len(stages), 4.0), sharey=True)
+    for ax, st in zip(axes, stages):
         o = ds["outcome"].sel(stage=st).values
         r = ds["reason"].sel(stage=st).values
         for i in range(ds.sizes["case"]):
@@ -259,18 +287,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("outdir")
     ap.add_argument("--quick", action="store_true", help="a 24-case grid")
+    ap.add_argument("--edges", action="store_true",
+                    help="the 288-case grid of the edges users try, with the low-pressure stage")
     ap.add_argument("--jobs", type=int, default=1)
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
-    cases = cases_of(QUICK if a.quick else GRID, with_rigid=rigid_supported())
-    ds = to_dataset(sweep(cases, a.jobs))
+    cases = cases_of(EDGES if a.edges else QUICK if a.quick else GRID, with_rigid=rigid_supported())
+    ds = to_dataset(sweep(cases, a.jobs, edges=a.edges))
+    ds.attrs["grid"] = "edges" if a.edges else "quick" if a.quick else "box"
     ds.attrs["wall_time_s"] = time.perf_counter() - tic
     ds.attrs["jobs"] = a.jobs
     table = summary(ds)
     (out / "robustness.md").write_text(
-        f"# Robustness map\n\n{len(cases)} cases x {len(STAGES)} stages, "
+        f"# Robustness map\n\n{len(cases)} cases x {ds.sizes['stage']} stages, "
         f"{ds.attrs['wall_time_s']:.0f} s wall, {a.jobs} job(s)\n\n" + table)
     plot(ds, out / "robustness")
     tmp = out / "robustness.nc.part"

@@ -64,7 +64,7 @@ def test_reason_codes_are_a_small_named_set():
 @pytest.mark.parametrize("case", CASES)
 def test_every_stage_converges_or_stops_for_a_physical_reason(case):
     out = robustness.run_case(*case, settings=SETTINGS)
-    assert set(out) == set(robustness.STAGES)
+    assert set(out) == set(robustness.BOX_STAGES)
     for stage, (outcome, reason, message, _t, _states) in out.items():
         assert outcome in ("ok", "stopped", "skipped"), (stage, message)
         if outcome == "stopped":
