@@ -1,6 +1,6 @@
 """The rigid substrate (k = inf, membrane_contact.rigid), each state by an independent route.
 
-Independent routes (no code shared with rigid.py beyond the locked map's data):
+Independent routes (no code shared with membrane_contact.rigid beyond the locked map's data):
 - collocation (scipy solve_bvp) of the rigid equations in a different form: the force
   (Hamiltonian) state ``(rho, eta, H, V)`` with ``H = x W1 rho'/lam1``, ``V = x W1 eta'/lam1``,
   ``H' = W2 + p rho eta'``, ``V' = -p rho rho'``, ``lam1`` from inverting ``x W1 = |(H, V)|``, with
@@ -174,9 +174,26 @@ def inflation(case, settings):
     return rigid.adhesive_inflation(case, settings, [P_END - 1.0, P_END], P_END)
 
 
+def _deflate(inflation, pressures, dp_max=0.1):
+    """The held-zone states of a rigid adhesive inflation deflated through ``pressures``
+    (decreasing): the stage's step (fixed_zone.advance, secant predictor) on the rigid model,
+    recording the FixedZoneState of each listed pressure."""
+    model = rigid.RigidLockedZone.from_inflation(inflation)
+    cur = model.solve(inflation.p_end, model.x_end, model.start_guess())
+    hist, out = [(cur.p, cur.z)], []
+    for p in sorted((float(q) for q in pressures), reverse=True):
+        for pp in fixed_zone.substeps(cur.p, p, dp_max) if p < cur.p else [p]:
+            cur = fixed_zone.advance(model, cur, p=pp,
+                                     floor=fixed_zone.STEP_FLOOR * inflation.p_end,
+                                     where="rigid-test: deflation",
+                                     label=lambda q: f"p={q.p:.6g}", history=hist)
+        out.append(cur.data)
+    return out
+
+
 @pytest.fixture(scope="module")
 def deflated(inflation):
-    return rigid.adhesive_deflation(inflation, [P_DEF])[-1]
+    return _deflate(inflation, [P_DEF])[-1]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -794,7 +811,7 @@ def test_api_rigid_listed_states_are_the_rigid_states(api):
     lm = rigid.RigidLockedMap.from_dataset(api.a, api.adh, s)
     xx = np.linspace(0, api.inf.x_end, 37)
     assert np.max(np.abs(lm(xx) - api.inf.locked_map(xx))) < 1e-9
-    ref_d = rigid.adhesive_deflation(api.inf, [2.0, P_DEF])
+    ref_d = _deflate(api.inf, [2.0, P_DEF])
     for p, ref in zip((2.0, P_DEF), ref_d):
         sel = api.d.isel(step=np.flatnonzero((api.d.kind.values == 1)
                                              & np.isclose(api.d.p.values, p)))

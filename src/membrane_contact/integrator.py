@@ -26,11 +26,15 @@ Segments and events
 The integration is split where an event function changes sign inside a step: the contact edge
 ``eta = l`` (the Winkler spring switches off there, frictionless contact) and, for the paper's
 method, the point where ``lam2 = beta``. The crossing is found by regula falsi (Illinois) on the
-size of the sub-step, so no Heaviside switch ever falls inside an RK step.
+size of the sub-step, so no Heaviside switch ever falls inside an RK step. The same iteration
+(:class:`Bracket`, :func:`falsi_point`, :func:`illinois_update`) finds the roots of Python
+functions whose every value is a solve (:func:`find_root`: an event between two states of a
+path, a listed pressure on the rigid paths).
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from .jit import njit
@@ -97,35 +101,83 @@ def edge_event(kind, z0, z1, l, beta):
     return z0 - beta
 
 
+class Bracket(NamedTuple):
+    """A sign-change bracket of the Illinois iteration: the ends ``lo``, ``hi`` and their values
+    ``glo``, ``ghi`` (of opposite signs), and the end that moved last (``side``: -1 ``lo``, 1
+    ``hi``, 0 neither)."""
+
+    lo: float
+    hi: float
+    glo: float
+    ghi: float
+    side: int
+
+
+@njit(cache=True)
+def falsi_point(b):
+    """The regula-falsi point of the :class:`Bracket` ``b`` (its midpoint where round-off puts
+    the point on or outside an end)."""
+    if b.ghi == b.glo:
+        return 0.5 * (b.lo + b.hi)
+    hs = (b.lo * b.ghi - b.hi * b.glo) / (b.ghi - b.glo)
+    if hs <= min(b.lo, b.hi) or hs >= max(b.lo, b.hi):
+        hs = 0.5 * (b.lo + b.hi)
+    return hs
+
+
+@njit(cache=True)
+def illinois_update(b, x, g):
+    """The :class:`Bracket` after the value ``g`` at ``x``: ``x`` replaces the end of the same
+    sign; an end kept twice in a row has its value halved (the Illinois rule, which keeps regula
+    falsi superlinear)."""
+    lo, hi, glo, ghi, side = b.lo, b.hi, b.glo, b.ghi, b.side
+    if (g > 0.0) == (glo > 0.0):
+        lo, glo = x, g
+        if side == -1:
+            ghi *= 0.5
+        side = -1
+    else:
+        hi, ghi = x, g
+        if side == 1:
+            glo *= 0.5
+        side = 1
+    return Bracket(lo, hi, glo, ghi, side)
+
+
 @njit(cache=True)
 def locate_event(kind, u, H, z0, z1, z2, z3, g_a, g_b, p, alpha, k, l, beta, spring):
-    """Sub-step ``H*`` in ``(0, H]`` at which the event changes sign, by Illinois regula falsi."""
-    lo, hi = 0.0, H
-    glo, ghi = g_a, g_b
-    side = 0
+    """Sub-step ``H*`` in ``(0, H]`` at which the event changes sign, by the Illinois iteration
+    (:func:`falsi_point`, :func:`illinois_update`) on the size of the sub-step."""
+    b = Bracket(0.0, H, g_a, g_b, 0)
     hs = H
+    g = g_b
     for _ in range(60):
-        hs = (lo * ghi - hi * glo) / (ghi - glo)
-        if hs <= lo or hs >= hi:
-            hs = 0.5 * (lo + hi)
+        hs = falsi_point(b)
         y0, y1, y2, y3 = rk4_step(u, hs, z0, z1, z2, z3, p, alpha, k, l, spring)
         g = edge_event(kind, y0, y1, l, beta)
-        if g == 0.0 or (hi - lo) < 1e-15 * H:
+        if g == 0.0 or (b.hi - b.lo) < 1e-15 * H:
             break
-        if (g > 0.0) == (glo > 0.0):
-            lo, glo = hs, g
-            if side == -1:
-                ghi *= 0.5
-            side = -1
-        else:
-            hi, ghi = hs, g
-            if side == 1:
-                glo *= 0.5
-            side = 1
+        b = illinois_update(b, hs, g)
         if abs(g) < 1e-15:
             break
     # return a sub-step on the far side of the sign change (or on it) so the march advances
-    return hs if g == 0.0 or abs(g) < 1e-15 else hi
+    return hs if g == 0.0 or abs(g) < 1e-15 else b.hi
+
+
+def find_root(f, a, b, fa, fb, tol, max_iter=80):
+    """Root of ``f`` in the bracket ``[a, b]`` (``fa fb <= 0``) by the Illinois iteration of
+    :func:`locate_event`, for a Python ``f(x) -> (value, payload)`` (each value a solve of its
+    own); stops at ``|value| <= tol``. Returns ``(x, payload)``: the last iterate and its payload
+    after ``max_iter`` iterations (``(b, None)`` for none)."""
+    br = Bracket(float(a), float(b), float(fa), float(fb), 0)
+    x, pay = b, None
+    for _ in range(max_iter):
+        x = falsi_point(br)
+        fx, pay = f(x)
+        if abs(fx) <= tol:
+            return x, pay
+        br = illinois_update(br, x, float(fx))
+    return x, pay
 
 
 @njit(cache=True)

@@ -15,6 +15,10 @@ and shares the pieces below:
 :func:`newton_contact`
     states with a fixed locked zone (deflation, peeling), unknowns ``(t0, s+)`` at pressure ``p``,
     residual ``(rho(1/beta) - 1, eta(1/beta))`` (mode 1).
+:func:`newton_dense`
+    the same Newton (forward differences, backtracking, the acceptance below) in Python, on any
+    residual ``fun(z) -> (status, r)`` of 2 or 3 unknowns with bounds and typical sizes: the
+    states of the rigid substrate, whose shots are compiled but whose residuals are closures.
 
 The first two reuse the Jacobian of the previous state (``J_in``, ``have_J``) with Broyden's
 rank-one update (:func:`broyden_update`) and rebuild it only when a step fails to halve the
@@ -39,13 +43,14 @@ the absolute test accepts keeps the same numbers and the same iterations.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from .jit import njit
 
 from . import integrator as itg
 from .locked import set_trial, shoot_locked
-from .types import BREAKDOWN, NOT_CONVERGED, OK
+from .types import BREAKDOWN, NOT_CONVERGED, OK, status_message
 
 
 # ----------------------------------------------------------------------------------------------
@@ -408,3 +413,96 @@ def newton_contact(zz_in, p, x_edge, alpha, beta, k, l, h, coef, R, xa, m, n, x0
         if not ok:
             return (OK if at_roundoff(J, r, zz, res, tol) else NOT_CONVERGED), zz, it + 1, res
     return (OK if res < tol else NOT_CONVERGED), zz, max_iter, res
+
+
+# ----------------------------------------------------------------------------------------------
+# any residual (Python closures over compiled shots)
+
+
+class DenseNewton(NamedTuple):
+    """Result of :func:`newton_dense`: the unknowns, iterations and residual max-norm reached,
+    and ``failure`` (None when accepted; else why not, as a sentence)."""
+
+    z: np.ndarray
+    iterations: int
+    residual: float
+    failure: str | None = None
+
+
+def _fd_jacobian(fun, z, r, typ, explain):
+    """Forward-difference Jacobian of ``fun`` at ``z`` (step ``1e-7 max(typ_j, |z_j|)``; backward
+    where the forward shot fails): ``(J, None)``, or ``(None, failure)`` where both fail."""
+    m = z.size
+    J = np.empty((m, m))
+    for j in range(m):
+        dz = 1e-7 * max(typ[j], abs(z[j]))
+        zp = z.copy()
+        zp[j] += dz
+        stp, rp = fun(zp)
+        if stp != OK:
+            zp[j] -= 2 * dz
+            dz = -dz
+            stp, rp = fun(zp)
+            if stp != OK:
+                return None, f"the shots around {z} fail ({explain(stp)})"
+        J[:, j] = (rp - r) / dz
+    return J, None
+
+
+def newton_dense(fun, z, tol, max_iter, lower=None, upper=None, typ=None,
+                 explain=status_message) -> DenseNewton:
+    """Damped Newton on ``fun(z) -> (status, r)`` (as many residuals as unknowns).
+
+    Forward-difference Jacobian (step ``1e-7 max(typ_j, |z_j|)``, ``typ`` the unknowns' typical
+    sizes, default 1: a pressure unknown passes ``min(1, |p|)``, so that the pressure ``~1e-7`` of
+    a barely inflated sheet is not stepped by more than itself; backward where the forward shot
+    fails), numpy's LU solve, and a backtracking line search on the residual max-norm within the
+    bounds ``lower``, ``upper``. Accepted when the max-norm is below ``tol`` or, when the line
+    search can lower it no further or the iterations run out, at the round-off floor
+    (:func:`at_roundoff`). ``explain(status)`` words a failed shot's status.
+    """
+    z = np.array(z, dtype=float)
+    typ = np.ones(z.size) if typ is None else np.asarray(typ, dtype=float)
+    st, r = fun(z)
+    if st != OK:
+        return DenseNewton(z, 0, math.inf, f"the shot from the initial guess {z} fails "
+                                           f"({explain(st)})")
+    res = float(np.max(np.abs(r)))
+    J, note, it = None, "iteration limit", 0
+    for it in range(max_iter + 1):
+        if res < tol:
+            return DenseNewton(z, it, res)
+        if it == max_iter:
+            break
+        J, failure = _fd_jacobian(fun, z, r, typ, explain)
+        if J is None:
+            return DenseNewton(z, it, res, failure)
+        try:
+            step = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            step = np.full(z.size, np.nan)
+        if not np.all(np.isfinite(step)):
+            note = "singular Jacobian"
+            break
+        lam = 1.0
+        for _ in range(30):
+            zt = z + lam * step
+            if lower is not None:
+                zt = np.maximum(zt, lower)
+            if upper is not None:
+                zt = np.minimum(zt, upper)
+            stt, rt = fun(zt)
+            if stt == OK and np.max(np.abs(rt)) < (1.0 - 1e-4 * lam) * res + 1e-15:
+                break
+            lam *= 0.5
+        else:
+            if at_roundoff(J, np.ascontiguousarray(r, dtype=float), z, res, tol):
+                return DenseNewton(z, it, res)
+            note = "the line search finds no decrease"
+            break
+        z, r, res = zt, rt, float(np.max(np.abs(rt)))
+    if res < tol or (J is not None and at_roundoff(J, np.ascontiguousarray(r, dtype=float), z,
+                                                     res, tol)):
+        return DenseNewton(z, it, res)
+    return DenseNewton(z, it, res, f"Newton stopped after {it} iterations at {z} (residual "
+                                   f"{res:.3g}: {note})")
