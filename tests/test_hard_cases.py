@@ -420,7 +420,7 @@ def test_stiff_peel_G_by_multiple_shooting():
 
 def test_stiff_peel_G_approaches_rigid_limit():
     """k = 1e3 -> 1e4 (the 1e4 edge by multiple shooting): G of the full zone deflated to
-    p = 1.4 approaches the Winkler layer limit G_rigid cos th- of the rigid model (rigid.py, its
+    p = 1.4 approaches the Winkler layer limit G_rigid cos th- of the rigid model (membrane_contact.rigid, its
     own equations) at the order k^-1/2 of the edge layer."""
     from membrane_contact import peel_sweep, rigid
     s = Settings(n=100, residual_tol=1e-10)  # as benchmarks/rigid_limit.py

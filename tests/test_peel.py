@@ -277,7 +277,7 @@ def test_a_sweep_that_stops_keeps_the_pressures_it_completed(alpha, beta, k):
     """A tall gap (l = 1): the sweep at 0.95 p_on completes, then the full zone folds at the
     held edge on its way down to 0.3 p_on (meridian_axis). The error carries the completed
     pressure as a dataset (err.partial, attribute 'stopped'), equal to a sweep of that pressure
-    alone; Winkler (peel.py) and rigid (rigid.py) sweeps alike."""
+    alone; Winkler (peel.py) and rigid (membrane_contact.rigid) sweeps alike."""
     s = Settings(n=40)
     fr = Case(alpha, beta, k, 1.0, "frictionless", "fold-f")
     p_on = contact_onset(fr, s)

@@ -752,7 +752,7 @@ API_N = 60
 
 @pytest.fixture(scope="module")
 def api():
-    """Every stage through the public API at k = inf, and the rigid.py states to compare with."""
+    """Every stage through the public API at k = inf, and the rigid states to compare with."""
     from membrane_contact import Case, Settings, contact_onset, deflate, inflate, peel_sweep
 
     s = Settings(n=API_N)
