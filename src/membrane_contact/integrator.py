@@ -28,8 +28,8 @@ The integration is split where an event function changes sign inside a step: the
 method, the point where ``lam2 = beta``. The crossing is found by regula falsi (Illinois) on the
 size of the sub-step, so no Heaviside switch ever falls inside an RK step. The same iteration
 (:class:`Bracket`, :func:`falsi_point`, :func:`illinois_update`) finds the roots of Python
-functions whose every value is a solve (:func:`find_root`: an event between two states of a
-path, a listed pressure on the rigid paths).
+functions whose every value is a solve (:func:`find_root`: on the rigid substrate, a listed
+pressure between two path states, the edge of a listed pressure, the fold of a held edge).
 """
 from __future__ import annotations
 
