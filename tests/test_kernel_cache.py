@@ -168,6 +168,26 @@ def test_every_module_with_kernels_keys_the_cache():
     assert (PKG / "physics.py").resolve() in kernels  # the callee the stale-code test edits
 
 
+@pytest.mark.parametrize("line, kernel", [
+    ("from ..jit import njit", True),          # a kernel module in a subpackage
+    ("from .. import jit", True),
+    ("from membrane_contact.jit import njit", True),
+    ("from ..jit import cache_dir", False),    # a helper of jit, no kernel
+    ("from .jit import njit", False),          # membrane_contact.sub.jit: not the decorator
+])
+def test_a_kernel_module_is_found_at_any_depth_of_relative_import(monkeypatch, tmp_path, line,
+                                                                   kernel):
+    pkg = tmp_path / sources.PACKAGE
+    (pkg / "sub").mkdir(parents=True)
+    for init in (pkg / "__init__.py", pkg / "sub" / "__init__.py"):
+        init.write_text("")
+    mod = pkg / "sub" / "kern.py"
+    mod.write_text(line + "\n")
+    monkeypatch.setattr(sources, "PKG_DIR", pkg.resolve())
+    assert sources.absolute(mod, 2, "jit") == f"{sources.PACKAGE}.jit"
+    assert jit._names_kernel_machinery(mod) is kernel
+
+
 def test_cache_root_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv(jit.ENV_VAR, str(tmp_path / "c"))
     assert jit.cache_root() == tmp_path / "c"

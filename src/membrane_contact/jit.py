@@ -65,7 +65,7 @@ def cache_root() -> Path:
 
 def _names_kernel_machinery(path: Path) -> bool:
     """True if the import statements of ``path`` bring in this module's decorator (``from .jit
-    import njit``, or the module itself) or anything of numba. A module that takes only helpers
+    import njit`` at any depth of relative import, or the module itself) or anything of numba. A module that takes only helpers
     from here (``from .jit import cache_dir``, as warmup does) holds no kernel."""
     me = f"{sources.PACKAGE}.jit"
 
@@ -80,10 +80,10 @@ def _names_kernel_machinery(path: Path) -> bool:
             continue
         if level == 0 and numba_name(mod):
             return True
-        if (level == 0 and mod == me) or (level == 1 and mod == "jit"):
-            if names & {"njit", "*"}:
-                return True
-        if "jit" in names and ((level == 0 and mod == sources.PACKAGE) or (level == 1 and not mod)):
+        mod = sources.absolute(path, level, mod)  # from .jit / ..jit / membrane_contact.jit
+        if mod == me and names & {"njit", "*"}:
+            return True
+        if "jit" in names and mod == sources.PACKAGE:
             return True
     return False
 

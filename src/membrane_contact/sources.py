@@ -98,6 +98,18 @@ def _lazy_table() -> dict[str, str]:
     return {}
 
 
+def absolute(path: Path, level: int, mod: str) -> str:
+    """The absolute dotted name of module ``mod`` imported ``level`` dots deep in package file
+    ``path`` (``from ..jit import njit`` in ``membrane_contact/rigid/free_zone.py``:
+    ``membrane_contact.jit``); ``mod`` itself for an absolute import or a file outside the package."""
+    me = module_name(path)
+    if not level or me is None:
+        return mod
+    base = me.split(".") if Path(path).name == "__init__.py" else me.split(".")[:-1]
+    base = base[: len(base) - (level - 1)]
+    return ".".join(base + ([mod] if mod else []))
+
+
 def _imports(path: Path) -> set[str]:
     """Package modules named by the import statements of ``path`` (absolute dotted names)."""
     path = Path(path)
@@ -111,9 +123,7 @@ def _imports(path: Path) -> set[str]:
         if level:
             if me is None:
                 continue
-            base = me.split(".") if is_pkg else me.split(".")[:-1]
-            base = base[: len(base) - (level - 1)]
-            mod = ".".join(base + ([mod] if mod else []))
+            mod = absolute(path, level, mod)
         found.add(mod)
         # ``from pkg import sub``: ``sub`` may be a submodule
         found.update(f"{mod}.{n}" for n in names)

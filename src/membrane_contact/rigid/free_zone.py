@@ -22,7 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..continuation import physical_stop
-from membrane_contact.jit import njit  # absolute: how jit.kernel_modules finds a kernel module
+from ..jit import njit
 from ..locked import rk4_free
 from ..newton import DenseNewton, newton_dense
 from ..physics import stress_resultants
