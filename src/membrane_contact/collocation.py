@@ -25,7 +25,7 @@ from . import physics
 X0 = 1e-4  # pole start of the collocation (series truncation O(x0^4) in eta)
 
 
-def _rhs_x(x, y, p, alpha, k, l, spring):
+def rhs_x(x, y, p, alpha, k, l, spring):
     """x-form dy/dx of y = (rho, eta, lam1, th), vectorised (docs/physics.md, 'The x-form')."""
     rho, eta, lam1, th = y
     lam2 = rho / x
@@ -61,7 +61,7 @@ def free_state(case, p, guess_profile, tol=1e-8, mesh=41, max_nodes=200000):
     if not contact:
         def rhs(s, y, prm):
             x = X0 + s * (X1 - X0)
-            return _rhs_x(x, y, p, a, k, l, False) * (X1 - X0)
+            return rhs_x(x, y, p, a, k, l, False) * (X1 - X0)
 
         def bc(ya, yb, prm):
             lam0, t0 = prm
@@ -82,8 +82,8 @@ def free_state(case, p, guess_profile, tol=1e-8, mesh=41, max_nodes=200000):
         xs = prm[2]
         xi = X0 + s * (xs - X0)
         xo = xs + s * (X1 - xs)
-        return np.vstack([_rhs_x(xi, y[:4], p, a, k, l, True) * (xs - X0),
-                          _rhs_x(xo, y[4:], p, a, k, l, False) * (X1 - xs)])
+        return np.vstack([rhs_x(xi, y[:4], p, a, k, l, True) * (xs - X0),
+                          rhs_x(xo, y[4:], p, a, k, l, False) * (X1 - xs)])
 
     def bc(ya, yb, prm):
         lam0, t0, xs = prm
@@ -107,7 +107,9 @@ def free_state(case, p, guess_profile, tol=1e-8, mesh=41, max_nodes=200000):
 # locked zone (adhesive): tests/test_adhesive.py::_bvp_state, with the tolerance exposed
 
 
-def _theta(x, V, rp, lam2, alpha):
+def locked_angle(x, V, rp, lam2, alpha):
+    """Meridian angle ``th`` of a locked point from its vertical force ``V = x W1 sin th`` with
+    ``lam1 = r'/cos th`` (docs/physics.md, 'The locked zone'): vectorised Newton."""
     th = np.arcsin(np.clip(V / (x * physics.dw_dlam1(rp, lam2, alpha)), -0.99, 0.99))
     for _ in range(60):
         c, s = np.cos(th), np.sin(th)
@@ -138,9 +140,9 @@ def locked_state(c, lm, x_edge, mode, p_or_guess, t0_guess, s_guess=None, tol=1e
         xi = x0 + s * (x_edge - x0)
         xo = x_edge + s * (X1 - x_edge)
         r, rp = lm(xi), lm.slope(xi)
-        th = _theta(xi, y[1], rp, r / xi, c.alpha)
+        th = locked_angle(xi, y[1], rp, r / xi, c.alpha)
         q = p - c.k * (y[0] - c.l)
-        d_out = _rhs_x(xo, y[2:], p, c.alpha, c.k, c.l, False)
+        d_out = rhs_x(xo, y[2:], p, c.alpha, c.k, c.l, False)
         return np.vstack([rp * np.tan(th) * (x_edge - x0), -q * r * rp * (x_edge - x0),
                           d_out * (X1 - x_edge)])
 
