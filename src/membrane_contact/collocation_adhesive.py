@@ -62,7 +62,8 @@ class AdhesivePath(NamedTuple):
     t0_deflate: np.ndarray      # pole height at pressures_deflate (held zone)
     rho_deflate: np.ndarray     # contact radius (the end state's, held)
     p_onset: float              # first touching, t0 = l
-    nodes: SimpleNamespace      # x, s, p, t0 of the node states; the end map (SlopeMap)
+    nodes: SimpleNamespace      # x, s, p, t0 of the node states
+    end: object                 # LockedSolution at the highest pressure (its map is held)
 
 
 @dataclass(frozen=True)
@@ -121,7 +122,7 @@ class LockedSolution(NamedTuple):
 def locked_bvp(case, smap, kind, fixed, prm, y_guess, mesh, tol=1e-9, max_nodes=100000):
     """One locked state by collocation (module docstring). ``kind``: ``"node"`` (``fixed`` = the
     edge, ``prm = (t0, p, s)``), ``"pressure"`` (``fixed = p``, ``prm = (t0, x*, s)``) or
-    ``"held"`` (``fixed = p``, ``prm = (t0, s+)``, the edge at the end of ``smap``)."""
+    ``"held"`` (``fixed = (p, x*)``, ``prm = (t0, s+)``, the zone ``[0, x*]`` of ``smap``)."""
     a, k, l = case.alpha, case.k, case.l
     X1 = 1.0 / case.beta
     lam0 = float(smap.s[0])
@@ -131,7 +132,7 @@ def locked_bvp(case, smap, kind, fixed, prm, y_guess, mesh, tol=1e-9, max_nodes=
             return q[1], fixed, smap.with_node(fixed, q[2])
         if kind == "pressure":
             return fixed, q[1], smap.with_node(q[1], q[2])
-        return fixed, float(smap.x[-1]), smap
+        return fixed[0], fixed[1], smap
 
     def rhs(s, y, q):
         p, xe, m = resolve(q)
@@ -205,10 +206,33 @@ def _guess(case, prev, xe, mesh):
     xo = xe + mesh * (X1 - xe)
     ya = np.asarray(outer((np.maximum(xi, xp) - xp) / (X1 - xp)))
     y_in = np.vstack([ya[1], xi * physics.dw_dlam1(ya[2], ya[0] / xi, case.alpha) * np.sin(ya[3])])
+    y_out = np.asarray(outer((np.maximum(xo, xp) - xp) / (X1 - xp)))
     if inner is not None:
         stuck = xi <= xp
         y_in[:, stuck] = inner((xi[stuck] - X0) / (xp - X0))[:2]
-    return np.vstack([y_in, outer((xo - xp) / (X1 - xp))])
+        peeled = xo < xp  # a held zone shortened: its outer zone was locked before
+        if np.any(peeled):
+            xq = xo[peeled]
+            eta, V = inner((xq - X0) / (xp - X0))[:2]
+            r, rp = prev.smap(xq)
+            th = locked_angle(xq, V, rp, r / xq, case.alpha)
+            y_out[:, peeled] = np.vstack([r, eta, rp / np.cos(th), th])
+    return np.vstack([y_in, y_out])
+
+
+def held_state(case, prev, p, xe, tol=1e-9, depth=4):
+    """The zone ``[0, xe]`` of ``prev``'s locked map held at pressure ``p`` (unknowns
+    ``(t0, s+)``), started from the state ``prev``; a failed solve is retried through the
+    midpoint of ``(p, xe)`` and ``prev``'s (at most ``depth`` halvings)."""
+    mesh = np.linspace(0.0, 1.0, MESH)
+    y = _warm(prev)[0] if xe == prev.x_edge else _guess(case, prev, xe, mesh)
+    try:
+        return locked_bvp(case, prev.smap, "held", (p, xe), (prev.t0, prev.s_edge), y, mesh, tol)
+    except RuntimeError:
+        if depth == 0:
+            raise
+    mid = held_state(case, prev, 0.5 * (p + prev.p), 0.5 * (xe + prev.x_edge), tol, depth - 1)
+    return held_state(case, mid, p, xe, tol, depth - 1)
 
 
 # ------------------------------------------------------------------------------------ the path
@@ -296,7 +320,7 @@ def adhesive_path(case, pressures_inflate, pressures_deflate=(), free_guess=None
         i += 1
     if i == n_inf:  # never touches: no deflation of a contact zone
         return AdhesivePath(t0, rho, xs, np.full(len(pressures_deflate), np.nan),
-                            np.zeros(len(pressures_deflate)), math.nan, None)
+                            np.zeros(len(pressures_deflate)), math.nan, None, None)
     p_on, out_on = _onset(case, free_case, p_prev, out, p_inf[i], tol)
     hist = _march(case, out_on, p_on, p_inf[-1], dx, tol)
     end = None
@@ -306,11 +330,87 @@ def adhesive_path(case, pressures_inflate, pressures_deflate=(), free_guess=None
     t0_d = np.empty(len(pressures_deflate))
     prev = end
     for j, p in enumerate(pressures_deflate):
-        prev = locked_bvp(case, end.smap, "held", float(p), (prev.t0, prev.s_edge),
-                          *_warm(prev), tol)
+        prev = held_state(case, prev, float(p), end.x_edge, tol)
         t0_d[j] = prev.t0
     nodes = SimpleNamespace(x=np.array([h.x_edge for h in hist]),
                             s=np.array([h.s_edge for h in hist]),
-                            p=np.array([h.p for h in hist]), t0=np.array([h.t0 for h in hist]),
-                            end_map=end.smap)
-    return AdhesivePath(t0, rho, xs, t0_d, np.full(t0_d.size, rho[-1]), p_on, nodes)
+                            p=np.array([h.p for h in hist]), t0=np.array([h.t0 for h in hist]))
+    return AdhesivePath(t0, rho, xs, t0_d, np.full(t0_d.size, rho[-1]), p_on, nodes, end)
+
+
+# --------------------------------------------------------------------------- peeling and G
+
+def edge_G(case, st: LockedSolution) -> float:
+    """Energy release rate of a held state by the edge formula (docs/physics.md, 'G by the edge
+    formula'), from the collocation solution on both sides of the edge."""
+    a, k, l, p, xe = case.alpha, case.k, case.l, st.p, st.x_edge
+    eta, V = st.sol.sol(1.0)[:2]
+    _, _, lam1_p, th_p = st.sol.sol(0.0)[2:]
+    r, rp = (float(v) for v in st.smap(xe))
+    lam2 = r / xe
+    th_m = float(locked_angle(np.array([xe]), np.array([V]), rp, lam2, a)[0])
+    lam1_m, deta_m = rp / math.cos(th_m), rp * math.tan(th_m)
+    s_p, deta_p = lam1_p * math.cos(th_p), lam1_p * math.sin(th_p)
+    L_m = (physics.strain_energy(lam1_m, lam2, a) * xe + 0.5 * p * r * r * deta_m
+           + 0.5 * k * (eta - l) ** 2 * r * rp)
+    L_p = physics.strain_energy(lam1_p, lam2, a) * xe + 0.5 * p * r * r * deta_p
+    P = V + 0.5 * p * r * r
+    H_p = xe * physics.dw_dlam1(lam1_p, lam2, a) * math.cos(th_p)
+    dPi = L_m - L_p + P * (deta_p - deta_m) - H_p * (rp - s_p)
+    return float(dPi / (r * lam1_m))
+
+
+def pull_off(case, full: LockedSolution, x_lo: float, n_extent=24, tol=1e-9):
+    """Interior minimum of ``G`` over held extents ``x_lo <= x* <= full.x_edge`` at ``full.p``:
+    ``n_extent`` extents from the full zone inwards, then a bounded scalar minimisation between
+    the neighbours of the discrete minimum (each trial from the nearest state). ``(x*, G)`` or
+    None where the minimum is at an end."""
+    from scipy.optimize import minimize_scalar
+
+    xs = np.linspace(full.x_edge, x_lo, n_extent)
+    states, G = [full], [edge_G(case, full)]
+    for xe in xs[1:]:
+        states.append(held_state(case, states[-1], full.p, float(xe), tol))
+        G.append(edge_G(case, states[-1]))
+    i = int(np.argmin(G))
+    if not 0 < i < n_extent - 1:
+        return None
+
+    def g_of(xe):
+        near = min(states, key=lambda q: abs(q.x_edge - xe))
+        states.append(held_state(case, near, full.p, float(xe), tol))
+        return edge_G(case, states[-1])
+
+    opt = minimize_scalar(g_of, bounds=(xs[i + 1], xs[i - 1]), method="bounded",
+                          options={"xatol": 1e-8})
+    return float(opt.x), float(opt.fun)
+
+
+def detachment_pressure(case, path: AdhesivePath, w: float, n_grid=8, n_extent=24, tol=1e-9,
+                        x_min_frac=0.02):
+    """The deflation pressure at which the pull-off ``G`` equals ``w`` (the zone of ``path.end``
+    held, peeled from its edge): ``G_min(p)`` on a grid of ``n_grid`` pressures from
+    ``0.98 p_end`` to ``0.1 p_end``, then Brent's method in the first bracket. Raises ValueError
+    where ``w`` is not reached."""
+    end = path.end
+    x_end = end.x_edge
+    held = {"st": end}
+
+    def x_inflation(p):
+        if p <= path.p_onset:
+            return 0.0
+        return float(np.interp(p, np.r_[path.p_onset, path.nodes.p], np.r_[0.0, path.nodes.x]))
+
+    def gmin(p):
+        near = held["st"]
+        held["st"] = held_state(case, near, p, x_end, tol)
+        q = pull_off(case, held["st"], max(x_inflation(p), x_min_frac * x_end), n_extent, tol)
+        return math.nan if q is None else q[1]
+
+    grid = np.linspace(0.98 * end.p, 0.1 * end.p, n_grid)
+    g = [gmin(float(grid[0]))]
+    for i in range(1, n_grid):  # downwards, until the first bracket
+        g.append(gmin(float(grid[i])))
+        if np.isfinite(g[-2]) and np.isfinite(g[-1]) and (g[-2] - w) * (g[-1] - w) <= 0:
+            return brentq(lambda p: gmin(p) - w, grid[i], grid[i - 1], xtol=1e-10)
+    raise ValueError(f"w = {w:g} is not reached by the pull-off G on the deflation ({g})")

@@ -9,10 +9,12 @@ collocation solution of the previous one. At the first pressure where the free s
 above the substrate, the frictionless two-zone problem starts from the free profile with the
 contact edge where it crosses ``eta = l``.
 
-Free and frictionless contact only: the collocation module has no energy release rate and an
-adhesive inflation needs the history of the locked map, so adhesive data (and a detachment
-pressure) come from the shooting on a fine grid (``n = N_FINE``) and the file says so in its
-``route`` line: such a file checks the statistics, not the solver.
+Adhesive data come from :mod:`membrane_contact.collocation_adhesive` (:func:`adhesive_branches`):
+the same collocation with a locked map of its own (node slopes on an edge grid ``dx = DX``,
+marched from the collocation onset), the deflation with that map held, and the detachment
+pressure where the pull-off ``G`` (edge formula on held collocation states) equals ``w``. No
+shooting code is involved; :func:`shooting_branches` (the shooting on ``n = N_FINE``) is kept
+as the reference the tests compare with.
 
 ``write_csv`` adds Gaussian noise of the given sigmas and records the generating constants in
 the header (``# true_C1: ...``), which the fit copies into its dataset.
@@ -28,6 +30,7 @@ from . import smallstrain, units
 
 N_FINE = 400
 TOL = 1e-9
+DX = 0.005  # edge grid of the adhesive collocation (its difference to the shooting n = 400: 4e-10)
 
 
 def _profile(x, y4, x_star=0.0):
@@ -35,7 +38,8 @@ def _profile(x, y4, x_star=0.0):
     return SimpleNamespace(x=x, rho=rho, eta=eta, lam1=lam1, th=th, lam2=rho / x, x_star=x_star)
 
 
-def _paraboloid(case, p):
+def paraboloid_guess(case, p):
+    """The free profile guessed without a solver at pressure ``p`` (module docstring)."""
     X0, X1 = 1e-4, 1.0 / case.beta
     x = np.linspace(X0, X1, 81)
     t0 = smallstrain.pole_height(p, case.alpha, case.beta)
@@ -64,7 +68,7 @@ def collocation_path(case, pressures, tol=TOL):
     from membrane_contact import collocation
 
     free_case = replace(case, contact="none")
-    guess = _paraboloid(case, pressures[0])
+    guess = paraboloid_guess(case, pressures[0])
     out_t0, out_rs = [], []
     for p in pressures:
         if guess.x_star == 0.0:
@@ -83,6 +87,22 @@ def collocation_path(case, pressures, tol=TOL):
         out_t0.append(out["t0"])
         out_rs.append(out["rho_star"])
     return np.array(out_t0), np.array(out_rs)
+
+
+def adhesive_branches(case, p_inf, p_def, w_nd, dx=DX, tol=TOL, n_extent=24):
+    """Adhesive data by collocation only: inflation and deflation (t0, rho*) and the detachment
+    pressure for ``w_nd`` (NaN if ``w_nd`` is None); the layout of :func:`shooting_branches`."""
+    from membrane_contact import collocation_adhesive as ca
+
+    path = ca.adhesive_path(case, p_inf, p_def, paraboloid_guess(case, p_inf[0]), dx=dx, tol=tol)
+    order = np.argsort(p_def)
+    res = [(path.t0_inflate, path.rho_inflate)]
+    if len(p_def):
+        res.append((path.t0_deflate[order], path.rho_deflate[order]))
+    p_det = math.nan
+    if w_nd is not None:
+        p_det = ca.detachment_pressure(case, path, w_nd, n_extent=n_extent, tol=tol)
+    return res, p_det
 
 
 def shooting_branches(case, p_inf, p_def, w_nd, n=N_FINE, n_extent=24):
@@ -180,9 +200,10 @@ def exact(example: dict):
     if example["contact"] == "adhesive":
         p_def = np.linspace(*example["p_deflation"])
         w_nd = units.to_w(example["w"], t["C1"], g)
-        branches, p_det = shooting_branches(case, p_inf, p_def, w_nd)
+        branches, p_det = adhesive_branches(case, p_inf, p_def, w_nd)
         stages = [("inflation", p_inf), ("deflation", np.sort(p_def))]
-        route = f"shooting, n = {N_FINE} (adhesive: no collocation route)"
+        route = (f"collocation (membrane_contact.collocation_adhesive, own locked map on "
+                 f"dx = {DX:g}, tol = {TOL:g}; detachment from its pull-off G)")
     else:
         branches, p_det = [collocation_path(case, p_inf)], math.nan
         stages = [("inflation", p_inf)]
