@@ -167,7 +167,7 @@ def test_pull_off_G_and_detachment_against_shooting():
     assert x_q == pytest.approx(float(pe["q_x_star"].values[0]), abs=1e-4)
     p_det = ca.detachment_pressure(CASE, path, 0.125)
     _, p_ref = shooting_branches(CASE, P_INF, [], 0.125, n=200)
-    assert p_det == pytest.approx(p_ref, abs=1e-5)  # 2e-2 Pa against the example's sigma 15 Pa
+    assert p_det == pytest.approx(p_ref, abs=1e-6)  # 2e-3 Pa against the example's sigma 15 Pa
 
 
 if __name__ == "__main__":
