@@ -131,11 +131,14 @@ def test_bad_input():
 
 # ------------------------------------------------------------------------- refinement (slow)
 
-def refinement_table(dxs=(0.04, 0.02, 0.01, 0.005), ns=(100, 200, 400)):
+def refinement_table(dxs=(0.04, 0.02, 0.01, 0.005), ns=(100, 200, 400), tol=1e-9):
     """max |difference| of the listed states, collocation dx against shooting n."""
     refs = {n: _shooting(n)[2] for n in ns}
-    return {dx: {n: _max_diff(_collocation(dx), refs[n]) for n in ns}
-            for dx in dxs}
+    table = {}
+    for dx in dxs:
+        path = _collocation(dx, tol=tol)
+        table[dx] = {n: _max_diff(path, refs[n]) for n in ns}
+    return table
 
 
 @pytest.mark.slow
@@ -144,7 +147,7 @@ def test_refinement_both_routes_converge_to_each_other():
     halving dx cuts it by > 8 (measured 14, 15: order ~4); against the collocation dx = 0.01,
     n = 100 -> 200 cuts it by > 4 (measured 7: the dx = 0.01 error of 6e-9 is then reached).
     Finest pair below 1e-8, six orders below the sigma."""
-    tab = refinement_table(dxs=(0.04, 0.02, 0.01), ns=(100, 200, 400))
+    tab = refinement_table(dxs=(0.04, 0.02, 0.01), ns=(100, 200, 400), tol=1e-8)
     d400 = [tab[dx][400] for dx in (0.04, 0.02, 0.01)]
     assert d400[0] / d400[1] > 8 and d400[1] / d400[2] > 8, tab
     assert tab[0.01][100] / tab[0.01][200] > 4, tab
@@ -154,18 +157,20 @@ def test_refinement_both_routes_converge_to_each_other():
 @pytest.mark.slow
 def test_pull_off_G_and_detachment_against_shooting():
     """The pull-off point at p = 1 (held zone of the p = 4 inflation) and the detachment
-    pressure for w = W/(C1 h) = 0.125 against the shooting's peel sweep (n = 200)."""
+    pressure for w = W/(C1 h) = 0.125 against the shooting's peel sweep (n = 200). Measured:
+    G_q 0.18102125 against 0.18102121, p_det 1.2254737 against 1.2254738 (n = 200; n = 400:
+    1.22547376). ~25 CPU-s."""
     from membrane_contact import peel_sweep
     from membrane_contact.fits.synthetic import shooting_branches
 
-    path = _collocation(0.01, p_def=[])
-    held = ca.held_state(CASE, path.end, 1.0, path.end.x_edge)
-    x_q, G_q = ca.pull_off(CASE, held, 0.02 * path.end.x_edge)
+    path = _collocation(0.01, p_def=[], tol=1e-8)
+    held = ca.held_state(CASE, path.end, 1.0, path.end.x_edge, tol=1e-8)
+    x_q, G_q = ca.pull_off(CASE, held, 0.02 * path.end.x_edge, n_extent=12, tol=1e-8)
     ds, s, _ = _shooting(200)
     pe = peel_sweep(ds, s, [1.0], 24)
     assert G_q == pytest.approx(float(pe["q_G"].values[0]), abs=1e-6)
     assert x_q == pytest.approx(float(pe["q_x_star"].values[0]), abs=1e-4)
-    p_det = ca.detachment_pressure(CASE, path, 0.125)
+    p_det = ca.detachment_pressure(CASE, path, 0.125, n_extent=12, tol=1e-8, grid=[1.5, 1.0])
     _, p_ref = shooting_branches(CASE, P_INF, [], 0.125, n=200)
     assert p_det == pytest.approx(p_ref, abs=1e-6)  # 2e-3 Pa against the example's sigma 15 Pa
 

@@ -387,11 +387,11 @@ def pull_off(case, full: LockedSolution, x_lo: float, n_extent=24, tol=1e-9):
 
 
 def detachment_pressure(case, path: AdhesivePath, w: float, n_grid=8, n_extent=24, tol=1e-9,
-                        x_min_frac=0.02):
+                        x_min_frac=0.02, grid=None):
     """The deflation pressure at which the pull-off ``G`` equals ``w`` (the zone of ``path.end``
     held, peeled from its edge): ``G_min(p)`` on a grid of ``n_grid`` pressures from
-    ``0.98 p_end`` to ``0.1 p_end``, then Brent's method in the first bracket. Raises ValueError
-    where ``w`` is not reached."""
+    ``0.98 p_end`` to ``0.1 p_end`` (or the decreasing pressures ``grid``), then Brent's method
+    in the first bracket. Raises ValueError where ``w`` is not reached."""
     end = path.end
     x_end = end.x_edge
     held = {"st": end}
@@ -407,9 +407,9 @@ def detachment_pressure(case, path: AdhesivePath, w: float, n_grid=8, n_extent=2
         q = pull_off(case, held["st"], max(x_inflation(p), x_min_frac * x_end), n_extent, tol)
         return math.nan if q is None else q[1]
 
-    grid = np.linspace(0.98 * end.p, 0.1 * end.p, n_grid)
+    grid = np.linspace(0.98 * end.p, 0.1 * end.p, n_grid) if grid is None else np.asarray(grid)
     g = [gmin(float(grid[0]))]
-    for i in range(1, n_grid):  # downwards, until the first bracket
+    for i in range(1, grid.size):  # downwards, until the first bracket
         g.append(gmin(float(grid[i])))
         if np.isfinite(g[-2]) and np.isfinite(g[-1]) and (g[-2] - w) * (g[-1] - w) <= 0:
             return brentq(lambda p: gmin(p) - w, grid[i], grid[i - 1], xtol=1e-10)
