@@ -73,7 +73,7 @@ def test_slope_map_exact_for_quadratic_slopes_and_frozen():
     exact = lambda x: x - x ** 3 / 3  # noqa: E731
     assert np.allclose(quad(xq[late])[0] - r0, exact(xq[late]) - exact(0.25), atol=1e-13)
     longer = quad.with_node(0.62, 0.1)
-    inside = xq < 0.5  # (at the old end node r differs by round-off: two formulas)
+    inside = xq < 0.5  # at the old end node r differs by round-off (two formulas)
     assert np.array_equal(longer(xq[inside])[0], quad(xq[inside])[0])
     assert np.array_equal(longer(xq[inside])[1], quad(xq[inside])[1])
 
@@ -96,11 +96,12 @@ def coarse():
 
 
 def test_path_against_shooting_coarse(coarse):
-    """dx = 0.04 (12 edge nodes, solve_bvp tol 1e-7) against the shooting n = 100: the listed pole heights and
-    contact radii of inflation and deflation agree to 2e-6 (measured 1.24e-6, set by dx; the
-    shooting's own error at n = 100 is 3.5e-8), 1000 times below the example's sigma; the onset
-    agrees with the shooting's first contact."""
+    """dx = 0.04 (12 edge nodes, solve_bvp tol 1e-7) against the shooting n = 100: the listed
+    pole heights and contact radii of inflation and deflation agree to 2e-6 (measured 1.24e-6,
+    set by dx; the shooting's own error at n = 100 is 3.5e-8), 1000 times below the example's
+    sigma; the onset (free collocation, Brent on t0 = l) agrees with the shooting's."""
     ds, _, ref = _shooting(100)
+    assert coarse.p_onset == pytest.approx(float(ds.attrs["p_onset"]), abs=1e-9)  # 1.7e-10
     assert _max_diff(coarse, ref) < 2e-6
     assert _max_diff(coarse, ref) < 1e-3 * SIGMA
     touched = ref[1] > 0

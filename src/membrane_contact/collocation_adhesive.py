@@ -15,8 +15,10 @@ edge over a uniform grid ``x_j = j dx`` (not the material grid of the shooting):
   two ends, and ``r`` its exact integral. ``d_j`` is the derivative at ``x_j`` of the quadratic
   through the last three nodes (a backward difference), so an interval never changes once its
   right node is known (the zone is frozen) and the slope is C1 across nodes. The first interval
-  is linear. The scheme is third order in ``dx`` (the tests measure it); the shooting's map is
-  the Adams-Moulton polynomial of ``Settings.lock_points`` nodes on the material grid.
+  is linear. ``r`` of a smooth slope is third order in ``dx`` (measured 2.97-2.99 on
+  ``s = cos x``); the listed states of the adhesive fit example converge to the shooting's at
+  about fourth order (tests/test_collocation_adhesive.py). The shooting's map is the
+  Adams-Moulton polynomial of ``Settings.lock_points`` nodes on the material grid.
 * **A node state** (edge at ``x_j``): two zones, the locked zone ``[x0, x_j]`` with state
   ``(eta, V)`` and ``rho = r`` prescribed, the free outer zone ``[x_j, 1/beta]`` with
   ``(rho, eta, lam1, th)``, each mapped to ``s in [0, 1]``. Unknown parameters ``(t0, p, s_j)``;
@@ -33,8 +35,13 @@ edge over a uniform grid ``x_j = j dx`` (not the material grid of the shooting):
   pressures found by Brent's method on ``t0(p) - l``); the first node state starts from it, with
   ``s_0`` the onset's pole stretch ``lam0``.
 
-Each state starts from the previous one's solution (all are on ``s in [0, 1]``) and its
-parameters extrapolated along the nodes.
+Each state starts from the previous one's solution, re-evaluated at the same material points
+(:func:`_guess`), and its parameters extrapolated along the nodes.
+
+* **Peeling** (:func:`edge_G`, :func:`pull_off`, :func:`detachment_pressure`): held states with
+  the edge moved inwards over the same map, ``G`` by the edge formula (docs/physics.md, 'G by
+  the edge formula') from both sides of the collocation solution, the interior minimum of
+  ``G`` over the admissible extents, and the pressure where it equals ``w``.
 """
 from __future__ import annotations
 
@@ -89,7 +96,8 @@ class SlopeMap:
             d = np.array([dn])  # the first interval is linear: d_0 = d_1
         else:
             x0, x1, x2, s0, s1 = x[-2], x[-1], xn, s[-2], s[-1]
-            dn = (s0 * (x2 - x1) / ((x0 - x1) * (x0 - x2)) + s1 * (x2 - x0) / ((x1 - x0) * (x1 - x2))
+            dn = (s0 * (x2 - x1) / ((x0 - x1) * (x0 - x2))
+                  + s1 * (x2 - x0) / ((x1 - x0) * (x1 - x2))
                   + sn * (1.0 / (x2 - x0) + 1.0 / (x2 - x1)))
         h = xn - x[-1]
         Rn = self.R[-1] + h * (s[-1] + sn) / 2 + h * h * (d[-1] - dn) / 12
@@ -111,6 +119,8 @@ class SlopeMap:
 
 
 class LockedSolution(NamedTuple):
+    """One converged state with a locked zone."""
+
     t0: float
     p: float
     x_edge: float
@@ -158,8 +168,9 @@ def locked_bvp(case, smap, kind, fixed, prm, y_guess, mesh, tol=1e-9, max_nodes=
             res.append(yb[0] - l)
         return np.array(res)
 
-    sol = solve_bvp(rhs, bc, mesh, y_guess, p=list(prm), tol=tol, bc_tol=1e-12,
-                    max_nodes=max_nodes)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # rejected trial steps
+        sol = solve_bvp(rhs, bc, mesh, y_guess, p=list(prm), tol=tol, bc_tol=1e-12,
+                        max_nodes=max_nodes)
     if not sol.success:
         raise RuntimeError(f"solve_bvp (adhesive {kind} state, {case.describe()}, "
                            f"prm = {prm}): {sol.message}")
