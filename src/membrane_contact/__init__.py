@@ -29,6 +29,7 @@ Layout (one concept per module; imports run downwards)::
     continuation  load-path continuation through pressure maxima onto listed pressures
     runs          the run of every stage (the API functions) and the one dataset builder
     collocation   scipy collocation, the independent third method
+    collocation_adhesive  the adhesive history by collocation (its own locked map)
     datasets, config, analysis, claims, archive, plotting/, warmup, workflow_io, jit, sources
     fits/         measurements -> constants with intervals (``fit``; its own subpackage)
 """
