@@ -35,6 +35,7 @@ include: "workflow/rules/products.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/studies.smk"
 include: "workflow/rules/fits.smk"
+include: "workflow/rules/validation.smk"
 
 
 # cheap bookkeeping jobs run on the submitting host under a cluster executor (profiles/slurm)
@@ -46,3 +47,4 @@ rule all:
         "results/grid/runs.json",
         target_figures(),
         "results/paper_comparison.md",
+        "results/validation.md",

@@ -10,6 +10,7 @@ Layout of ``results/archive/membrane-contact-<version>.tar.gz`` (one top-level d
     results/runs/{fig}/{stage}/<run>.nc
     results/figures/figNN.pdf, .png
     results/paper_comparison.md     (when built by the workflow)
+    results/validation.md           (when built by the workflow)
     results/grid/runs.json
 
 Command line (no Snakemake, no solver, no numba needed)::
@@ -122,6 +123,7 @@ Contents:
   `PEEL_VARIABLES`), every dataset carries `membrane_contact.datasets.REQUIRED_ATTRS`.
 - `results/figures/figNN.pdf`, `.png`: {len(figs)} figures ({', '.join(figs)}).
 - `results/paper_comparison.md`: the paper's printed values and claims beside ours (if present).
+- `results/validation.md`: closed-form limits beside our values (if present).
 - `results/grid/runs.json`: every run with its parameters, stage and parent run.
 - `config/config.yaml`: the resolved configuration the results were computed with (defaults
   filled in).
@@ -197,7 +199,8 @@ def build(files: dict[str, str | Path], config: dict, out, commit: str | None = 
 
 def results_files(results: Path, figures: Iterable[str] | None = None) -> dict[str, Path]:
     """The archivable files under ``results`` (archive path -> file): datasets, figures, the
-    paper comparison and the run table. ``figures`` limits the figures (default: all)."""
+    paper comparison, the closed-form validation and the run table. ``figures`` limits the
+    figures (default: all)."""
     results = Path(results)
     root = results.parent
     found = sorted(results.glob("runs/*/*/*.nc"))
@@ -206,7 +209,8 @@ def results_files(results: Path, figures: Iterable[str] | None = None) -> dict[s
         keep = set(figures)
         found = [f for f in found if f.parts[-3] in keep]
         figs = [f for f in figs if f.stem in keep]
-    extra = [results / "paper_comparison.md", results / "grid" / "runs.json"]
+    extra = [results / "paper_comparison.md", results / "validation.md",
+             results / "grid" / "runs.json"]
     out = {str(f.relative_to(root)): f for f in [*found, *figs] if f.suffix in (".nc", ".pdf", ".png")}
     out.update({str(f.relative_to(root)): f for f in extra if f.is_file()})
     return out

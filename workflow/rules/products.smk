@@ -23,6 +23,7 @@ rule archive:
         runs=target_run_dirs(),
         figures=target_figures(),
         comparison="results/paper_comparison.md",
+        validation="results/validation.md",
         table="results/grid/runs.json",
         # every study that was built (results/studies/<name>.nc exists), with its figure; its
         # config is in the archived config and in the dataset's attributes
