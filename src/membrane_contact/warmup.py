@@ -10,6 +10,7 @@ directory, and with unchanged sources it only loads.
 """
 from __future__ import annotations
 
+import math
 import time
 
 PARTS = ("free", "adhesive")
@@ -61,7 +62,8 @@ def _adhesive_kernels():
 
 
 def compile_kernels(part: str, log=print) -> float:
-    """Tiny solves that compile one part: ``free`` (free and frictionless shooting) or
+    """Tiny solves that compile one part: ``free`` (free and frictionless shooting, single and
+    multiple, and the rigid frictionless model) or
     ``adhesive`` (adhesive inflation, deflation and peeling). The paper method compiles on its
     first use (it is not the default)."""
     from . import Case, Settings, inflate
@@ -71,7 +73,9 @@ def compile_kernels(part: str, log=print) -> float:
     quiet = lambda *_: None  # noqa: E731
     s = Settings(n=16)
     if part == "free":
-        inflate(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "warm"), s, [2.5], log=quiet)
+        # a moderate, a stiff (multiple shooting) and a rigid substrate
+        for k in (50.0, 1e5, math.inf):
+            inflate(Case(0.1, 1.0, k, 0.5, "frictionless", "warm"), s, [2.5], log=quiet)
     elif part == "adhesive":
         _adhesive_kernels()
     else:
