@@ -36,6 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import Case, Settings, contact_onset, datasets, inflate, peel_sweep
+
 #: Hencky's constant for nu = 1/2 (Hencky 1915; Fichter 1997, NASA TP-3658): the pole height of a
 #: clamped linear-elastic membrane of radius a under pressure q is K a (q a / (E h))^(1/3)
 HENCKY = 0.5949
@@ -200,23 +202,17 @@ PEEL = dict(p_end=3.477, p=1.4, l=0.5, n_extent=17, centre=8, spacings=(4, 2, 1)
 
 
 def _settings(settings):
-    from . import Settings
-
     return Settings() if settings is None else settings
 
 
 def _listed_t0(case, settings, p) -> float:
     """Pole height of ``case`` inflated to ``p`` (the state at the listed pressure)."""
-    from . import datasets, inflate
-
     ds = inflate(case, settings, [float(p)])
     return float(datasets.at_pressure(ds, float(p)).t0)
 
 
 def hencky_values(settings=None) -> Series:
     """``t0`` of the free unstretched membrane at :data:`HENCKY_P`."""
-    from . import Case
-
     s = _settings(settings)
     return Series(HENCKY_P, np.array([_listed_t0(Case(ALPHA, 1.0, 50.0, 10.0, "none", "hencky"),
                                                  s, p) for p in HENCKY_P]))
@@ -239,8 +235,6 @@ def hencky_row(v: Series, K=HENCKY, alpha=ALPHA, K_shot: float | None = None) ->
 
 def onset_values(settings=None) -> Series:
     """Contact-onset pressures at the gaps :data:`ONSET_L` (``beta = 1``)."""
-    from . import Case, contact_onset
-
     s = _settings(settings)
     return Series(ONSET_L, np.array([contact_onset(Case(ALPHA, 1.0, 50.0, l, "frictionless",
                                                         "onset"), s) for l in ONSET_L]))
@@ -261,8 +255,6 @@ def onset_row(v: Series, K=HENCKY, alpha=ALPHA) -> Row:
 def linear_values(settings=None) -> Series:
     """``t0`` of the pre-stretched membrane (``beta = 2``) at the small pressures
     :data:`LINEAR_P`."""
-    from . import Case
-
     s = _settings(settings)
     case = Case(ALPHA, LINEAR_BETA, 50.0, 10.0, "none", "linear")
     return Series(LINEAR_P, np.array([_listed_t0(case, s, p) for p in LINEAR_P]))
@@ -293,8 +285,6 @@ class LimitValues(NamedTuple):
 
 def limit_values(settings=None) -> LimitValues:
     """Frictionless inflation to :data:`LIMIT_P` at :data:`LIMIT_K` and at ``k = inf``."""
-    from . import Case, datasets, inflate
-
     s = _settings(settings)
     out = []
     for k in [*LIMIT_K, math.inf]:
@@ -343,8 +333,6 @@ class PeelValues(NamedTuple):
 def peel_values(settings=None) -> PeelValues:
     """A rigid (``k = inf``) adhesive inflation to ``PEEL['p_end']`` and its peel sweep at
     ``PEEL['p']`` over ``PEEL['n_extent']`` equally spaced extents."""
-    from . import Case, inflate, peel_sweep
-
     s = _settings(settings)
     inf = inflate(Case(ALPHA, 1.0, math.inf, PEEL["l"], "adhesive", "rigid_peel"), s,
                   [PEEL["p_end"]])
