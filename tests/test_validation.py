@@ -139,8 +139,11 @@ def test_every_row_agrees(values, K_shot):
     assert len(rows) == 6
     for r in rows:
         assert r.verdict == "agrees", r
-    md = v.to_markdown(rows)
+    from membrane_contact import Settings
+
+    md = v.to_markdown(rows, Settings())
     assert md.count("**agrees**") == 6 and "6 agree, 0 differ." in md
+    assert "n_grid=100" in md and "residual_tol=1e-12" in md
     assert "(0.667 +- 0.05)" in md and "(0.0001)" in md
 
 

@@ -21,8 +21,9 @@ ap.add_argument("--log", required=True)
 a = ap.parse_args()
 with logger(a.log) as log:
     tic = time.process_time()
-    rows = validation(settings_of(json.loads(a.solver)), log=log)
-    Path(a.out).write_text(to_markdown(rows))
+    settings = settings_of(json.loads(a.solver))
+    rows = validation(settings, log=log)
+    Path(a.out).write_text(to_markdown(rows, settings))
     log(f"{len(rows)} rows: " + ", ".join(f"{sum(r.verdict == v for r in rows)} {v}"
                                           for v in ("agrees", "differs"))
         + f"; {time.process_time() - tic:.2f} s CPU in the checks")
