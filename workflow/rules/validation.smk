@@ -9,7 +9,8 @@ rule validation:
         code=code_of("workflow/scripts/validation.py"),
         compiled=expand("results/grid/numba-{part}.txt", part=["free", "adhesive"]),
     output:
-        "results/validation.md",
+        report("results/validation.md", caption="../report/validation.rst",
+               category="Validation"),
     params:
         solver=json_arg(CFG["solver"]),
     log:
