@@ -41,35 +41,87 @@ def _rerun(old, new):
     return set(S.chunks(new, SOLVER)) - set(S.chunks(old, SOLVER))
 
 
-@pytest.mark.parametrize("extend", ["beta", "k"])
-def test_extending_a_sweep_reruns_only_the_chunks_of_the_new_points(extend):
-    old = _study(beta={"start": 1, "stop": 3, "num": 9}, k=[10, 30, 100, 300, 1000])
-    new = copy.deepcopy(old)
-    if extend == "beta":
-        new["sweep"]["beta"] = {"start": 1, "stop": 4, "num": 13}  # same step: old values kept
-    else:
-        new["sweep"]["k"] = [10, 30, 100, 300, 1000, 3000, math.inf]
+def _lags(old, new):
+    """Walk the chunks of ``new`` in order: ``(lags, strays)``. A chunk reruns if ``old`` has no
+    chunk of its id. ``lags``: for each run of consecutive chunks holding new points, the number
+    of chunks of old points only right after it that rerun before the first reused chunk (the
+    boundaries falling back in step); ``strays``: old-only chunks that rerun anywhere else."""
+    old_chunks, new_chunks = set(S.chunks(old, SOLVER)), S.chunks(new, SOLVER)
     old_keys = {S._key(p) for p in S.points(old)}
-    assert old_keys < {S._key(p) for p in S.points(new)}
-    new_chunks = S.chunks(new, SOLVER)
-    rerun = _rerun(old, new)
-    # the chunks that rerun are those holding new points, and at most two neighbours after
-    # each run of new points before the content-defined boundaries fall back in step
-    order = [S._key(p) for p in S.points(new)]
-    pos = {k: i for i, k in enumerate(order)}
-    size = old["chunk_size"]
-    for cid in rerun:
-        keys = [S._key(p) for p in new_chunks[cid]]
-        if any(k not in old_keys for k in keys):
-            continue
-        first = pos[keys[0]]
-        gap = [k for k in order[max(0, first - 4 * size):first] if k not in old_keys]
-        assert gap, f"chunk {cid} of old points only, far from any new point, reruns"
-    size = old["chunk_size"]
-    recomputed_old = sum(S._key(p) in old_keys for c in rerun for p in new_chunks[c])
-    n_new = len(order) - len(old_keys)
-    assert recomputed_old <= 2 * n_new + 4 * size, (recomputed_old, n_new)
-    assert len(set(new_chunks) - rerun) >= 1  # something is reused
+    assert old_keys <= {S._key(p) for p in S.points(new)}
+    lags, strays, lag = [], 0, None  # lag None: in step (before any new point or resynced)
+    for cid, pts in new_chunks.items():
+        if any(S._key(p) not in old_keys for p in pts):
+            if lag:
+                lags.append(lag)
+            lag = 0
+        elif cid not in old_chunks:
+            if lag is None:
+                strays += 1
+            else:
+                lag += 1
+        elif lag is not None:
+            lags.append(lag)
+            lag = None
+    if lag is not None:
+        lags.append(lag)
+    return lags, strays
+
+
+def _st(sweep, size):
+    fixed = {k: v for k, v in {"alpha": 0.1, "beta": 1.0, "l": 0.5}.items() if k not in sweep}
+    return {"sweep": sweep, "fixed": fixed, "quantities": [{"name": "onset"}], "chunk_size": size}
+
+
+KS = [float(v) for v in np.geomspace(10, 1e4, 60)]
+BETA, K5 = {"start": 1, "stop": 3, "num": 9}, [10, 30, 100, 300, 1000]
+EDITS = {  # name: (old sweep, new sweep); every old point is kept
+    "one value in the middle of a 1-d sweep": ({"k": KS}, {"k": sorted(KS + [0.5 * (KS[29] + KS[30])])}),
+    "prepend one value": ({"k": KS}, {"k": [5.0] + KS}),
+    "prepend three values": ({"k": KS}, {"k": [2.0, 3.0, 5.0] + KS}),
+    "a row in the middle (outer dim)": ({"beta": BETA, "k": K5},
+                                        {"beta": [1, 1.25, 1.5, 1.75, 1.9, 2, 2.25, 2.5, 2.75, 3], "k": K5}),
+    "a column in the middle (inner dim)": ({"beta": BETA, "k": K5}, {"beta": BETA, "k": [10, 30, 50, 100, 300, 1000]}),
+    "prepend a row": ({"beta": {"start": 1.25, "stop": 3, "num": 8}, "k": K5}, {"beta": BETA, "k": K5}),
+    "prepend a column": ({"beta": BETA, "k": K5}, {"beta": BETA, "k": [3] + K5}),
+    "append rows": ({"beta": BETA, "k": K5}, {"beta": {"start": 1, "stop": 4, "num": 13}, "k": K5}),
+    "append columns": ({"beta": BETA, "k": K5}, {"beta": BETA, "k": K5 + [3000, math.inf]}),
+}
+
+
+@pytest.mark.parametrize("size", [4, 5, 6])
+@pytest.mark.parametrize("edit", list(EDITS))
+def test_inserting_points_reruns_only_their_chunks_and_two_neighbours(edit, size):
+    """Content-defined chunks (module docstring of studies): after inserting values in the middle
+    of a sweep, prepending or appending, the chunks that rerun are those holding new points and
+    at most two chunks right after each run of them; every other chunk keeps its id. Chunks cut
+    by position would shift every chunk after the first insertion."""
+    old, new = (_st(copy.deepcopy(sw), size) for sw in EDITS[edit])
+    lags, strays = _lags(old, new)
+    assert strays == 0 and lags and max(lags) <= 2, (lags, strays)
+
+
+def test_chunk_resync_over_many_random_insertions():
+    """Over 200 seeded random edits of 1-d sweeps (1-10 values inserted anywhere, prepending
+    included; chunk sizes 2-25) no old-only chunk reruns once the boundaries are back in step,
+    and the number that rerun right after a run of new points is 0, 1 or 2 in at least 95 % of
+    the runs (measured: 98 %; the lag is geometric: a shifted chunk start moves the next cut
+    only where a boundary point falls within h points of it) and never more than 8."""
+    rng = np.random.default_rng(25)
+    all_lags, strays = [], 0
+    for _ in range(200):
+        size = int(rng.choice([2, 3, 4, 5, 6, 8, 10, 25]))
+        vals = np.sort(rng.choice(np.arange(1, 100_000), int(rng.integers(30, 200)),
+                                  replace=False)).astype(float)
+        ins = set(rng.choice(vals.size, int(rng.integers(1, 11)), replace=False).tolist())
+        old = _st({"k": [v for i, v in enumerate(vals) if i not in ins]}, size)
+        new = _st({"k": vals.tolist()}, size)
+        lags, s = _lags(old, new)
+        all_lags += lags
+        strays += s
+    all_lags = np.array(all_lags)
+    assert strays == 0
+    assert np.mean(all_lags <= 2) >= 0.95 and all_lags.max() <= 8, np.bincount(all_lags)
 
 
 def test_chunk_ids_depend_on_quantities_and_solver():
