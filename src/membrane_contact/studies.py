@@ -34,7 +34,8 @@ not dominate. Chunk boundaries are content-defined: walking the points in canoni
 ends after a point whose hash is 0 modulo ``h = ceil(chunk_size / 2)`` once it holds at least ``h``
 points (and at ``2 chunk_size`` points at the latest), so chunks hold ``chunk_size`` points on
 average. Extending a sweep therefore changes only the chunks the new points fall into (and the
-next one or two, until the boundaries fall back in step); every other chunk keeps its points, its
+next few until the boundaries fall back in step: none, one or two in 98 % of random insertions,
+never more than five in 200 such edits, tests/test_studies.py); every other chunk keeps its points, its
 id (a digest of its points, quantities and solver settings) and its file, and is not rerun. A study's chunks live
 under ``results/studies/<name>/chunks/``, so editing one study never touches another.
 """
