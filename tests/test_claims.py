@@ -263,3 +263,61 @@ def test_markdown_counts_the_verdicts():
     md = cl.to_markdown(rows)
     assert "1 agree, 2 differ, 1 not available." in md
     assert md.count("**differs**") == 2
+
+
+# --------------------------------------------------------------------------------------------
+# Fig. 6: the row from the runs (synthetic, then the real states by direct inflation)
+
+
+def t0_run(t0_listed, p_listed, t0_other):
+    """An inflation run whose state listed at ``p_listed`` has pole height ``t0_listed``; a path
+    state at the same pressure and the end state carry ``t0_other`` (the row must pick the
+    listed state, not the last one nor any state at that pressure)."""
+    return xr.Dataset({"t0": ("step", [t0_other, t0_listed, t0_other]),
+                       "p": ("step", [p_listed, p_listed, p_listed + 1.0]),
+                       "kind": ("step", [0, 1, 0])}, coords={"step": [0, 1, 2]})
+
+
+@pytest.mark.parametrize("adh, fric, verdict", [
+    ((0.61, 0.62), (0.60, 0.61), "agrees"),   # adhesive higher at both beta
+    ((0.60, 0.62), (0.61, 0.61), "differs"),  # lower at beta = 1
+    ((0.61, 0.61), (0.60, 0.61), "differs"),  # equal at beta = 2
+])
+def test_fig6_row_compares_the_listed_pole_heights(adh, fric, verdict):
+    """Panel b (p = 6): the verdict and the printed t0 - l come from the states listed at p = 6
+    of the four runs; the other states (0.9, reversing every comparison) are ignored; panel a's
+    runs are missing: n/a."""
+    runs = {}
+    for j, beta in enumerate((1, 2)):
+        runs[f"fig06b_b{beta}_adhesive"] = t0_run(adh[j], 6.0, 0.5)
+        runs[f"fig06b_b{beta}_frictionless"] = t0_run(fric[j], 6.0, 0.9)
+    rows = rows_of(cl._rows_adhesive, runs)
+    r = row(rows, "Fig. 6b (p = 6)")
+    assert r.verdict == verdict
+    assert r.ours == (f"beta=1: t0 - l adhesive {adh[0] - 0.5:.5f}, frictionless {fric[0] - 0.5:.5f}; "
+                      f"beta=2: t0 - l adhesive {adh[1] - 0.5:.5f}, frictionless {fric[1] - 0.5:.5f}")
+    assert row(rows, "Fig. 6a").verdict == "n/a"
+
+
+def test_fig6b_verdict_from_direct_inflations():
+    """The row built from real inflations at the Fig. 6b states (MR alpha = 0.1, k = 50,
+    l = 0.5, p = 6): the verdict follows the sign of adhesive minus frictionless t0, taken here
+    from the listed states (README: 0.10712 vs 0.10834 at beta = 1: differs)."""
+    from dataclasses import replace
+
+    from membrane_contact import Case, Settings, inflate
+
+    settings = replace(Settings(), path_step=0.1)
+    runs, t0 = {}, {}
+    for beta in (1, 2):
+        for c in ("frictionless", "adhesive"):
+            ds = inflate(Case(0.1, beta, 50.0, 0.5, c, f"fig06b_b{beta}_{c}"), settings, [6.0])
+            i = np.flatnonzero((ds["kind"].values == 1) & np.isclose(ds["p"].values, 6.0))
+            t0[(beta, c)] = float(ds["t0"].values[i[0]])
+            runs[f"fig06b_b{beta}_{c}"] = ds
+    higher = all(t0[(b, "adhesive")] > t0[(b, "frictionless")] for b in (1, 2))
+    assert not higher and t0[(1, "adhesive")] == pytest.approx(0.60712, abs=2e-5)
+    r = row(rows_of(cl._rows_adhesive, runs), "Fig. 6b (p = 6)")
+    assert r.verdict == "differs"
+    assert f"adhesive {t0[(1, 'adhesive')] - 0.5:.5f}, frictionless " \
+           f"{t0[(1, 'frictionless')] - 0.5:.5f}" in r.ours

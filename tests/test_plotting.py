@@ -247,3 +247,36 @@ def test_study_map_marks_a_flag_and_scales_a_value():
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+def test_study_map_cells_hold_the_dataset_values_in_place():
+    """The colour of cell (k_i, beta_j) of a study map is the dataset's value at (beta_j, k_i),
+    read back from the drawn mesh (asymmetric values on a square grid, so a transposed or
+    flipped map fails); the failed point is crossed and the missing one hatched in their own
+    cells, and the tick labels name the grid values (inf for the rigid column)."""
+    import matplotlib.pyplot as plt
+    import xarray as xr
+    from matplotlib.collections import QuadMesh
+    from matplotlib.patches import Rectangle
+
+    from membrane_contact.plotting.studies import study_figure
+
+    beta, k = [1.0, 2.0, 3.0], [10.0, 100.0, float("inf")]
+    G = np.array([[0.1, 0.2, 0.3], [np.nan, 0.5, 0.6], [0.7, 0.8, np.nan]])
+    status = np.array([[0, 0, 0], [2, 0, 0], [0, 0, 1]], dtype=np.int8)
+    ds = xr.Dataset({"G_q": (("beta", "k"), G), "status": (("beta", "k"), status)},
+                    coords={"beta": beta, "k": k})
+    fig = study_figure(ds)
+    (ax,) = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    drawn = np.ma.filled(np.ma.asarray(mesh.get_array()).reshape(3, 3).astype(float), np.nan)
+    assert np.array_equal(drawn, G, equal_nan=True)  # row j = beta_j, column i = k_i
+    crosses = [(float(ln.get_xdata()[0]), float(ln.get_ydata()[0])) for ln in ax.lines
+               if ln.get_marker() == "x"]
+    assert crosses == [(0.0, 1.0)]  # k = 10, beta = 2: failed
+    hatched = [(p.get_x() + 0.5, p.get_y() + 0.5) for p in ax.patches
+               if isinstance(p, Rectangle) and p.get_hatch()]
+    assert hatched == [(2.0, 2.0)]  # k = inf, beta = 3: does not exist
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["10", "100", "inf"]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["1", "2", "3"]
+    plt.close(fig)
