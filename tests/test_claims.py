@@ -321,3 +321,47 @@ def test_fig6b_verdict_from_direct_inflations():
     assert r.verdict == "differs"
     assert f"adhesive {t0[(1, 'adhesive')] - 0.5:.5f}, frictionless " \
            f"{t0[(1, 'frictionless')] - 0.5:.5f}" in r.ours
+
+
+# --------------------------------------------------------------------------------------------
+# Figs. 3/4: the free first profile
+
+
+def profile_run(t0_listed, rho_listed, p_first=0.409):
+    """A run whose state listed at ``p_first`` has pole height ``t0_listed``; the flat start,
+    a path state at the same pressure and the later listed state are far from eta = 0.25 or in
+    contact (the row must pick the listed state at the first pressure)."""
+    return xr.Dataset({"t0": ("step", [0.0, 0.30, t0_listed, 0.55]),
+                       "rho_star": ("step", [0.0, 0.0, rho_listed, 0.4]),
+                       "p": ("step", [0.0, p_first, p_first, 1.659]),
+                       "kind": ("step", [3, 0, 1, 1])}, coords={"step": [0, 1, 2, 3]},
+                      attrs={"p_onset": 1.2})
+
+
+@pytest.mark.parametrize("t0, rho, verdict", [
+    (0.252, 0.0, "agrees"),
+    (0.235, 0.0, "differs"),  # 0.015 from the paper's 0.25
+    (0.252, 0.1, "differs"),  # in contact
+])
+def test_free_profile_row_reads_the_listed_first_pressure(t0, rho, verdict):
+    rows = rows_of(cl._rows_profiles, {"fig03a": profile_run(t0, rho)})
+    r = row(rows, "Fig. 3a")
+    assert r.verdict == verdict and r.ours.startswith(f"t0 = {t0:.4f}, no contact; onset at p = 1.2000")
+    assert row(rows, "fig04b").verdict == "n/a"
+
+
+def test_fig3a_first_profile_by_direct_inflation():
+    """Fig. 3a's first pressure 0.409 (MR alpha = 0.1, beta = 1, k = 50, l = 0.5): a direct
+    frictionless inflation has its pole within 0.01 of the paper's eta = 0.25 and below l, no
+    contact; the row built from that run agrees, with the pole height printed."""
+    from dataclasses import replace
+
+    from membrane_contact import Case, Settings, inflate
+
+    ds = inflate(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "fig03a"),
+                 replace(Settings(), path_step=0.1), [0.409, 1.659])
+    i = np.flatnonzero((ds["kind"].values == 1) & np.isclose(ds["p"].values, 0.409))
+    t0, rho = float(ds["t0"].values[i[0]]), float(ds["rho_star"].values[i[0]])
+    assert abs(t0 - 0.25) < 0.01 and t0 < 0.5 and rho == 0.0
+    r = row(rows_of(cl._rows_profiles, {"fig03a": ds}), "Fig. 3a")
+    assert r.verdict == "agrees" and r.ours.startswith(f"t0 = {t0:.4f}, no contact")

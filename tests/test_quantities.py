@@ -198,6 +198,9 @@ def test_pulloff_is_the_interior_minimum_of_a_direct_sweep_or_a_note():
             rho, Gc = G_curve(peel, p)
             j = int(np.argmin(Gc))
             assert got["G_q"] == pytest.approx(G, rel=1e-9) and got["notes"] == []
+            i = int(np.argmin(np.abs(peel["pressure"].values - p)))
+            assert got["rho_star_q"] == pytest.approx(float(peel["q_rho_star"].values[i]),
+                                                      rel=1e-9)
             assert min(rho[j - 1], rho[j + 1]) < got["rho_star_q"] < max(rho[j - 1], rho[j + 1])
         else:
             assert G == pytest.approx(0.0, abs=1e-8)  # the end at the inflation's extent
@@ -241,6 +244,8 @@ def test_detachment_pressure_is_where_a_direct_sweep_has_min_G_equal_w(fig6_pare
     rho, Gc = G_curve(peel, pc)
     j = int(np.argmin(Gc))
     assert min(rho[j - 1], rho[j + 1]) < got["rho_star_detach"] < max(rho[j - 1], rho[j + 1])
+    i = int(np.argmin(np.abs(peel["pressure"].values - pc)))
+    assert got["rho_star_detach"] == pytest.approx(float(peel["q_rho_star"].values[i]), rel=1e-6)
 
 
 def test_detachment_on_curves_with_their_minimum_at_an_end(fig6_parent):
