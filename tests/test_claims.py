@@ -263,3 +263,105 @@ def test_markdown_counts_the_verdicts():
     md = cl.to_markdown(rows)
     assert "1 agree, 2 differ, 1 not available." in md
     assert md.count("**differs**") == 2
+
+
+# --------------------------------------------------------------------------------------------
+# Fig. 6: the row from the runs (synthetic, then the real states by direct inflation)
+
+
+def t0_run(t0_listed, p_listed, t0_other):
+    """An inflation run whose state listed at ``p_listed`` has pole height ``t0_listed``; a path
+    state at the same pressure and the end state carry ``t0_other`` (the row must pick the
+    listed state, not the last one nor any state at that pressure)."""
+    return xr.Dataset({"t0": ("step", [t0_other, t0_listed, t0_other]),
+                       "p": ("step", [p_listed, p_listed, p_listed + 1.0]),
+                       "kind": ("step", [0, 1, 0])}, coords={"step": [0, 1, 2]})
+
+
+@pytest.mark.parametrize("adh, fric, verdict", [
+    ((0.61, 0.62), (0.60, 0.61), "agrees"),   # adhesive higher at both beta
+    ((0.60, 0.62), (0.61, 0.61), "differs"),  # lower at beta = 1
+    ((0.61, 0.61), (0.60, 0.61), "differs"),  # equal at beta = 2
+])
+def test_fig6_row_compares_the_listed_pole_heights(adh, fric, verdict):
+    """Panel b (p = 6): the verdict and the printed t0 - l come from the states listed at p = 6
+    of the four runs; the other states (0.9, reversing every comparison) are ignored; panel a's
+    runs are missing: n/a."""
+    runs = {}
+    for j, beta in enumerate((1, 2)):
+        runs[f"fig06b_b{beta}_adhesive"] = t0_run(adh[j], 6.0, 0.5)
+        runs[f"fig06b_b{beta}_frictionless"] = t0_run(fric[j], 6.0, 0.9)
+    rows = rows_of(cl._rows_adhesive, runs)
+    r = row(rows, "Fig. 6b (p = 6)")
+    assert r.verdict == verdict
+    assert r.ours == (f"beta=1: t0 - l adhesive {adh[0] - 0.5:.5f}, frictionless {fric[0] - 0.5:.5f}; "
+                      f"beta=2: t0 - l adhesive {adh[1] - 0.5:.5f}, frictionless {fric[1] - 0.5:.5f}")
+    assert row(rows, "Fig. 6a").verdict == "n/a"
+
+
+def test_fig6b_verdict_from_direct_inflations():
+    """The row built from real inflations at the Fig. 6b states (MR alpha = 0.1, k = 50,
+    l = 0.5, p = 6): the verdict follows the sign of adhesive minus frictionless t0, taken here
+    from the listed states (README: 0.10712 vs 0.10834 at beta = 1: differs)."""
+    from dataclasses import replace
+
+    from membrane_contact import Case, Settings, inflate
+
+    settings = replace(Settings(), path_step=0.1)
+    runs, t0 = {}, {}
+    for beta in (1, 2):
+        for c in ("frictionless", "adhesive"):
+            ds = inflate(Case(0.1, beta, 50.0, 0.5, c, f"fig06b_b{beta}_{c}"), settings, [6.0])
+            i = np.flatnonzero((ds["kind"].values == 1) & np.isclose(ds["p"].values, 6.0))
+            t0[(beta, c)] = float(ds["t0"].values[i[0]])
+            runs[f"fig06b_b{beta}_{c}"] = ds
+    higher = all(t0[(b, "adhesive")] > t0[(b, "frictionless")] for b in (1, 2))
+    assert not higher and t0[(1, "adhesive")] == pytest.approx(0.60712, abs=2e-5)
+    r = row(rows_of(cl._rows_adhesive, runs), "Fig. 6b (p = 6)")
+    assert r.verdict == "differs"
+    assert f"adhesive {t0[(1, 'adhesive')] - 0.5:.5f}, frictionless " \
+           f"{t0[(1, 'frictionless')] - 0.5:.5f}" in r.ours
+
+
+# --------------------------------------------------------------------------------------------
+# Figs. 3/4: the free first profile
+
+
+def profile_run(t0_listed, rho_listed, p_first=0.409):
+    """A run whose state listed at ``p_first`` has pole height ``t0_listed``; the flat start,
+    a path state at the same pressure and the later listed state are far from eta = 0.25 or in
+    contact (the row must pick the listed state at the first pressure)."""
+    return xr.Dataset({"t0": ("step", [0.0, 0.30, t0_listed, 0.55]),
+                       "rho_star": ("step", [0.0, 0.0, rho_listed, 0.4]),
+                       "p": ("step", [0.0, p_first, p_first, 1.659]),
+                       "kind": ("step", [3, 0, 1, 1])}, coords={"step": [0, 1, 2, 3]},
+                      attrs={"p_onset": 1.2})
+
+
+@pytest.mark.parametrize("t0, rho, verdict", [
+    (0.252, 0.0, "agrees"),
+    (0.235, 0.0, "differs"),  # 0.015 from the paper's 0.25
+    (0.252, 0.1, "differs"),  # in contact
+])
+def test_free_profile_row_reads_the_listed_first_pressure(t0, rho, verdict):
+    rows = rows_of(cl._rows_profiles, {"fig03a": profile_run(t0, rho)})
+    r = row(rows, "Fig. 3a")
+    assert r.verdict == verdict and r.ours.startswith(f"t0 = {t0:.4f}, no contact; onset at p = 1.2000")
+    assert row(rows, "fig04b").verdict == "n/a"
+
+
+def test_fig3a_first_profile_by_direct_inflation():
+    """Fig. 3a's first pressure 0.409 (MR alpha = 0.1, beta = 1, k = 50, l = 0.5): a direct
+    frictionless inflation has its pole within 0.01 of the paper's eta = 0.25 and below l, no
+    contact; the row built from that run agrees, with the pole height printed."""
+    from dataclasses import replace
+
+    from membrane_contact import Case, Settings, inflate
+
+    ds = inflate(Case(0.1, 1.0, 50.0, 0.5, "frictionless", "fig03a"),
+                 replace(Settings(), path_step=0.1), [0.409, 1.659])
+    i = np.flatnonzero((ds["kind"].values == 1) & np.isclose(ds["p"].values, 0.409))
+    t0, rho = float(ds["t0"].values[i[0]]), float(ds["rho_star"].values[i[0]])
+    assert abs(t0 - 0.25) < 0.01 and t0 < 0.5 and rho == 0.0
+    r = row(rows_of(cl._rows_profiles, {"fig03a": ds}), "Fig. 3a")
+    assert r.verdict == "agrees" and r.ours.startswith(f"t0 = {t0:.4f}, no contact")
