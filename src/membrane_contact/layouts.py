@@ -69,10 +69,13 @@ SPLIT_MARGIN = (2.0, 0.0)  # frictionless: cells split and sub-stepped up to x* 
 # stiffness
 
 
-def growth_rate(k: float, lam: float, alpha: float) -> float:
+def growth_rate(k: float, lam: float, alpha: float, w1: float | None = None) -> float:
     """``sqrt(k/T)`` per material length at an equibiaxial stretch ``lam``: the vertical equation
-    ``(x W1 eta'/lam1)' = k (eta - l) rho rho'`` has ``T = W1/lam1`` and ``rho rho' ~ x lam^2``."""
-    return math.sqrt(k * lam ** 3 / dw_dlam1(lam, lam, alpha)) if k > 0 else 0.0
+    ``(x W1 eta'/lam1)' = k (eta - l) rho rho'`` has ``T = W1/lam1`` and ``rho rho' ~ x lam^2``
+    (``w1``: ``W1`` at ``(lam, lam)`` if the caller has it)."""
+    if not k > 0:
+        return 0.0
+    return math.sqrt(k * lam ** 3 / (dw_dlam1(lam, lam, alpha) if w1 is None else w1))
 
 
 def local_rate(k, lam1, lam2, alpha):

@@ -53,6 +53,8 @@ class MembraneSolver:
             raise ValueError(f"contact {self.case.contact!r} not in {sorted(CONTACTS)}")
         s = self.settings
         self._contact = CONTACTS[self.case.contact]
+        c = self.case
+        self._case_args = (c.alpha, c.beta, c.k, c.l, self._contact)
         self.nodes = itg.material_nodes(self.case.beta, s.n)
         self.nodes_ext = itg.material_nodes(self.case.beta, s.n, extend=2.0)
         self.x0 = s.x0_frac / (self.case.beta * s.n)
@@ -75,8 +77,7 @@ class MembraneSolver:
     @property
     def case_args(self) -> tuple:
         """``(alpha, beta, k, l, contact code)``: the case as the compiled kernels take it."""
-        c = self.case
-        return c.alpha, c.beta, c.k, c.l, self._contact
+        return self._case_args
 
     def _fail(self, what: str, guess, detail: str, status: int | None = None):
         """A numerical failure of one solve (no physical reason: the continuation halves its

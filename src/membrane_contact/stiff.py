@@ -45,21 +45,66 @@ def shooting_attr(max_segments: int) -> str:
     return "single" if max_segments <= 1 else f"multiple({max_segments})"
 
 
+PENDING = 6  # singly shot neighbours kept unevaluated (any 4 determine the record)
+
+
+class _SingleShot:
+    """A converged singly shot state whose nodal profile, contact extent and state samples are
+    computed on first use (the neighbour of a multiple shot that may never come: along a path
+    at the paper's parameters none does, and the extra shot and samples of every state cost as
+    much as its solve). The same arithmetic as computing them at once. ``args = (case_args,
+    nodes, n, x0)`` of the solver."""
+
+    __slots__ = ("z", "_lam", "_args", "_shot", "_samples")
+
+    def __init__(self, z, lam, args):
+        self.z, self._lam, self._args = z, lam, args
+        self._shot = self._samples = None
+
+    def shot(self):
+        """``(status, nodal profile, x*)`` of the single shot of ``z``."""
+        if self._shot is None:
+            case_args, nodes, n, x0 = self._args
+            prof = np.zeros((n + 1, 4))
+            r = shoot(self.z[0], self.z[1], self.z[2], *case_args, nodes, n, x0, False, prof)
+            self._shot = (r[0], prof, r[4])
+        return self._shot
+
+    def samples(self):
+        if self._samples is None:
+            self._samples = (single_samples(self.z, self._lam, *self._args),)
+        return self._samples[0]
+
+
+def _free_of_contact(z, l):
+    """Out of contact for certain: the pole of ``z = (lam0, t0, p)`` at or below the substrate
+    height ``l`` under a positive pressure. Over a cap of radius ``r`` the tension's vertical part
+    balances the pressure, ``2 pi r T1 sin(phi) = p pi r^2``: with ``p > 0`` the height falls from
+    the pole, so ``eta`` never reaches ``l`` and the shot's ``x* = 0``."""
+    return z[1] <= l and z[2] > 0.0
+
+
 class StiffState:
     """Per solver: nodal profile and contact extent of the last converged state (joint guesses,
     selection rule), the nodal profiles of recent multiple-shooting solves (for the output), and
-    the largest number of segments used (the dataset attribute ``shooting``)."""
+    the largest number of segments used (the dataset attribute ``shooting``).
+
+    Singly shot neighbours are pushed unevaluated (:meth:`push_single`); the record is brought up
+    to date (:meth:`_settle`: their shots, in order) when one of its fields is read."""
 
     CACHE = 16
 
     def __init__(self):
-        self.last_out = None
-        self.last_x = 0.0
-        self.last_z = None
-        self.last_samples = None  # free/frictionless: (u, z) at the nodes and joints
-        self.older = None  # (out, z, samples, x*) of the state before the last
-        self.oldest = None  # the state before ``older`` (the quadratic joint guess)
+        self._last_out = None
+        self._last_x = 0.0
+        self._last_z = None
+        self._last_samples = None  # free/frictionless: (u, z) at the nodes and joints
+        self._older = None  # (out, z, samples, x*) of the state before the last
+        self._oldest = None  # the state before ``older`` (the quadratic joint guess)
         self._undo = None  # the record before the last push (undo)
+        self._pending: list = []  # singly shot states pushed, not yet evaluated (oldest first)
+        self._undone = False  # the last change was an undo (a second one does nothing)
+        self._shot_args = None  # (case_args, nodes, n, x0) of the solver (push_single)
         self.cache: dict = {}
         self.max_segments = 1
         self.solves = {"single": 0, "multiple": 0}
@@ -70,23 +115,106 @@ class StiffState:
         self.zone_key = None  # locked zones: (id, intervals) of the map zone_lam belongs to
         self.zone_lam = 0.0  # ... and the largest growth rate over it (ms_locked segments)
 
+    def _settle(self):
+        """Bring the record's fields up to date: push the pending single shots, in order."""
+        if not self._pending:
+            return
+        pending, self._pending = self._pending, []
+        for e in pending:
+            st, prof, x_star = e.shot()
+            if st == OK:
+                self._push(prof, x_star, e.z, e.samples())
+        if self._undone:
+            self._undo = None
+
+    @property
+    def last_x(self):
+        self._settle()
+        return self._last_x
+
+    @property
+    def last_z(self):
+        self._settle()
+        return self._last_z
+
+    @property
+    def last_samples(self):
+        self._settle()
+        return self._last_samples
+
+    @property
+    def older(self):
+        self._settle()
+        return self._older
+
+    @property
+    def oldest(self):
+        self._settle()
+        return self._oldest
+
+    @property
+    def last_out(self):
+        self._settle()
+        return self._last_out
+
+    @last_out.setter
+    def last_out(self, out):
+        self._settle()
+        self._last_out = out
+
+    def selection_extent(self, l):
+        """The contact extent ``x*`` of the last converged state as the selection rule reads it
+        (:func:`~.layouts.use_multiple`): 0 without a shot where that state was singly shot and
+        is out of contact for certain (:func:`_free_of_contact`)."""
+        if not self._pending:
+            return self.last_x
+        e = self._pending[-1]
+        if _free_of_contact(e.z, l):
+            return 0.0
+        st, _prof, x_star = e.shot()  # only its shot, for x*
+        return x_star if st == OK else self.last_x
+
     def push(self, out, x_star, z, samples=None):
         """Store the nodal profile of a converged state and its state samples
         (:func:`~.ms_free.free_dense`; the one before it is kept as well)."""
-        self._undo = (self.last_out, self.last_x, self.last_z, self.last_samples, self.older,
-                      self.oldest)
-        if self.last_out is not None and self.last_z is not None:
-            self.oldest = self.older
-            self.older = (self.last_out, self.last_z, self.last_samples, self.last_x)
-        self.last_out, self.last_x, self.last_z = out, x_star, np.array(z, dtype=float)
-        self.last_samples = samples
+        self._settle()
+        self._undone = False
+        self._push(out, x_star, z, samples)
+
+    def push_single(self, solver, z, lam):
+        """Push the singly shot converged state ``z`` of ``solver`` (growth rate ``lam``),
+        unevaluated (:class:`_SingleShot`). Its shot succeeds (the root finder's last shot of
+        ``z`` did), so it is pushed as :meth:`push` would; the record after the last four pushes
+        does not depend on those before, so only the last ``PENDING`` are kept."""
+        if self._shot_args is None:
+            s = solver.settings
+            self._shot_args = (solver.case_args, solver.nodes, s.n, solver.x0)
+        self._undone = False
+        self._pending.append(_SingleShot(np.array(z, dtype=float), lam, self._shot_args))
+        if len(self._pending) > PENDING:
+            del self._pending[0]
+
+    def _push(self, out, x_star, z, samples=None):
+        self._undo = (self._last_out, self._last_x, self._last_z, self._last_samples, self._older,
+                      self._oldest)
+        if self._last_out is not None and self._last_z is not None:
+            self._oldest = self._older
+            self._older = (self._last_out, self._last_z, self._last_samples, self._last_x)
+        self._last_out, self._last_x, self._last_z = out, x_star, np.array(z, dtype=float)
+        self._last_samples = samples
 
     def undo(self):
         """Forget the last pushed state (one the continuation rejected: a branch jump), so the
         next solve's joint guesses come from the accepted neighbour."""
+        if self._undone:
+            return
+        if self._pending:
+            self._pending.pop()
+            self._undone = True
+            return
         if self._undo is not None:
-            (self.last_out, self.last_x, self.last_z, self.last_samples, self.older,
-             self.oldest) = self._undo
+            (self._last_out, self._last_x, self._last_z, self._last_samples, self._older,
+             self._oldest) = self._undo
             self._undo = None
 
     def remember(self, key, value):
@@ -120,18 +248,28 @@ def solve_free_dispatch(solver, fix, z):
     solve of :class:`~.solvers.MembraneSolver`) by single or multiple shooting (the selection
     rule of :mod:`~.layouts`). Returns ``(status, z, iterations, residual, shots)``."""
     c, rec = solver.case, solver.stiff_state
-    if not (z[0] > 0.0 and dw_dlam1(float(z[0]), float(z[0]), c.alpha) > 0.0):
+    lam0 = float(z[0])
+    w1 = dw_dlam1(lam0, lam0, c.alpha) if lam0 > 0.0 else 0.0
+    if not w1 > 0.0:
         return BREAKDOWN, z, 0, math.inf, 0  # a predictor with a non-tensile pole: no state
-    lam = growth_rate(c.k, float(z[0]), c.alpha) if c.contact == "frictionless" else 0.0
+    frictionless = c.contact == "frictionless"
+    lam = growth_rate(c.k, lam0, c.alpha, w1) if frictionless else 0.0
     # in contact where one cell holds more than GROWTH_SWITCH decay lengths: no single shot
-    hopeless = (c.contact == "frictionless" and float(z[1]) > c.l
+    hopeless = (frictionless and float(z[1]) > c.l
                 and single_hopeless(lam, float(solver.nodes[0])))
-    single = partial(_single, solver, fix, z, lam, hopeless)
     failed = None  # a single shot's failure, once tried
-    if not hopeless and not use_multiple(lam, rec.last_x, c.beta):
-        failed = single()
+    if not hopeless and not use_multiple(lam, rec.selection_extent(c.l), c.beta):
+        failed = _single(solver, fix, z, lam, False)
         if failed[0] == OK or not use_multiple(lam, 0.0, c.beta, single_failed=True):
             return failed
+    return _multiple(solver, fix, z, lam, hopeless, failed)
+
+
+def _multiple(solver, fix, z, lam, hopeless, failed):
+    """The multiple shot of :func:`solve_free_dispatch` (after the single shot's failure
+    ``failed``, if one was tried; if the multiple shot fails, that failure or a single shot)."""
+    rec = solver.stiff_state
+    single = partial(_single, solver, fix, z, lam, hopeless)
     start = _neighbour_start(solver, z, lam)
     if start is None:
         return failed if failed is not None else single()
@@ -155,18 +293,12 @@ def _single(solver, fix, z, lam, hopeless, failed_multiple=None):
     neighbour of the next multiple shot, also after a failed multiple shot)."""
     if hopeless:
         return failed_multiple if failed_multiple is not None else (BREAKDOWN, z, 0, math.inf, 0)
-    c, s, rec = solver.case, solver.settings, solver.stiff_state
+    c, rec = solver.case, solver.stiff_state
     out = solver.newton_single(fix, z, single_iterations(lam, c.beta))
     if out[0] == OK:
-        zz = out[1]
         rec.solves["single"] += 1
-        if may_turn_stiff(lam, c.beta):
-            prof = np.zeros((s.n + 1, 4))
-            r = shoot(zz[0], zz[1], zz[2], *solver.case_args, solver.nodes, s.n, solver.x0,
-                      False, prof)
-            if r[0] == OK:
-                rec.push(prof, r[4], zz, single_samples(zz, lam, solver.case_args, solver.nodes,
-                                                        s.n, solver.x0))
+        if may_turn_stiff(lam, c.beta):  # its shot and samples when a multiple shot asks
+            rec.push_single(solver, out[1], lam)
     return out
 
 
