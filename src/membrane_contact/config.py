@@ -18,9 +18,6 @@ import math
 from pathlib import Path
 from typing import Iterable, Mapping
 
-import jsonschema
-import yaml
-
 from .types import RENAMED_SETTINGS, Settings, renamed
 
 #: the repository's schema (the Snakefile passes its own path explicitly)
@@ -38,16 +35,30 @@ class ConfigError(ValueError):
 # loading and validation
 
 
+# jsonschema and yaml are imported where used: a solve job imports this module for
+# settings_of only
+
+
+def _safe_load(fh):
+    """``yaml.safe_load`` with libyaml's parser where installed (the same constructor, so the
+    same objects; the schema's parse costs every Snakefile parse ~0.1 s in pure Python)."""
+    import yaml
+
+    return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
 def load_schema(path: str | Path | None = None) -> dict:
     with open(path or SCHEMA_PATH) as fh:
-        return yaml.safe_load(fh)
+        return _safe_load(fh)
 
 
 def load(path: str | Path, schema: str | Path | dict | None = None) -> dict:
     """Read a YAML config file and :func:`validate` it."""
+    import yaml
+
     try:
         with open(path) as fh:
-            cfg = yaml.safe_load(fh)
+            cfg = _safe_load(fh)
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(f"config error: cannot read {path}: {' '.join(str(exc).split())}") from None
     return validate(cfg if cfg is not None else {}, schema)
@@ -66,6 +77,8 @@ def validate(config: Mapping, schema: str | Path | dict | None = None) -> dict:
         if isinstance(solver, Mapping) and old in solver:
             raise ConfigError(f"config error: solver.{old}: renamed to "
                               f"{renamed(old, 'solver.')}")
+    import jsonschema
+
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(cfg), key=lambda e: (list(map(str, e.absolute_path)),
                                                                  str(e.validator)))

@@ -26,13 +26,14 @@ PKG_DIR = Path(__file__).resolve().parent
 DATA_SUFFIXES = (".mplstyle",)
 
 
-def module_file(name: str) -> Path | None:
-    """The source file of package module ``name`` (dotted, absolute), or None if not ours."""
+def module_file(name: str, files: frozenset[Path] | None = None) -> Path | None:
+    """The source file of package module ``name`` (dotted, absolute), or None if not ours
+    (``files``: the package's files, :func:`_listing`, instead of asking the file system)."""
     if name != PACKAGE and not name.startswith(PACKAGE + "."):
         return None
     rel = Path(*name.split(".")[1:])
     for cand in (PKG_DIR / rel / "__init__.py", (PKG_DIR / rel).with_suffix(".py")):
-        if cand.is_file():
+        if (cand in files) if files is not None else cand.is_file():
             return cand
     return None
 
@@ -98,8 +99,9 @@ def _lazy_table() -> dict[str, str]:
     return {}
 
 
-def _imports(path: Path) -> set[str]:
-    """Package modules named by the import statements of ``path`` (absolute dotted names)."""
+def _imports(path: Path, files: frozenset[Path] | None = None) -> set[str]:
+    """Package modules named by the import statements of ``path`` (absolute dotted names;
+    ``files`` as for :func:`module_file`)."""
     path = Path(path)
     me = module_name(path)
     is_pkg = path.name == "__init__.py"
@@ -126,9 +128,39 @@ def _imports(path: Path) -> set[str]:
         parts = name.split(".")
         for i in range(1, len(parts) + 1):
             sub = ".".join(parts[:i])
-            if module_file(sub) is not None:
+            if module_file(sub, files) is not None:
                 out.add(sub)
     return out
+
+
+_DEPS: dict[Path, tuple[tuple[int, int], frozenset[Path]]] = {}  # file -> (stat key, deps)
+_LISTING: dict[str, frozenset[Path]] = {}  # "files": the package tree the _DEPS were read in
+
+
+def _listing() -> frozenset[Path]:
+    """Every source and package-data file of the package (``__pycache__`` left out): one walk
+    of its directories per :func:`closure`. A file added or removed clears the cached
+    dependencies (an import that named no file may name one now)."""
+    out = []
+    for root, dirs, names in os.walk(PKG_DIR):
+        dirs[:] = [d for d in dirs if d != "__pycache__"]
+        out.extend(Path(root, n) for n in names if n.endswith((".py", *DATA_SUFFIXES)))
+    return frozenset(out)
+
+
+def _deps(f: Path, files: frozenset[Path]) -> frozenset[Path]:
+    """The package files ``f``'s import statements name (resolved), cached per file version:
+    the workflow computes the closure of every rule's script when it parses the Snakefile
+    (~14 closures over the same modules)."""
+    st = f.stat()
+    key = (st.st_mtime_ns, st.st_size)
+    hit = _DEPS.get(f)
+    if hit is not None and hit[0] == key:
+        return hit[1]
+    deps = frozenset(g.resolve() for g in (module_file(m, files) for m in _imports(f, files))
+                     if g is not None)
+    _DEPS[f] = (key, deps)
+    return deps
 
 
 def closure(entries: Iterable[str | os.PathLike]) -> list[Path]:
@@ -137,6 +169,14 @@ def closure(entries: Iterable[str | os.PathLike]) -> list[Path]:
     ``entries``: dotted module names of this package, or paths of scripts (e.g. the workflow's
     adapters; the script itself is not in the result unless it is a package module).
     """
+    listing = _listing()
+    if _LISTING.get("files") != listing:
+        _DEPS.clear()
+        _LISTING["files"] = listing
+    data = {}  # directory -> its package-data files
+    for g in listing:
+        if g.suffix in DATA_SUFFIXES:
+            data.setdefault(g.parent, []).append(g)
     todo: list[Path] = []
     for e in entries:
         f = module_file(e) if isinstance(e, str) and not e.endswith(".py") else Path(e)
@@ -154,14 +194,10 @@ def closure(entries: Iterable[str | os.PathLike]) -> list[Path]:
         if f in seen:
             continue
         seen.add(f)
-        if module_name(f) is not None:
+        if f.parent == PKG_DIR or PKG_DIR in f.parents:  # a package module
             files.add(f)
-            files.update(p.resolve() for p in f.parent.iterdir()
-                         if p.suffix in DATA_SUFFIXES)
-        for mod in _imports(f):
-            g = module_file(mod)
-            if g is not None:
-                todo.append(g.resolve())
+            files.update(p.resolve() for p in data.get(f.parent, ()))
+        todo.extend(_deps(f, listing))
     return sorted(files)
 
 

@@ -47,7 +47,6 @@ import math
 from typing import Iterable, Mapping
 
 import numpy as np
-import xarray as xr
 
 SWEEPABLE = ("alpha", "beta", "k", "l")
 
@@ -190,6 +189,8 @@ def variables(quantities) -> dict[str, str]:
 def gather(name: str, study: Mapping, chunk_datasets: Iterable[xr.Dataset]) -> xr.Dataset:
     """One tidy dataset on the study's grid: dims = swept parameters (every grid point present,
     failed ones NaN with their status and reason)."""
+    import xarray as xr  # here: the workflow reads this module when it parses the Snakefile
+
     dims, coords = grid(study)
     long = xr.concat(list(chunk_datasets), dim="point")
     shape = [len(coords[d]) for d in dims]
