@@ -15,7 +15,7 @@ between the two commits (so both see the same load of a shared machine):
             config/config.yaml (alternately +0.01 and back): ``snakemake
             results/figures/<figure>.pdf --cores 2``
 
-(a rerun without a full run before it in that repetition builds one first, unmeasured). Each
+(a rerun in a clone with nothing built first builds that figure's target, unmeasured). Each
 measurement is the wall time and the CPU time (user + sys of snakemake and all its jobs,
 ``resource.getrusage(RUSAGE_CHILDREN)``); the table gives the median of the repetitions and the
 ratio REV / BASELINE of the medians. On a shared machine compare CPU seconds: wall time depends
@@ -110,8 +110,9 @@ class Clone:
         cfg.write_text(text[:m.start(1)] + ",".join(values) + text[m.end(1):])
 
     def rerun(self, figure: str) -> tuple[float, float]:
-        if not self.built:
-            self.full(cold=False)
+        if not self.built:  # the figure's own chain is enough to start from
+            self.snakemake(f"results/figures/{figure}.pdf")
+            self.built = True
         self.edit_pressure(figure)
         return self.snakemake(f"results/figures/{figure}.pdf")
 
