@@ -13,7 +13,8 @@ from membrane_contact.archive import archive_name
 PKG = Path(membrane_contact.__file__).parent
 ARCHIVE = archive_name()  # membrane-contact-<version>
 
-# The solve and figure jobs are shell jobs running the command-line adapters in workflow/scripts:
+# The solve, figure, run-table and paper-comparison jobs are shell jobs running the command-line
+# adapters in workflow/scripts:
 # Snakemake 9 starts a fresh Snakemake process (which re-parses this workflow) for every script:
 # or run: job, ~1.3 s each measured here, which doubled the full run; a shell job costs only the
 # interpreter it starts.

@@ -1,17 +1,18 @@
 # Stage 0: the set of runs the target figures need (a record), and the one-time numba compile.
 rule grid:
     input:
+        adapter=f"{SCRIPTS}/grid.py",
         code=code_of("workflow/scripts/grid.py"),
     output:
         "results/grid/runs.json",
     params:
-        runs=mcconfig.runs_for(CFG),
+        runs=json_arg(mcconfig.runs_for(CFG)),
     log:
         "results/logs/grid.log",
     conda:
         "../envs/membrane-contact.yaml"
-    script:
-        "../scripts/grid.py"
+    shell:
+        "python {input.adapter:q} --runs {params.runs:q} --out {output:q} --log {log:q}"
 
 
 rule numba_cache:

@@ -4,6 +4,7 @@
 
 rule paper_comparison:
     input:
+        adapter=f"{SCRIPTS}/paper_comparison.py",
         code=code_of("workflow/scripts/paper_comparison.py"),
         runs=target_run_dirs(),
     output:
@@ -13,8 +14,8 @@ rule paper_comparison:
         "results/logs/paper_comparison.log",
     conda:
         "../envs/membrane-contact.yaml"
-    script:
-        "../scripts/paper_comparison.py"
+    shell:
+        "python {input.adapter:q} --runs {input.runs:q} --out {output:q} --log {log:q}"
 
 
 rule archive:
