@@ -26,14 +26,13 @@ PKG_DIR = Path(__file__).resolve().parent
 DATA_SUFFIXES = (".mplstyle",)
 
 
-def module_file(name: str, files: frozenset[Path] | None = None) -> Path | None:
-    """The source file of package module ``name`` (dotted, absolute), or None if not ours
-    (``files``: the package's files, :func:`_listing`, instead of asking the file system)."""
+def module_file(name: str) -> Path | None:
+    """The source file of package module ``name`` (dotted, absolute), or None if not ours."""
     if name != PACKAGE and not name.startswith(PACKAGE + "."):
         return None
     rel = Path(*name.split(".")[1:])
     for cand in (PKG_DIR / rel / "__init__.py", (PKG_DIR / rel).with_suffix(".py")):
-        if (cand in files) if files is not None else cand.is_file():
+        if cand.is_file():
             return cand
     return None
 
@@ -99,9 +98,8 @@ def _lazy_table() -> dict[str, str]:
     return {}
 
 
-def _imports(path: Path, files: frozenset[Path] | None = None) -> set[str]:
-    """Package modules named by the import statements of ``path`` (absolute dotted names;
-    ``files`` as for :func:`module_file`)."""
+def _imports(path: Path) -> set[str]:
+    """Package modules named by the import statements of ``path`` (absolute dotted names)."""
     path = Path(path)
     me = module_name(path)
     is_pkg = path.name == "__init__.py"
@@ -128,7 +126,7 @@ def _imports(path: Path, files: frozenset[Path] | None = None) -> set[str]:
         parts = name.split(".")
         for i in range(1, len(parts) + 1):
             sub = ".".join(parts[:i])
-            if module_file(sub, files) is not None:
+            if module_file(sub) is not None:
                 out.add(sub)
     return out
 
@@ -148,7 +146,7 @@ def _listing() -> frozenset[Path]:
     return frozenset(out)
 
 
-def _deps(f: Path, files: frozenset[Path]) -> frozenset[Path]:
+def _deps(f: Path) -> frozenset[Path]:
     """The package files ``f``'s import statements name (resolved), cached per file version:
     the workflow computes the closure of every rule's script when it parses the Snakefile
     (~14 closures over the same modules)."""
@@ -157,8 +155,7 @@ def _deps(f: Path, files: frozenset[Path]) -> frozenset[Path]:
     hit = _DEPS.get(f)
     if hit is not None and hit[0] == key:
         return hit[1]
-    deps = frozenset(g.resolve() for g in (module_file(m, files) for m in _imports(f, files))
-                     if g is not None)
+    deps = frozenset(g.resolve() for g in map(module_file, _imports(f)) if g is not None)
     _DEPS[f] = (key, deps)
     return deps
 
@@ -197,7 +194,7 @@ def closure(entries: Iterable[str | os.PathLike]) -> list[Path]:
         if f.parent == PKG_DIR or PKG_DIR in f.parents:  # a package module
             files.add(f)
             files.update(p.resolve() for p in data.get(f.parent, ()))
-        todo.extend(_deps(f, listing))
+        todo.extend(_deps(f))
     return sorted(files)
 
 

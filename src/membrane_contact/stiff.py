@@ -84,6 +84,24 @@ def _free_of_contact(z, l):
     return z[1] <= l and z[2] > 0.0
 
 
+class _Settled:
+    """A field of :class:`StiffState` (stored as ``_<name>``), read and written up to date: the
+    pending single shots are pushed first (:meth:`StiffState._settle`)."""
+
+    def __set_name__(self, owner, name):
+        self.attr = f"_{name}"
+
+    def __get__(self, obj, objtype=None):
+        if obj is None:
+            return self
+        obj._settle()
+        return getattr(obj, self.attr)
+
+    def __set__(self, obj, value):
+        obj._settle()
+        setattr(obj, self.attr, value)
+
+
 class StiffState:
     """Per solver: nodal profile and contact extent of the last converged state (joint guesses,
     selection rule), the nodal profiles of recent multiple-shooting solves (for the output), and
@@ -127,40 +145,12 @@ class StiffState:
         if self._undone:
             self._undo = None
 
-    @property
-    def last_x(self):
-        self._settle()
-        return self._last_x
-
-    @property
-    def last_z(self):
-        self._settle()
-        return self._last_z
-
-    @property
-    def last_samples(self):
-        self._settle()
-        return self._last_samples
-
-    @property
-    def older(self):
-        self._settle()
-        return self._older
-
-    @property
-    def oldest(self):
-        self._settle()
-        return self._oldest
-
-    @property
-    def last_out(self):
-        self._settle()
-        return self._last_out
-
-    @last_out.setter
-    def last_out(self, out):
-        self._settle()
-        self._last_out = out
+    last_out = _Settled()
+    last_x = _Settled()
+    last_z = _Settled()
+    last_samples = _Settled()
+    older = _Settled()
+    oldest = _Settled()
 
     def selection_extent(self, l):
         """The contact extent ``x*`` of the last converged state as the selection rule reads it
