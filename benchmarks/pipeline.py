@@ -10,7 +10,8 @@ detached at the commit) under a temporary directory, with its own kernel cache
 between the two commits (so both see the same load of a shared machine):
 
     cold    empty kernel cache, empty results/: ``snakemake --cores 2``
-    warm    kernel cache kept, empty results/:  ``snakemake --cores 2``
+    warm    kernel cache kept, empty results/:  ``snakemake --cores 2`` (a clone whose cache
+            is not filled yet gets one full run first, unmeasured)
     rerun   after a full run, one pressure of ``--figure``'s first panel edited in
             config/config.yaml (alternately +0.01 and back): ``snakemake
             results/figures/<figure>.pdf --cores 2``
@@ -64,7 +65,8 @@ class Clone:
         subprocess.run(["git", "clone", "-q", "--shared", "--no-checkout", str(ROOT),
                         str(self.dir)], check=True)
         git("checkout", "-q", "--detach", self.commit, cwd=self.dir)
-        self.built = False
+        self.built = False  # results/ holds a built workflow
+        self.primed = False  # the kernel cache holds this commit's kernels
         self.toggle = False
 
     def env(self) -> dict:
@@ -89,9 +91,11 @@ class Clone:
     def full(self, cold: bool) -> tuple[float, float]:
         if cold:
             shutil.rmtree(self.cache, ignore_errors=True)
+        elif not self.primed:  # a warm run needs a filled kernel cache: one run first, unmeasured
+            self.full(cold=True)
         shutil.rmtree(self.dir / "results", ignore_errors=True)
         res = self.snakemake()
-        self.built = True
+        self.built = self.primed = True
         return res
 
     def edit_pressure(self, figure: str) -> None:
