@@ -163,14 +163,17 @@ def free_residual(z, alpha, beta, k, l, contact, nodes, n, x0):
 
 
 @njit(cache=True)
-def _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0):
-    """Forward-difference Jacobian of the edge residual in the unknowns ``(z[j0], z[j1])`` (a
-    backward difference where the forward trial breaks down). Returns ``(ok, J, shots)``."""
+def _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0, sc):
+    """Forward-difference Jacobian of the weighted edge residual (``sc``: :func:`newton_free`)
+    in the unknowns ``(z[j0], z[j1])`` (a backward difference where the forward trial breaks
+    down). Returns ``(ok, J, shots)``."""
     J = np.empty((2, 2))
     shots = 0
     for col in range(2):
         j = j0 if col == 0 else j1
         h = fd_step(j, z, k, l, contact)
+        if sc[j] > 0.0:  # the low-tension step (docs/physics.md, 'The low-tension regime')
+            h = min(h, sc[j]) if (j == 1 and contact != 0) else sc[j]
         zp = z.copy()
         zp[j] += h
         stp, a0, a1 = free_residual(zp, alpha, beta, k, l, contact, nodes, n, x0)
@@ -182,14 +185,14 @@ def _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0):
             h = -h
             if stp != OK:
                 return False, J, shots
-        J[0, col] = (a0 - r0) / h
-        J[1, col] = (a1 - r1) / h
+        J[0, col] = (a0 * sc[3] - r0) / h
+        J[1, col] = (a1 * sc[4] - r1) / h
     return True, J, shots
 
 
 @njit(cache=True)
 def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_iter, J_in,
-                have_J):
+                have_J, sc):
     """Newton-Broyden on the two unknowns other than ``z[fix]`` (``fix`` = 0: lam0, 1: t0,
     2: p; the continuation fixes lam0 where both t0 and p are stationary along the path).
 
@@ -198,6 +201,14 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
     to halve the residual, and then a backtracking line search guards the step. Returns
     ``(status, z, iterations, residual, J, shots)``: status ``OK``, ``NOT_CONVERGED`` or
     ``BREAKDOWN`` (at the start point); ``shots`` = integrations used.
+
+    ``sc = (h_lam0, h_t0, h_p, w_rho, w_eta)``: difference steps of the unknowns (0: the step of
+    :func:`fd_step`) and weights of the two residuals; Newton runs on the weighted residual
+    ``(w_rho r_rho, w_eta r_eta)`` (``J`` and ``J_in`` are its Jacobian). ``(0, 0, 0, 1, 1)``
+    is the plain residual, bit for bit; the low-tension scales are
+    :func:`membrane_contact.solvers.low_tension_scales`. The round-off cap of
+    :func:`at_roundoff` applies to the unweighted residual, and the residual returned is the
+    unweighted max-norm.
     """
     z = z_in.copy()
     j0 = 1 if fix == 0 else 0  # the unknowns z[j0], z[j1]
@@ -207,20 +218,24 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
     J = J_in.copy()
     if st != OK:
         return BREAKDOWN, z, 0, math.inf, J, shots
+    w0, w1 = sc[3], sc[4]
+    ra = max(abs(r0), abs(r1))  # the unweighted max-norm
+    r0, r1 = r0 * w0, r1 * w1
     res = max(abs(r0), abs(r1))
     fresh = False
     if not have_J:
-        ok, J, ns = _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0)
+        ok, J, ns = _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0,
+                                   sc)
         shots += ns
         if not ok:
-            return NOT_CONVERGED, z, 0, res, J, shots
+            return NOT_CONVERGED, z, 0, ra, J, shots
         fresh = True
     for it in range(max_iter):
         if res < tol:
-            return OK, z, it, res, J, shots
+            return OK, z, it, ra, J, shots
         det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
         if det == 0.0 or not math.isfinite(det):
-            return NOT_CONVERGED, z, it, res, J, shots
+            return NOT_CONVERGED, z, it, ra, J, shots
         d0 = -(J[1, 1] * r0 - J[0, 1] * r1) / det
         d1 = -(-J[1, 0] * r0 + J[0, 0] * r1) / det
         s = 1.0
@@ -233,12 +248,14 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
                 stt, t0_, t1_ = free_residual(zt, alpha, beta, k, l, contact, nodes, n, x0)
                 shots += 1
                 if stt == OK:
+                    rta = max(abs(t0_), abs(t1_))
+                    t0_, t1_ = t0_ * w0, t1_ * w1
                     rt = max(abs(t0_), abs(t1_))
                     if rt < 0.5 * res or rt < tol or (fresh and rt < res):
                         broyden_update(J, np.array([s * d0, s * d1]), np.array([r0, r1]),
                                        np.array([t0_, t1_]))
                         z = zt
-                        r0, r1, res = t0_, t1_, rt
+                        r0, r1, res, ra = t0_, t1_, rt, rta
                         accepted = True
                         break
             s *= 0.5
@@ -246,16 +263,17 @@ def newton_free(fix, z_in, alpha, beta, k, l, contact, nodes, n, x0, tol, max_it
             fresh = False
             continue
         if fresh:
-            ok_ = at_roundoff(J, np.array([r0, r1]), np.array([z[j0], z[j1]]), res, tol)
-            return (OK if ok_ else NOT_CONVERGED), z, it + 1, res, J, shots
-        ok, J, ns = _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0)
+            ok_ = at_roundoff(J, np.array([r0, r1]), np.array([z[j0], z[j1]]), ra, tol)
+            return (OK if ok_ else NOT_CONVERGED), z, it + 1, ra, J, shots
+        ok, J, ns = _free_jacobian(z, r0, r1, j0, j1, alpha, beta, k, l, contact, nodes, n, x0,
+                                   sc)
         shots += ns
         if not ok:
-            return NOT_CONVERGED, z, it + 1, res, J, shots
+            return NOT_CONVERGED, z, it + 1, ra, J, shots
         fresh = True
-    if res < tol or at_roundoff(J, np.array([r0, r1]), np.array([z[j0], z[j1]]), res, tol):
-        return OK, z, max_iter, res, J, shots
-    return NOT_CONVERGED, z, max_iter, res, J, shots
+    if res < tol or at_roundoff(J, np.array([r0, r1]), np.array([z[j0], z[j1]]), ra, tol):
+        return OK, z, max_iter, ra, J, shots
+    return NOT_CONVERGED, z, max_iter, ra, J, shots
 
 
 # ----------------------------------------------------------------------------------------------

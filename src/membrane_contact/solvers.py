@@ -39,6 +39,49 @@ STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penet
 PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
 ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 T0_HALVINGS = 200  # paper method: cap on the bisection on t0 that lands on a pressure
+LOWT_STRAIN = 1e-4  #: below this strain scale the free Newton runs on low-tension scales
+PLAIN_SCALES = np.array([0.0, 0.0, 0.0, 1.0, 1.0])  #: newton_free's plain steps and residual
+
+
+def strain_scale(beta: float, lam0: float, t0: float) -> float:
+    """The strain scale of a state near the flat one: the pre-stretch ``beta - 1``, the pole's
+    stretch beyond it and the slope's share ``t0^2`` (docs/physics.md, 'The low-tension
+    regime')."""
+    return max(beta - 1.0, abs(lam0 - beta), t0 * t0)
+
+
+def low_tension_scales(beta: float, z) -> np.ndarray:
+    """``(h_lam0, h_t0, h_p, w_rho, w_eta)`` of :func:`~.newton.newton_free` for the state
+    ``z = (lam0, t0, p)``: :data:`PLAIN_SCALES` where the strain scale ``e``
+    (:func:`strain_scale`) is at least :data:`LOWT_STRAIN`, else difference steps relative to
+    the unknowns' own scales (``e``, ``t0``, ``p``) and the residuals weighted by ``1/e`` (the
+    radial one, a strain) and ``1/t0`` (the height). The relative step ``max(1e-7, 1e-8 /
+    sqrt(e))`` (at most 1e-3) balances the residual's round-off, ``~1e-16/e`` relative, against
+    its curvature on the scale ``e`` (docs/physics.md, 'The low-tension regime')."""
+    lam0, t0, p = float(z[0]), abs(float(z[1])), abs(float(z[2]))
+    e = strain_scale(beta, lam0, t0)
+    if not e < LOWT_STRAIN or t0 == 0.0 or p == 0.0:
+        return PLAIN_SCALES
+    rel = min(1e-3, max(1e-7, 1e-8 / math.sqrt(e)))
+    return np.array([rel * e, rel * t0, rel * p, 1.0 / e, 1.0 / t0])
+
+
+def foppl_guess(beta: float, alpha: float, p: float, b: State) -> tuple[float, float, float]:
+    """``(lam0, t0, p)``: a near-flat state at the pressure ``p`` below the state ``b``, from the
+    two-term membrane law ``p = 4 t0 (T_pre + c t0^2)`` (the pre-stretch's tension ``T_pre =
+    t1(beta, beta)`` and the stretching's, ``~ t0^2``; ``c >= 0`` fitted to ``b``), with the
+    pole's strain beyond the pre-stretch ``lam0 - beta ~ t0^2`` (docs/physics.md, 'The
+    low-tension regime'). At ``beta = 1`` it is Hencky's similarity ``t0 ~ p^(1/3)``, at
+    ``beta > 1`` and small ``p`` the linear membrane ``t0 ~ p``."""
+    t_pre = stress_resultants(beta, beta, alpha)[0]
+    c = max(0.0, (b.p / (4.0 * b.t0) - t_pre) / (b.t0 * b.t0))
+    t0 = p / (4.0 * t_pre) if c == 0.0 else b.t0 * (p / b.p) ** (1.0 / 3.0)
+    for _ in range(60):  # Newton on the monotone cubic 4 c t0^3 + 4 T_pre t0 - p = 0
+        f = 4.0 * t0 * (t_pre + c * t0 * t0) - p
+        t0 -= f / (4.0 * t_pre + 12.0 * c * t0 * t0)
+        if abs(f) <= 1e-15 * p:
+            break
+    return beta + (b.lam0 - beta) * (t0 / b.t0) ** 2, t0, p
 
 
 @dataclass
@@ -56,7 +99,7 @@ class MembraneSolver:
         self.nodes = itg.material_nodes(self.case.beta, s.n)
         self.nodes_ext = itg.material_nodes(self.case.beta, s.n, extend=2.0)
         self.x0 = s.x0_frac / (self.case.beta * s.n)
-        self._jac: dict[int, np.ndarray] = {}  # last converged Jacobian per fixed unknown
+        self._jac: dict[int, tuple] = {}  # last converged (Jacobian, its scales) per fixed unknown
         self.stiff_state = stiff.StiffState()  # multiple shooting on stiff contact zones
         self._twin = None  # the same membrane without the substrate (solve_onset)
 
@@ -133,7 +176,12 @@ class MembraneSolver:
 
     def solve_between(self, p: float, guess, a: State, b: State) -> State:
         """The state at ``p`` between the path states ``a`` and ``b`` (the paper method bisects
-        on ``t0`` between them)."""
+        on ``t0`` between them). Between the flat state and the first cap, where the linear
+        guess puts a near-flat state far off the path (``t0 ~ p^(1/3)`` at ``beta = 1``), the
+        fast method starts from :func:`foppl_guess` instead."""
+        if (self.settings.method != "paper" and a.p == 0.0 and a.t0 == 0.0 and 0.0 < p < b.p
+                and low_tension_scales(self.case.beta, guess) is not PLAIN_SCALES):
+            guess = foppl_guess(self.case.beta, self.case.alpha, p, b)
         return self.solve_at_p(p, guess, t0_bracket=(a.t0, b.t0))
 
     def admit(self, st: State, p_max: float, targets) -> None:
@@ -203,16 +251,20 @@ class MembraneSolver:
         """Newton-Broyden from ``z``, reusing the last Jacobian of the same mode (a neighbour);
         at most ``max_iter`` iterations (default ``settings.newton_max_iter``)."""
         s = self.settings
+        sc = low_tension_scales(self.case.beta, z)
         J = self._jac.get(fix)
+        if J is not None and J[1] is not sc and not np.array_equal(J[1][3:], sc[3:]):
+            J = (J[0] * (sc[3:] / J[1][3:])[:, None], sc)  # the weighted residual's Jacobian
         args = (*self.case_args, self.nodes, s.n, self.x0, s.residual_tol,
                 s.newton_max_iter if max_iter is None else max_iter)
         st, z, it, res, Jn, shots = newton_free(fix, z, *args,
-                                                J if J is not None else np.eye(2), J is not None)
+                                                J[0] if J is not None else np.eye(2),
+                                                J is not None, sc)
         if st != OK and J is not None:  # a stale Jacobian from far away: start afresh
-            st, z, it, res, Jn, more = newton_free(fix, z, *args, np.eye(2), False)
+            st, z, it, res, Jn, more = newton_free(fix, z, *args, np.eye(2), False, sc)
             shots += more
         if st == OK:
-            self._jac[fix] = Jn
+            self._jac[fix] = (Jn, sc)
         return st, z, it, res, shots
 
     def solve_at_t0(self, t0: float, guess: tuple[float, float, float]) -> State:
