@@ -16,7 +16,8 @@ l in [0.1, 1]. Stages per case, ``p_on`` the contact-onset pressure (default set
 
 Outcome per case and stage: ``ok`` (converged), ``stopped`` (a :class:`SolveError` with one of
 the physical reason codes of :data:`membrane_contact.types.REASONS`), ``failed`` (any other
-error: a numerical failure without a physical reason, which the box must not contain) or
+error: a numerical failure, with its numerical code ``numerical_*``, which the box must not
+contain) or
 ``skipped`` (the adhesive inflation a deflation or peel starts from did not finish).
 
 :func:`run_case` is what tests/test_robustness.py samples.
@@ -72,7 +73,7 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=STAGES,
             return value
         except SolveError as err:
             code = reason_of(err)
-            out[name] = ("stopped" if code else "failed", code, str(err),
+            out[name] = ("stopped" if err.physical else "failed", code, str(err),
                          time.perf_counter() - tic)
         except Exception as err:  # noqa: BLE001 - a map records every failure
             out[name] = ("failed", "", f"{type(err).__name__}: {err}\n"

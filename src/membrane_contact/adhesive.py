@@ -21,14 +21,35 @@ from . import bisection, stiff
 from .integrator import material_nodes
 from .locked import LockedMap, LockedShot, shoot
 from .ms_locked import FIXED, NODE, SIDE
-from .newton import newton_contact, newton_inflation
+from .newton import PLAIN_INFLATION, newton_contact, newton_inflation_scaled
 from .physics import stress_resultants
 from .continuation import physical_stop
+from .solvers import LOWT_STRAIN, strain_scale
 from .fixed_zone import Step
-from .types import (CLAMPED_EDGE, OK, PRESSURE_MAXIMUM, Case, ContactRun, Kind, Profile, Settings,
-                    SolveError, status_message, stop)
+from .types import (CLAMPED_EDGE, NO_CONTACT, NUM_INTEGRATION, OK, PRESSURE_MAXIMUM, Case,
+                    ContactRun, Kind, Profile, Settings, SolveError, status_message, stop)
 
 X_HALVINGS = 200  # paper method: cap on the bisection on x* that lands on a listed pressure
+
+
+def low_tension_scales(case: Case, zz, fix_x: bool, p_fixed: float) -> np.ndarray:
+    """The difference steps and residual weights of
+    :func:`~.newton.newton_inflation_scaled` for the adhesive inflation state ``zz = (t0, p or
+    x*, s)``: :data:`~.newton.PLAIN_INFLATION` where the strain scale ``e``
+    (:func:`~.solvers.strain_scale` of ``s`` and ``t0``) is at least
+    :data:`~.solvers.LOWT_STRAIN`; else steps relative to the unknowns' scales (``t0``: the
+    smaller of ``t0`` and the penetration ``d = max(|t0 - l|, p/k)``; ``p``; ``s``: ``e``; ``x*``
+    keeps its plain step) and the residuals ``(eta(x*) - l, rho(1/beta) - 1, eta(1/beta))``
+    weighted by ``(1/d, 1/e, 1/t0)`` (docs/physics.md, 'The low-tension regime')."""
+    t0, s_edge = abs(float(zz[0])), float(zz[2])
+    p = float(zz[1]) if fix_x else float(p_fixed)
+    e = strain_scale(case.beta, s_edge, t0)
+    if not e < LOWT_STRAIN or t0 == 0.0 or p <= 0.0 or not 0.0 < case.k < np.inf:
+        return PLAIN_INFLATION
+    d = max(abs(t0 - case.l), p / case.k)
+    rel = min(1e-3, max(1e-7, 1e-8 / np.sqrt(e)))
+    return np.array([rel * min(t0, d), rel * p if fix_x else 0.0, rel * e, 1.0 / d, 1.0 / e,
+                     1.0 / t0])
 
 
 def parent_of(inflation, settings: Settings, stage: str, name: str | None = None):
@@ -49,7 +70,7 @@ class AdhesiveSolver:
         self.n = settings.n
         self.h = 1.0 / (case.beta * settings.n)
         self.x0 = settings.x0_frac * self.h
-        self._jac: dict[bool, np.ndarray] = {}  # last Jacobian per kind of inflation solve
+        self._jac: dict[bool, tuple] = {}  # last (Jacobian, its scales) per kind of inflation solve
         self.stiff_state = stiff.StiffState()  # multiple shooting on stiff locked zones
         self.x = np.concatenate([[0.0], material_nodes(case.beta, settings.n)])  # output grid
 
@@ -89,14 +110,18 @@ class AdhesiveSolver:
                 self.h, lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, self.n, self.x0, s.residual_tol,
                 s.newton_max_iter)
 
+        sc = low_tension_scales(self.case, zz, fix_x, 0.0 if p is None else float(p))
+
         def single():
             J = self._jac.get(fix_x)
-            st, zz1, it, res, Jn = newton_inflation(zz, *args, J if J is not None else np.eye(3),
-                                                    J is not None)
+            if J is not None and J[1] is not sc and not np.array_equal(J[1][3:], sc[3:]):
+                J = (J[0] * (sc[3:] / J[1][3:])[:, None], sc)  # the weighted residual's
+            st, zz1, it, res, Jn = newton_inflation_scaled(
+                zz, *args, J[0] if J is not None else np.eye(3), J is not None, sc)
             if st != OK and J is not None:  # a stale Jacobian: start afresh
-                st, zz1, it, res, Jn = newton_inflation(zz, *args, np.eye(3), False)
+                st, zz1, it, res, Jn = newton_inflation_scaled(zz, *args, np.eye(3), False, sc)
             if st == OK:
-                self._jac[fix_x] = Jn
+                self._jac[fix_x] = (Jn, sc)
             return st, zz1, it, res
 
         # single shooting, or multiple shooting on a stiff locked zone (stiff.py)
@@ -122,7 +147,7 @@ class AdhesiveSolver:
         shot = shoot(lm, t0, p, x_edge, mode, s_plus, *self.case_args, self.n, self.x0, out)
         if shot.status != OK:
             raise SolveError(f"{self.case.describe()}: adhesive profile failed at p={p:.6g} "
-                             f"({status_message(shot.status)})")
+                             f"({status_message(shot.status)})", limit=NUM_INTEGRATION)
         return out, shot
 
     def profile(self, lm: LockedMap, t0, p, x_edge, mode, s_plus, lam0) -> Profile:
@@ -255,7 +280,7 @@ def inflation_march(case: Case, settings: Settings, onset, steps, pressures, p_e
     (``lock_x``, ``lock_s``, ``rho_lock``), where deflation and peeling start.
     """
     if onset is None:
-        raise SolveError(f"{case.describe()}: adhesive run ends at p={p_end} before contact onset")
+        raise stop(NO_CONTACT, case.describe(), f"the adhesive run ends at p={p_end}")
     solver = AdhesiveSolver(case, settings)
     remaining = [p for p in pressures if p > onset.p]
     lam0 = onset.lam0

@@ -47,8 +47,8 @@ import numpy as np
 
 from .physics import dw_dlam1
 from .solvers import MembraneSolver
-from .types import (AXIS, BREAKDOWN, COMPRESSIVE, PRESSURE_MAXIMUM, Kind, SolveError, State,
-                    stop)
+from .types import (AXIS, BREAKDOWN, COMPRESSIVE, NOTHING, NUM_SEARCH, PRESSURE_MAXIMUM, Kind,
+                    SolveError, State, stop)
 
 LAM_LIMIT = 25.0  #: a path stops (pressure_maximum) once the pole stretch passes this
 LAM_AXIS = 1e-3  #: a principal stretch below this: the meridian has reached the axis
@@ -185,7 +185,7 @@ def trace(model, pressures, p_end: float | None = None, *, ds: float = 0.03,
     pressures = sorted(float(p) for p in pressures)
     p_end = float(max(pressures) if p_end is None else max(p_end, max(pressures, default=0.0)))
     if p_end <= 0.0:
-        raise SolveError(f"{model.case.describe()}: nothing to trace (p_end = {p_end})")
+        raise stop(NOTHING, model.case.describe(), f"p_end = {p_end}")
     return _Tracer(model, pressures, p_end, ds, ds_max, profiles).run(
         max_points, beyond or (lambda st: False), progress, stop_at_onset)
 
@@ -408,4 +408,5 @@ def onset_state(case, settings) -> State:
         _, pts = free_path(case, settings, [], factor * p_cap)
         if pts[-1].kind == Kind.ONSET:
             return pts[-1].state
-    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}")
+    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}",
+                     limit=NUM_SEARCH)

@@ -300,79 +300,97 @@ def _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
 
 @njit(cache=True)
 def _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
-                        txs, tss, npts, n, x0):
+                        txs, tss, npts, n, x0, sc):
     J = np.empty((3, 3))
     for j in range(3):
-        hj = 1e-7 * max(1.0, abs(zz[j]))
+        hj = sc[j] if sc[j] > 0.0 else 1e-7 * max(1.0, abs(zz[j]))
         zp = zz.copy()
         zp[j] += hj
         st, a, b, c = _inflation_residual(zp, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
                                           coef, R, xa, mf, txs, tss, npts, n, x0)
         if st != OK:
             return False, J
-        J[0, j] = (a - r[0]) / hj
-        J[1, j] = (b - r[1]) / hj
-        J[2, j] = (c - r[2]) / hj
+        J[0, j] = (a * sc[3] - r[0]) / hj
+        J[1, j] = (b * sc[4] - r[1]) / hj
+        J[2, j] = (c * sc[5] - r[2]) / hj
     return True, J
+
+
+PLAIN_INFLATION = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
 
 
 @njit(cache=True)
 def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
                      txs, tss, npts, n, x0, tol, max_iter, J_in, have_J):
+    """:func:`newton_inflation_scaled` with the plain steps and residual."""
+    return newton_inflation_scaled(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
+                                   R, xa, mf, txs, tss, npts, n, x0, tol, max_iter, J_in, have_J,
+                                   np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))
+
+
+@njit(cache=True)
+def newton_inflation_scaled(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa,
+                            mf, txs, tss, npts, n, x0, tol, max_iter, J_in, have_J, sc):
     """Newton-Broyden for an adhesive inflation state (as :func:`newton_free`, 3 unknowns).
 
     ``J_in`` (the previous edge step's Jacobian, ``have_J``) is reused with rank-one updates and
     rebuilt by forward differences, with a backtracking line search, only when a step fails to
-    halve the residual. Returns ``(status, zz, iterations, residual, J)``.
+    halve the residual. ``sc``: difference steps of the three unknowns (0: ``1e-7 max(1,
+    |z_j|)``) and weights of the three residuals, as in :func:`newton_free`
+    (:data:`PLAIN_INFLATION`: the plain residual, bit for bit; the low-tension scales:
+    :func:`membrane_contact.adhesive.low_tension_scales`). Returns ``(status, zz, iterations,
+    residual, J)`` (the unweighted residual max-norm).
     """
     zz = zz_in.copy()
     J = J_in.copy()
+    w = sc[3:]
     st, a, b, c = _inflation_residual(zz, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
                                       R, xa, mf, txs, tss, npts, n, x0)
     if st != OK:
         return BREAKDOWN, zz, 0, math.inf, J
-    r = np.array([a, b, c])
+    ra = max(abs(a), abs(b), abs(c))
+    r = np.array([a, b, c]) * w
     res = np.max(np.abs(r))
     fresh = False
     if not have_J:
         ok, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
-                                    R, xa, mf, txs, tss, npts, n, x0)
+                                    R, xa, mf, txs, tss, npts, n, x0, sc)
         if not ok:
-            return NOT_CONVERGED, zz, 0, res, J
+            return NOT_CONVERGED, zz, 0, ra, J
         fresh = True
     for it in range(max_iter):
         if res < tol:
-            return OK, zz, it, res, J
+            return OK, zz, it, ra, J
         d = solve_small(J, -r)
         if not (math.isfinite(d[0]) and math.isfinite(d[1]) and math.isfinite(d[2])):
-            return NOT_CONVERGED, zz, it, res, J
-        sc = 1.0
+            return NOT_CONVERGED, zz, it, ra, J
+        sc_ = 1.0
         ok = False
         for _ in range(30 if fresh else 1):
-            zt = zz + sc * d
+            zt = zz + sc_ * d
             st, a, b, c = _inflation_residual(zt, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h,
                                               coef, R, xa, mf, txs, tss, npts, n, x0)
             if st == OK:
-                rt = np.array([a, b, c])
+                rt = np.array([a, b, c]) * w
                 rn = np.max(np.abs(rt))
                 if rn < 0.5 * res or rn < tol or (fresh and rn < res):
-                    broyden_update(J, sc * d, r, rt)
-                    zz, r, res = zt, rt, rn
+                    broyden_update(J, sc_ * d, r, rt)
+                    zz, r, res, ra = zt, rt, rn, max(abs(a), abs(b), abs(c))
                     ok = True
                     break
-            sc *= 0.5
+            sc_ *= 0.5
         if ok:
             fresh = False
             continue
         if fresh:
-            return (OK if at_roundoff(J, r, zz, res, tol) else NOT_CONVERGED), zz, it + 1, res, J
+            return (OK if at_roundoff(J, r, zz, ra, tol) else NOT_CONVERGED), zz, it + 1, ra, J
         ok2, J = _inflation_jacobian(zz, r, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
-                                     R, xa, mf, txs, tss, npts, n, x0)
+                                     R, xa, mf, txs, tss, npts, n, x0, sc)
         if not ok2:
-            return NOT_CONVERGED, zz, it + 1, res, J
+            return NOT_CONVERGED, zz, it + 1, ra, J
         fresh = True
-    conv = res < tol or at_roundoff(J, r, zz, res, tol)
-    return (OK if conv else NOT_CONVERGED), zz, max_iter, res, J
+    conv = res < tol or at_roundoff(J, r, zz, ra, tol)
+    return (OK if conv else NOT_CONVERGED), zz, max_iter, ra, J
 
 
 @njit(cache=True)

@@ -40,7 +40,7 @@ from .adhesive import AdhesiveSolver, parent_of
 from .fixed_zone import Edge, FixedState
 from .locked import shoot
 from .physics import dw_dlam1, strain_energy, stress_resultants
-from .types import OK, Settings, SolveError
+from .types import NUM_INTEGRATION, OK, Settings, SolveError
 
 FD_FRACTION = 0.125  #: first peel step of G by energy differences, in grid cells h
 
@@ -129,7 +129,7 @@ class WinklerLockedZone:
                       sv.x0, out)
         if r.status != OK:
             raise SolveError(f"{c.describe()}: peel state p={p:.6g} x*={x_edge:.6g}: profile "
-                             f"integration failed")
+                             f"integration failed", limit=NUM_INTEGRATION)
         lam2_all = np.empty(sv.n + 1)
         lam2_all[0] = self.lam0
         lam2_all[1:] = out[1:, 0] / sv.x[1:]

@@ -20,7 +20,10 @@ have one schema). Every dataset is assembled by :func:`_dataset` (schema:
 
 A run either converges or raises :class:`~membrane_contact.types.SolveError`; one that stops for a
 physical reason carries its code in ``err.reason`` (:data:`membrane_contact.types.REASONS`:
-``pressure_maximum``, ``compressive_stress``, ``meridian_axis``, ``contact_at_edge``). Every state
+``pressure_maximum``, ``compressive_stress``, ``meridian_axis``, ``contact_at_edge``), a numerical
+failure a numerical code with its remedy in the message (:data:`membrane_contact.types.LIMITS`,
+``numerical_*``; ``err.physical`` is False), a request the run cannot serve a code of
+:data:`membrane_contact.types.REQUESTS`. Every state
 records its smallest principal stress ``t_min``: a compressive state (``t_min < 0``) is flagged,
 not stopped; a run stops with ``compressive_stress`` only where its next state cannot be solved
 and the last converged one is compressive. Deflation and peel sweeps halve a failed step (down to
@@ -29,6 +32,7 @@ they stop.
 """
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import replace
 
@@ -40,7 +44,7 @@ from .fixed_zone import Step
 from .locked import LockedMap
 from .models import contact_march, locked_zone_model
 from .solvers import MembraneSolver
-from .types import Case, Kind, Settings, SolveError
+from .types import Case, Kind, Settings, SolveError, coded
 
 __all__ = ["contact_onset", "inflate", "deflate", "peel_sweep"]
 
@@ -49,6 +53,23 @@ FIELDS = ("rho", "eta", "lam1", "lam2", "t1", "t2", "sigma")
 
 def _quiet(*_):
     pass
+
+
+def _coded(api):
+    """Every :class:`SolveError` leaving the API function ``api`` carries a reason code: a
+    numerical failure gets its numerical code and remedy (:func:`~.types.coded`)."""
+
+    @functools.wraps(api)
+    def wrapper(*args, **kwargs):
+        try:
+            return api(*args, **kwargs)
+        except SolveError as err:
+            out = coded(err)
+            if out is err:
+                raise
+            raise out from err
+
+    return wrapper
 
 
 def _dataset(case: Case, settings: Settings, stage: str, data: dict, coords: dict, attrs: dict,
@@ -97,12 +118,14 @@ def _done(log, case, what, n, tic, residual=None):
 # inflation
 
 
+@_coded
 def contact_onset(case: Case, settings: Settings | None = None) -> float:
     """Pressure at which the pole of the free membrane reaches the substrate (``t0 = l``); any
     substrate (:func:`membrane_contact.continuation.onset_state`)."""
     return float(onset_state(case, settings or Settings()).p)
 
 
+@_coded
 def inflate(case: Case, settings: Settings, pressures, p_end: float | None = None, log=_quiet):
     """Inflation path of ``case`` through ``pressures`` up to ``p_end`` (default: their maximum).
 
@@ -152,6 +175,7 @@ def inflate(case: Case, settings: Settings, pressures, p_end: float | None = Non
 # deflation and peeling: from the end state of an adhesive inflation
 
 
+@_coded
 def deflate(inflation, settings: Settings, pressures, p_start: float | None = None, *,
             dp_max: float = 0.1, peel_dx: float | None = None, name: str | None = None,
             log=_quiet):
@@ -190,6 +214,7 @@ def deflate(inflation, settings: Settings, pressures, p_start: float | None = No
     return ds
 
 
+@_coded
 def peel_sweep(inflation, settings: Settings, pressures, n_extent: int = 40, *,
                x_min_frac: float = 0.02, dp_max: float = 0.1, name: str | None = None,
                log=_quiet):

@@ -32,7 +32,8 @@ from . import stiff
 from .bisection import paper_free
 from .newton import free_residual, newton_free
 from .physics import stress_resultants
-from .types import OK, Case, Kind, Profile, Settings, SolveError, State, status_message
+from .types import (NUM_INTEGRATION, NUM_STIFF, OK, Case, Kind, Profile, Settings, SolveError,
+                    State, status_message)
 
 CONTACTS = {"none": itg.CONTACT_NONE, "frictionless": itg.CONTACT_FRICTIONLESS}
 STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penetration p/k
@@ -234,7 +235,7 @@ class MembraneSolver:
                           f"{pen:.3g} on k={c.k:g}: the residual there stays above residual_tol "
                           f"(the penetration is a few ulps of t0 times the contact zone's "
                           f"amplification); a finer grid (solver.n) or the rigid substrate "
-                          f"(k: .inf, penetration 0) may go on]")
+                          f"(k: .inf, penetration 0) may go on]", limit=NUM_STIFF)
 
     # -- solves ---------------------------------------------------------------------------------
     def _newton(self, fix: int, z: np.ndarray):
@@ -359,7 +360,7 @@ class MembraneSolver:
                                                    self.nodes, s.n, self.x0, False, out)
         if st != OK:
             raise SolveError(f"{c.describe()}: profile integration failed at p={state.p:.6g} "
-                             f"({status_message(st)})")
+                             f"({status_message(st)})", limit=NUM_INTEGRATION)
         x = np.concatenate([[0.0], self.nodes])
         rho, eta, lam1, th = out.T
         lam2 = np.empty_like(rho)

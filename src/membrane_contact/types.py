@@ -20,23 +20,36 @@ class SolveError(RuntimeError):
     """An equilibrium solve failed or a run stopped; the message names the case and the load step.
 
     ``reason`` is one of the physical reason codes of :data:`REASONS` when the run stopped for a
-    physical reason (``err.reason``; the message then starts with ``REASONS[reason]``), else
-    ``None`` (a numerical failure). ``partial``: where a run of several parts stopped after some
-    of them (``peel_sweep``: the pressures completed), their dataset; else None.
+    physical reason (``err.reason``; the message then starts with ``REASONS[reason]``). Inside
+    the solver a numerical failure has ``reason = None`` (the continuation retries it with a
+    shorter step); one that leaves the public API (:mod:`membrane_contact.runs`) carries a
+    numerical code of :data:`LIMITS` or a request code of :data:`REQUESTS` instead
+    (:func:`coded`; ``err.physical`` tells the kinds apart). ``limit``: the numerical code a
+    raise site names for its failure (else None: :data:`NUM_CONVERGENCE`). ``partial``: where a
+    run of several parts stopped after some of them (``peel_sweep``: the pressures completed),
+    their dataset; else None.
     """
 
-    def __init__(self, message: str, reason: str | None = None):
-        if reason is not None and reason not in REASONS:
-            raise ValueError(f"unknown reason code {reason!r}; one of {sorted(REASONS)}")
+    def __init__(self, message: str, reason: str | None = None, limit: str | None = None):
+        if reason is not None and reason not in CODES:
+            raise ValueError(f"unknown reason code {reason!r}; one of {sorted(CODES)}")
+        if limit is not None and limit not in LIMITS:
+            raise ValueError(f"unknown numerical limit {limit!r}; one of {sorted(LIMITS)}")
         super().__init__(message)
         self.reason = reason
+        self.limit = limit
         self.partial = None
+
+    @property
+    def physical(self) -> bool:
+        """The run stopped for a physical reason (:data:`REASONS`)."""
+        return self.reason in REASONS
 
 
 def stop(reason: str, where: str, detail: str) -> SolveError:
-    """A :class:`SolveError` for a run that stops for the physical ``reason``:
-    ``"<where>: <message of the reason>: <detail>"``."""
-    return SolveError(f"{where}: {REASONS[reason]}: {detail}", reason)
+    """A :class:`SolveError` for a run that stops for the physical ``reason`` (or a request
+    code, :data:`REQUESTS`): ``"<where>: <message of the reason>: <detail>"``."""
+    return SolveError(f"{where}: {CODES[reason]}: {detail}", reason)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -55,6 +68,54 @@ REASONS = {
     AXIS: "the meridian reaches the axis or folds back",
     CLAMPED_EDGE: "the contact zone reached the clamped edge",
 }
+
+# numerical limits (SolveError.reason of a numerical failure leaving the public API; the
+# message ends with the remedy). Distinct from the physical reasons: the physics would go on.
+NUM_CONVERGENCE = "numerical_convergence"  #: no state found at the smallest step
+NUM_STIFF = "numerical_stiff_substrate"  #: penetration at round-off on a very stiff substrate
+NUM_INTEGRATION = "numerical_integration"  #: a converged state's profile could not be integrated
+NUM_SEARCH = "numerical_onset_search"  #: the contact onset not found within the search
+
+LIMITS = {
+    NUM_CONVERGENCE: "numerical limit: the root finder found no state (where the run halves "
+                     "its steps: at the smallest step); a finer grid (solver.n), more "
+                     "iterations (solver.newton_max_iter) or a shorter step (solver.path_step) "
+                     "may go on",
+    NUM_STIFF: "numerical limit: the penetration of the very stiff substrate is at round-off; a "
+               "finer grid (solver.n) or the rigid substrate (k: .inf) may go on",
+    NUM_INTEGRATION: "numerical limit: the profile of a converged state could not be integrated "
+                     "on the grid; a finer grid (solver.n) may go on",
+    NUM_SEARCH: "numerical limit: the free path did not reach the substrate within 32 times a "
+                "spherical cap's pressure at height l",
+}
+
+# requests the run cannot serve (the input, not the physics or the numerics)
+NO_CONTACT = "below_onset"  #: an adhesive run whose end pressure is below the contact onset
+NOTHING = "nothing_to_trace"  #: an end pressure <= 0
+
+REQUESTS = {
+    NO_CONTACT: "the run ends before the contact onset; raise p_end above contact_onset(case)",
+    NOTHING: "nothing to trace: the end pressure must be > 0",
+}
+
+CODES = {**REASONS, **LIMITS, **REQUESTS}
+
+
+def coded(err: SolveError) -> SolveError:
+    """``err`` as it leaves the public API: a numerical failure (``reason`` None) becomes a
+    :class:`SolveError` with its numerical code (``err.limit``, default
+    :data:`NUM_CONVERGENCE`) whose message ends with what may go on (unless it names a remedy
+    already); a coded error is returned as it is."""
+    if err.reason is not None:
+        return err
+    code = err.limit or NUM_CONVERGENCE
+    msg = str(err)
+    if "may go on" not in msg:
+        msg = f"{msg} [{LIMITS[code]}]"
+    out = SolveError(msg, code, code)
+    out.partial = err.partial
+    out.status = getattr(err, "status", None)
+    return out
 
 
 # ----------------------------------------------------------------------------------------------
