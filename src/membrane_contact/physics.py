@@ -86,9 +86,31 @@ __all__ = [
 ]
 
 
+SMALL_STRAIN = 1e-3  #: below this strain strain_energy uses the cancellation-free invariants
+
+
 @njit(cache=True)
 def strain_energy(lam1, lam2, alpha):
-    """Mooney-Rivlin strain energy ``w`` per ``C1 h`` per reference area (eq. 2)."""
+    """Mooney-Rivlin strain energy ``w`` per ``C1 h`` per reference area (eq. 2).
+
+    ``I1 - 3`` and ``I2 - 3`` are ``O(strain^2)``: computed from the invariants they lose all
+    digits below strains of ~1e-8 (and half of them at 1e-4). Where both stretches are within
+    :data:`SMALL_STRAIN` of 1 they are computed from ``u = lam1^2 - 1``, ``v = lam2^2 - 1`` in
+    the cancellation-free form (docs/physics.md, 'The low-tension regime')::
+
+        I1 - 3 = (u^2 + u v + v^2 + u v (u + v)) / ((1 + u)(1 + v))
+        I2 - 3 = (u^2 + u v + v^2 + 2 u v (u + v) + u^2 v^2) / ((1 + u)(1 + v))
+
+    (``lam - 1`` is exact in floating point for stretches near 1), elsewhere as above.
+    """
+    e1, e2 = lam1 - 1.0, lam2 - 1.0
+    if abs(e1) < SMALL_STRAIN and abs(e2) < SMALL_STRAIN:
+        u = e1 * (lam1 + 1.0)
+        v = e2 * (lam2 + 1.0)
+        ab = (1.0 + u) * (1.0 + v)
+        quad = u * u + u * v + v * v
+        uv = u * v
+        return (quad + uv * (u + v)) / ab + alpha * (quad + 2.0 * uv * (u + v) + uv * uv) / ab
     i1 = lam1 * lam1 + lam2 * lam2 + 1.0 / (lam1 * lam1 * lam2 * lam2)
     i2 = 1.0 / (lam1 * lam1) + 1.0 / (lam2 * lam2) + lam1 * lam1 * lam2 * lam2
     return (i1 - 3.0) + alpha * (i2 - 3.0)
