@@ -41,6 +41,7 @@ PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is rese
 ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 T0_HALVINGS = 200  # paper method: cap on the bisection on t0 that lands on a pressure
 LOWT_STRAIN = 1e-4  #: below this strain scale the free Newton runs on low-tension scales
+LOWT_HEIGHT = 1e-3  #: ... and below this pole height (a pre-stretched, linear membrane)
 PLAIN_SCALES = np.array([0.0, 0.0, 0.0, 1.0, 1.0])  #: newton_free's plain steps and residual
 
 
@@ -54,14 +55,16 @@ def strain_scale(beta: float, lam0: float, t0: float) -> float:
 def low_tension_scales(beta: float, z) -> np.ndarray:
     """``(h_lam0, h_t0, h_p, w_rho, w_eta)`` of :func:`~.newton.newton_free` for the state
     ``z = (lam0, t0, p)``: :data:`PLAIN_SCALES` where the strain scale ``e``
-    (:func:`strain_scale`) is at least :data:`LOWT_STRAIN`, else difference steps relative to
-    the unknowns' own scales (``e``, ``t0``, ``p``) and the residuals weighted by ``1/e`` (the
-    radial one, a strain) and ``1/t0`` (the height). The relative step ``max(1e-7, 1e-8 /
-    sqrt(e))`` (at most 1e-3) balances the residual's round-off, ``~1e-16/e`` relative, against
-    its curvature on the scale ``e`` (docs/physics.md, 'The low-tension regime')."""
+    (:func:`strain_scale`) is at least :data:`LOWT_STRAIN` and the pole height at least
+    :data:`LOWT_HEIGHT`; else difference steps relative to the unknowns' own scales (``e``,
+    ``t0``, ``p``) and the residuals weighted by ``1/e`` (the radial one, a strain) and ``1/t0``
+    (the height: with a pre-stretch, ``t0 ~ p`` and the plain absolute tolerance would measure a
+    height of ``1e-10`` to 1 %). The relative step ``max(1e-7, 1e-8 / sqrt(e))`` (at most 1e-3)
+    balances the residual's round-off, ``~1e-16/e`` relative, against its curvature on the scale
+    ``e`` (docs/physics.md, 'The low-tension regime')."""
     lam0, t0, p = float(z[0]), abs(float(z[1])), abs(float(z[2]))
     e = strain_scale(beta, lam0, t0)
-    if not e < LOWT_STRAIN or t0 == 0.0 or p == 0.0:
+    if not (e < LOWT_STRAIN or t0 < LOWT_HEIGHT) or t0 == 0.0 or p == 0.0:
         return PLAIN_SCALES
     rel = min(1e-3, max(1e-7, 1e-8 / math.sqrt(e)))
     return np.array([rel * e, rel * t0, rel * p, 1.0 / e, 1.0 / t0])
