@@ -70,6 +70,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .jit import njit
 
 __all__ = [
@@ -101,19 +103,21 @@ def strain_energy(lam1, lam2, alpha):
         I1 - 3 = (u^2 + u v + v^2 + u v (u + v)) / ((1 + u)(1 + v))
         I2 - 3 = (u^2 + u v + v^2 + 2 u v (u + v) + u^2 v^2) / ((1 + u)(1 + v))
 
-    (``lam - 1`` is exact in floating point for stretches near 1), elsewhere as above.
+    (``lam - 1`` is exact in floating point for stretches near 1), elsewhere as above. The two
+    are selected by a 0/1 mask (``m cf + (1 - m) w``: exactly the invariants' value where
+    ``m = 0``), so the function takes arrays as well as scalars.
     """
     e1, e2 = lam1 - 1.0, lam2 - 1.0
-    if abs(e1) < SMALL_STRAIN and abs(e2) < SMALL_STRAIN:
-        u = e1 * (lam1 + 1.0)
-        v = e2 * (lam2 + 1.0)
-        ab = (1.0 + u) * (1.0 + v)
-        quad = u * u + u * v + v * v
-        uv = u * v
-        return (quad + uv * (u + v)) / ab + alpha * (quad + 2.0 * uv * (u + v) + uv * uv) / ab
+    u = e1 * (lam1 + 1.0)
+    v = e2 * (lam2 + 1.0)
+    uv = u * v
+    quad = u * u + uv + v * v
+    cf = (quad + uv * (u + v) + alpha * (quad + 2.0 * uv * (u + v) + uv * uv)) / ((1.0 + u)
+                                                                                 * (1.0 + v))
+    m = (np.abs(e1) < SMALL_STRAIN) * (np.abs(e2) < SMALL_STRAIN) * 1.0
     i1 = lam1 * lam1 + lam2 * lam2 + 1.0 / (lam1 * lam1 * lam2 * lam2)
     i2 = 1.0 / (lam1 * lam1) + 1.0 / (lam2 * lam2) + lam1 * lam1 * lam2 * lam2
-    return (i1 - 3.0) + alpha * (i2 - 3.0)
+    return m * cf + (1.0 - m) * ((i1 - 3.0) + alpha * (i2 - 3.0))
 
 
 @njit(cache=True)
