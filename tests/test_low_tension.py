@@ -71,8 +71,10 @@ def test_free_inflation_tends_to_hencky_with_order_two_thirds(alpha):
     big = p >= 1e-6
     slope = np.polyfit(np.log(p[big]), np.log(dev[big]), 1)[0]
     assert slope == pytest.approx(2.0 / 3.0, abs=0.03)
-    # ... and the limit itself: below p = 1e-8 within the grid's floor
-    assert np.all(np.abs(dev[p <= 1e-8]) < 5e-7)
+    # ... and the limit itself: below p = 1e-8 the p^(2/3) term (5e-7 at 1e-8), the grid's floor
+    # and the round-off of strains ~1e-9 (docs/physics.md, 'The low-tension regime') together
+    assert np.all(np.abs(dev[p <= 1e-8]) < 1e-6)
+    assert np.all(np.abs(dev[p <= 1e-10]) < 3e-7)
     # the pole stretch follows Hencky's scaling too: (lam0 - 1) / p^(2/3) tends to a constant
     c = (ds["lam0"].values - 1.0) / p ** (2.0 / 3.0)
     assert np.all(c > 0.0) and np.ptp(c[p <= 1e-8]) < 1e-3 * c[0]
