@@ -112,8 +112,9 @@ def strain_energy(lam1, lam2, alpha):
     v = e2 * (lam2 + 1.0)
     uv = u * v
     quad = u * u + uv + v * v
-    cf = (quad + uv * (u + v) + alpha * (quad + 2.0 * uv * (u + v) + uv * uv)) / ((1.0 + u)
-                                                                                 * (1.0 + v))
+    # the denominator (1 + u)(1 + v) as lam1^2 lam2^2: 1 + u cancels to 0 where lam1 -> 0
+    cf = (quad + uv * (u + v) + alpha * (quad + 2.0 * uv * (u + v) + uv * uv)) / (
+        lam1 * lam1 * lam2 * lam2)
     m = (np.abs(e1) < SMALL_STRAIN) * (np.abs(e2) < SMALL_STRAIN) * 1.0
     i1 = lam1 * lam1 + lam2 * lam2 + 1.0 / (lam1 * lam1 * lam2 * lam2)
     i2 = 1.0 / (lam1 * lam1) + 1.0 / (lam2 * lam2) + lam1 * lam1 * lam2 * lam2
