@@ -22,7 +22,8 @@ deflation taken down to 1e-3 p_on.
 
 Outcome per case and stage: ``ok`` (converged), ``stopped`` (a :class:`SolveError` with one of
 the physical reason codes of :data:`membrane_contact.types.REASONS`), ``failed`` (any other
-error: a numerical failure without a physical reason, which the box must not contain) or
+error: a numerical failure, with its numerical code ``numerical_*``, which the box must not
+contain) or
 ``skipped`` (the adhesive inflation a deflation or peel starts from did not finish).
 
 :func:`run_case` is what tests/test_robustness.py samples.
@@ -84,7 +85,7 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STA
             return value
         except SolveError as err:
             code = reason_of(err)
-            out[name] = ("stopped" if code else "failed", code, str(err),
+            out[name] = ("stopped" if err.physical else "failed", code, str(err),
                          time.perf_counter() - tic)
         except Exception as err:  # noqa: BLE001 - a map records every failure
             out[name] = ("failed", "", f"{type(err).__name__}: {err}\n"

@@ -70,6 +70,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .jit import njit
 
 __all__ = [
@@ -86,12 +88,37 @@ __all__ = [
 ]
 
 
+SMALL_STRAIN = 1e-3  #: below this strain strain_energy uses the cancellation-free invariants
+
+
 @njit(cache=True)
 def strain_energy(lam1, lam2, alpha):
-    """Mooney-Rivlin strain energy ``w`` per ``C1 h`` per reference area (eq. 2)."""
+    """Mooney-Rivlin strain energy ``w`` per ``C1 h`` per reference area (eq. 2).
+
+    ``I1 - 3`` and ``I2 - 3`` are ``O(strain^2)``: computed from the invariants they lose all
+    digits below strains of ~1e-8 (and half of them at 1e-4). Where both stretches are within
+    :data:`SMALL_STRAIN` of 1 they are computed from ``u = lam1^2 - 1``, ``v = lam2^2 - 1`` in
+    the cancellation-free form (docs/physics.md, 'The low-tension regime')::
+
+        I1 - 3 = (u^2 + u v + v^2 + u v (u + v)) / ((1 + u)(1 + v))
+        I2 - 3 = (u^2 + u v + v^2 + 2 u v (u + v) + u^2 v^2) / ((1 + u)(1 + v))
+
+    (``lam - 1`` is exact in floating point for stretches near 1), elsewhere as above. The two
+    are selected by a 0/1 mask (``m cf + (1 - m) w``: exactly the invariants' value where
+    ``m = 0``), so the function takes arrays as well as scalars.
+    """
+    e1, e2 = lam1 - 1.0, lam2 - 1.0
+    u = e1 * (lam1 + 1.0)
+    v = e2 * (lam2 + 1.0)
+    uv = u * v
+    quad = u * u + uv + v * v
+    # the denominator (1 + u)(1 + v) as lam1^2 lam2^2: 1 + u cancels to 0 where lam1 -> 0
+    cf = (quad + uv * (u + v) + alpha * (quad + 2.0 * uv * (u + v) + uv * uv)) / (
+        lam1 * lam1 * lam2 * lam2)
+    m = (np.abs(e1) < SMALL_STRAIN) * (np.abs(e2) < SMALL_STRAIN) * 1.0
     i1 = lam1 * lam1 + lam2 * lam2 + 1.0 / (lam1 * lam1 * lam2 * lam2)
     i2 = 1.0 / (lam1 * lam1) + 1.0 / (lam2 * lam2) + lam1 * lam1 * lam2 * lam2
-    return (i1 - 3.0) + alpha * (i2 - 3.0)
+    return m * cf + (1.0 - m) * ((i1 - 3.0) + alpha * (i2 - 3.0))
 
 
 @njit(cache=True)
