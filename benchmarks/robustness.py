@@ -291,11 +291,16 @@ def main(argv=None):
     ap.add_argument("--edges", action="store_true",
                     help="the 288-case grid of the edges users try, with the low-pressure stage")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--sample", type=int, default=0,
+                    help="a seeded random sample of this many cases of the grid (0: all)")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
     cases = cases_of(EDGES if a.edges else QUICK if a.quick else GRID, with_rigid=rigid_supported())
+    if a.sample:
+        import random
+        cases = sorted(random.Random(0).sample(cases, min(a.sample, len(cases))))
     ds = to_dataset(sweep(cases, a.jobs, edges=a.edges))
     ds.attrs["grid"] = "edges" if a.edges else "quick" if a.quick else "box"
     ds.attrs["wall_time_s"] = time.perf_counter() - tic
