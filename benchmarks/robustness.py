@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
+import signal
 import sys
 import time
 import traceback
@@ -58,6 +59,17 @@ P_LOW, P_FLOOR, P_DEFLATE_EDGES = (1e-8, 1e-5, 1e-3), 1e-12, 1e-3
 P_FRICTIONLESS, P_ADHESIVE, P_DEFLATE, P_PEEL, N_EXTENT = 2.0, 1.5, 0.05, (0.3, 0.95), 10
 
 
+STAGE_TIMEOUT = {"s": 0}  # seconds a stage may take (--stage-timeout; 0: no limit)
+
+
+class StageTimeout(Exception):
+    """A stage ran longer than ``--stage-timeout`` (recorded as failed, message ``timeout``)."""
+
+
+def _timed_out(signum, frame):
+    raise StageTimeout(f"timeout: the stage ran longer than {STAGE_TIMEOUT['s']} s")
+
+
 def reason_of(err: BaseException) -> str:
     """The reason code of a stopped stage (``""`` if the error carries none)."""
     return str(getattr(err, "reason", None) or "")
@@ -79,6 +91,9 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STA
     def stage(name, fun):
         tic = time.perf_counter()
         try:
+            if STAGE_TIMEOUT["s"]:
+                signal.signal(signal.SIGALRM, _timed_out)
+                signal.alarm(STAGE_TIMEOUT["s"])
             value = fun()
             out[name] = ("ok", "", "", time.perf_counter() - tic)
             states[name] = states_of(value)
@@ -90,6 +105,9 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STA
         except Exception as err:  # noqa: BLE001 - a map records every failure
             out[name] = ("failed", "", f"{type(err).__name__}: {err}\n"
                          + traceback.format_exc(limit=3), time.perf_counter() - tic)
+        finally:
+            if STAGE_TIMEOUT["s"]:
+                signal.alarm(0)
         return None
 
     def onset():
@@ -291,6 +309,8 @@ def main(argv=None):
     ap.add_argument("--edges", action="store_true",
                     help="the 288-case grid of the edges users try, with the low-pressure stage")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--stage-timeout", type=int, default=0,
+                    help="seconds a stage may take before it is recorded as failed (0: no limit)")
     ap.add_argument("--sample", type=int, default=0,
                     help="a seeded random sample of this many cases of the grid (0: all)")
     a = ap.parse_args(argv)
@@ -298,6 +318,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
     cases = cases_of(EDGES if a.edges else QUICK if a.quick else GRID, with_rigid=rigid_supported())
+    STAGE_TIMEOUT["s"] = a.stage_timeout
     if a.sample:
         import random
         cases = sorted(random.Random(0).sample(cases, min(a.sample, len(cases))))
