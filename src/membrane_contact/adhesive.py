@@ -21,7 +21,7 @@ from . import bisection, stiff
 from .integrator import material_nodes
 from .locked import LockedMap, LockedShot, shoot
 from .ms_locked import FIXED, NODE, SIDE
-from .newton import PLAIN_INFLATION, newton_contact, newton_inflation_scaled
+from .newton import PLAIN_INFLATION, newton_contact, newton_inflation
 from .physics import stress_resultants
 from .continuation import physical_stop
 from .solvers import LOWT_STRAIN, strain_scale
@@ -34,7 +34,7 @@ X_HALVINGS = 200  # paper method: cap on the bisection on x* that lands on a lis
 
 def low_tension_scales(case: Case, zz, fix_x: bool, p_fixed: float) -> np.ndarray:
     """The difference steps and residual weights of
-    :func:`~.newton.newton_inflation_scaled` for the adhesive inflation state ``zz = (t0, p or
+    :func:`~.newton.newton_inflation` for the adhesive inflation state ``zz = (t0, p or
     x*, s)``: :data:`~.newton.PLAIN_INFLATION` where the strain scale ``e``
     (:func:`~.solvers.strain_scale` of ``s`` and ``t0``) is at least
     :data:`~.solvers.LOWT_STRAIN`; else steps relative to the unknowns' scales (``t0``: the
@@ -116,10 +116,10 @@ class AdhesiveSolver:
             J = self._jac.get(fix_x)
             if J is not None and J[1] is not sc and not np.array_equal(J[1][3:], sc[3:]):
                 J = (J[0] * (sc[3:] / J[1][3:])[:, None], sc)  # the weighted residual's
-            st, zz1, it, res, Jn = newton_inflation_scaled(
+            st, zz1, it, res, Jn = newton_inflation(
                 zz, *args, J[0] if J is not None else np.eye(3), J is not None, sc)
             if st != OK and J is not None:  # a stale Jacobian: start afresh
-                st, zz1, it, res, Jn = newton_inflation_scaled(zz, *args, np.eye(3), False, sc)
+                st, zz1, it, res, Jn = newton_inflation(zz, *args, np.eye(3), False, sc)
             if st == OK:
                 self._jac[fix_x] = (Jn, sc)
             return st, zz1, it, res

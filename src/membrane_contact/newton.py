@@ -325,17 +325,8 @@ PLAIN_INFLATION = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
 
 
 @njit(cache=True)
-def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa, mf,
-                     txs, tss, npts, n, x0, tol, max_iter, J_in, have_J):
-    """:func:`newton_inflation_scaled` with the plain steps and residual."""
-    return newton_inflation_scaled(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef,
-                                   R, xa, mf, txs, tss, npts, n, x0, tol, max_iter, J_in, have_J,
-                                   np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))
-
-
-@njit(cache=True)
-def newton_inflation_scaled(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa,
-                            mf, txs, tss, npts, n, x0, tol, max_iter, J_in, have_J, sc):
+def newton_inflation(zz_in, fix_x, x_fixed, p_fixed, alpha, beta, k, l, h, coef, R, xa,
+                     mf, txs, tss, npts, n, x0, tol, max_iter, J_in, have_J, sc):
     """Newton-Broyden for an adhesive inflation state (as :func:`newton_free`, 3 unknowns).
 
     ``J_in`` (the previous edge step's Jacobian, ``have_J``) is reused with rank-one updates and

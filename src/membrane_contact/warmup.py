@@ -22,7 +22,7 @@ def _adhesive_kernels():
     import numpy as np
 
     from .locked import LockedMap, shoot_locked
-    from .newton import newton_contact, newton_inflation
+    from .newton import PLAIN_INFLATION, newton_contact, newton_inflation
 
     h, n, x0 = 0.1, 10, 1e-3
     lm = LockedMap(h, 1.1, 4)
@@ -39,7 +39,7 @@ def _adhesive_kernels():
     ] + [
         lambda fx=fix_x: newton_inflation(np.array([0.55, 2.0, 1.1]), fx, 0.2, 2.0, *mat, h,
                                           lm.coef, lm.R, lm.xa, lm.m, txs, tss, npts, n, x0,
-                                          1e-12, 2, np.eye(3), False)
+                                          1e-12, 2, np.eye(3), False, PLAIN_INFLATION)
         for fix_x in (True, False)
     ]
     # multiple shooting of stiff locked zones (ms_locked.py): also a retry of a failed single
