@@ -181,6 +181,7 @@ def test_first_order_history_is_first_order():
     assert 1.6 < ratio < 2.6
 
 
+@pytest.mark.slow
 def test_paper_bisection_solves_the_same_locked_zone_equations():
     """The paper's nested bisection (bisection.py) and Newton-Broyden reach the same discrete
     states: adhesive inflation end state (a listed-pressure side state), a deflation state with

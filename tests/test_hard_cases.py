@@ -443,7 +443,9 @@ def test_stiff_peel_G_approaches_rigid_limit():
 # ------------------------------------------------------------------------------------------------
 # k = 1e6: one grid cell is ~10 decay lengths (layouts.locked_layout splits the cells)
 
-STIFF6 = [(1.0, 1.0, 1.0), (0.3, 3.0, 0.1), (1.0, 3.0, 1.0)]
+# the fast loop keeps the low case (0.3, 3, 0.1: ~4 s); the two tall ones take ~11-12 s each
+STIFF6 = [pytest.param(1.0, 1.0, 1.0, marks=pytest.mark.slow), (0.3, 3.0, 0.1),
+          pytest.param(1.0, 3.0, 1.0, marks=pytest.mark.slow)]
 
 
 @pytest.mark.parametrize("alpha,beta,l", STIFF6)
@@ -532,6 +534,7 @@ def test_fixed_zone_guess_extrapolates_the_same_layout_only():
     assert fixed_zone_guess(hist, (0.19,) + lay[1:], 0.7, S, m, nseg) is None
 
 
+@pytest.mark.slow
 def test_k1e6_peel_G_refines():
     """k = 1e6 peel sweep at 0.95 p_onset (alpha = 0, beta = 2, l = 0.1; it broke down before):
     every extent is solved by multiple shooting, G > 0, the edge-formula G refines (n = 100 vs

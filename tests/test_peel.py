@@ -272,7 +272,8 @@ def test_pulloff_search_on_a_stiff_substrate():
     np.testing.assert_allclose(ds["G_fd"].values[big], G[big], rtol=5e-2)
 
 
-@pytest.mark.parametrize("alpha,beta,k", [(0.0, 1.0, 1.0), (1.0, 3.0, math.inf)])
+@pytest.mark.parametrize("alpha,beta,k", [(0.0, 1.0, 1.0),
+                                          pytest.param(1.0, 3.0, math.inf, marks=pytest.mark.slow)])
 def test_a_sweep_that_stops_keeps_the_pressures_it_completed(alpha, beta, k):
     """A tall gap (l = 1): the sweep at 0.95 p_on completes, then the full zone folds at the
     held edge on its way down to 0.3 p_on (meridian_axis). The error carries the completed

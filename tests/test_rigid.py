@@ -307,6 +307,7 @@ def _colloc_onset(beta=BETA, l=L, guess=None, par=(1.2, 1.5), eps=1e-3):
     return sol.p
 
 
+@pytest.mark.slow
 def test_adhesive_inflation_by_independent_march(inflation):
     """dr/dx* = s(x*, r) marched by RK4 (6 steps) with s from collocation, to the rigid end x*."""
     lam0_on, p_on = _colloc_onset()
@@ -396,6 +397,7 @@ def test_G_closed_form_equals_energy_differences(inflation, deflated):
     assert deflated.G > 0
 
 
+@pytest.mark.slow
 def test_G_by_collocation_energies(inflation, deflated):
     """Central differences of collocation energies (plus the locked-zone energy by quad) at a
     peeled state x* = 0.8 x*_end, Richardson in d; against the closed form."""

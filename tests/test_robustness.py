@@ -42,13 +42,14 @@ def sample_cases(n=30, seed=12):
 # reason. (Three adhesive marches at k ~ 4e5 ... 1e6 on this n = 40 grid, once known open, stalled
 # because the plateau's RK4 sub-steps were longer than RK4's stability on the decaying mode:
 # layouts.stable_substeps. The n = 100 robustness map is the full record, benchmarks/README.md.)
-# The fast loop runs the box's corners and the rigid substrate (the extremes: soft and tall,
-# stiff and low, stiff and tall, k = inf); the 30 sampled interior cases are slow (a sweep, ~40 s
-# on 2 cores).
+# The fast loop runs three extremes (soft and tall, stiff and low, k = inf); the 30 sampled
+# interior cases and the stiff-and-tall corner (0, 3, 1e6, 1: ~12 s alone, the longest adhesive
+# march of the box) are slow (a sweep, ~50 s on 2 cores).
 _SAMPLE = sample_cases()
+_FAST = {(0.0, 1.0, 1.0, 1.0), (1.0, 3.0, 1e6, 0.1), (0.1, 1.0, math.inf, 0.5)}
 CASES = [pytest.param(c, id="a{}_b{}_k{:g}_l{}".format(*c),
-                      marks=() if i >= len(_SAMPLE) - 4 else pytest.mark.slow)
-         for i, c in enumerate(_SAMPLE)]
+                      marks=() if c in _FAST else pytest.mark.slow)
+         for c in _SAMPLE]
 
 
 def test_reason_codes_are_a_small_named_set():

@@ -34,7 +34,7 @@ def test_fast_and_paper_agree_at_fixed_t0(contact, beta, alpha):
             assert fast.profile(sf).rho_star > 0.1
 
 
-@pytest.mark.parametrize("beta", [1.0, 2.0])
+@pytest.mark.parametrize("beta", [pytest.param(1.0, marks=pytest.mark.slow), 2.0])
 def test_fast_and_paper_agree_at_listed_pressures(beta):
     """Fig 3 runs traced with both methods (n = 50 to keep the paper method's cost down)."""
     ps = FIG3_PRESSURES[beta]
