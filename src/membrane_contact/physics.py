@@ -2,69 +2,22 @@ r"""Physics of an axisymmetric Mooney-Rivlin membrane against a Winkler substrat
 
 Everything is non-dimensional (Patil, DasGupta & Eriksson 2015, eq. 14): lengths over the stretched
 radius ``Rf``, pressure ``p = P Rf / (C1 h)``, substrate stiffness ``k = K Rf^2 / (C1 h)``, stress
-resultants ``t_i = T_i / (C1 h)``. The derivations are in docs/physics.md, 'Equilibrium equations',
-'The x-form' and 'The pole start'.
+resultants ``t_i = T_i / (C1 h)``. Material radius ``x in [0, 1/beta]``, deformed radius
+``rho(x)`` and height ``eta(x)``, ``lam1 = sqrt(rho'^2 + eta'^2)``, ``lam2 = rho / x`` (eqs. 1, 11).
 
-Kinematics (eqs. 1, 11)
------------------------
-Material radius ``x in [0, 1/beta]``; deformed radius ``rho(x)`` and height ``eta(x)``::
+What each function evaluates, and where it is derived (docs/physics.md):
 
-    lam1 = sqrt(rho'^2 + eta'^2),   lam2 = rho / x,   ' = d/dx.
+* :func:`strain_energy` ``w(lam1, lam2)`` (eq. 2), its derivatives ``W1, W2, W11, W12, W22`` and
+  :func:`stress_resultants` ``t1 = W1/lam2``, ``t2 = W2/lam1`` (eq. 3): 'Mooney-Rivlin energy and
+  stress resultants'; the small-strain form of ``w``: 'The low-tension regime'.
+* :func:`load_q` ``q = p - k (eta - l)`` where the springs act: 'Equilibrium equations'.
+* :func:`rhs_free`, the first-order state ``y = (rho, eta, lam1, th)`` that replaces eqs. 15-19
+  (the force balances projected on the meridian's tangent and normal): 'The x-form'.
+* :func:`pole_series`, the regular start at ``x0`` near the pole: 'The pole start'.
 
-Energy (eqs. 2, 7, 8, 10), divided by ``2 pi C1 h Rf^2``::
-
-    Pi = int_0^{1/beta} [ w(lam1, lam2) x + (p/2) rho^2 eta' + (k/2) (eta - l)^2 H rho rho' ] dx
-    w  = (lam1^2 + lam2^2 + 1/(lam1^2 lam2^2) - 3) + alpha (1/lam1^2 + 1/lam2^2 + lam1^2 lam2^2 - 3)
-
-with ``W1 = dw/dlam1``, ``W2 = dw/dlam2`` and the stress resultants of eq. 3,
-``t1 = W1 / lam2``, ``t2 = W2 / lam1``.
-
-Equilibrium (eq. 12)
---------------------
-With ``q = p - k (eta - l) H`` the Euler-Lagrange equations of ``Pi`` with respect to ``rho`` and
-``eta`` are (derivation: ``d/drho`` of the substrate term cancels against the ``x``-derivative of
-its ``rho'``-part except for ``k (eta - l) rho eta'``)::
-
-    (x W1 rho'/lam1)' = W2 + q rho eta'          (radial)
-    (x W1 eta'/lam1)' = -q rho rho'              (vertical)
-
-Regular first-order state (replaces eqs. 15-19)
------------------------------------------------
-Write ``rho' = lam1 cos(th)``, ``eta' = lam1 sin(th)`` (``th`` is the meridian slope angle). Projecting
-the two equations on the tangent and the normal of the meridian gives, for the state
-``y = (rho, eta, lam1, th)``::
-
-    rho'  = lam1 cos th
-    eta'  = lam1 sin th
-    lam1' = [W2 cos th - W1 - W12 (lam1 cos th - lam2)] / (x W11)      ((x W1)' = W2 cos th)
-    th'   = -(W2 sin th + q rho lam1) / (x W1)                          (normal balance)
-
-using ``lam2' = (rho' - lam2)/x``. Boundary conditions (eqs. 13, 20-23): ``rho(0) = 0``,
-``th(0) = 0``, ``rho(1/beta) = 1`` (i.e. ``lam2 = beta`` at the clamped edge) and ``eta(1/beta) = 0``.
-
-Pole series
------------
-The pole ``x = 0`` is a regular singular point. With ``lam1 = lam2 = lam0`` there, write
-``W0 = W1 = W2``, ``a = W11 = W22``, ``b = W12`` (isotropic symmetry) and ``q0 = q(t0)``::
-
-    th   = th1 x + O(x^3),            th1 = -q0 lam0^2 / (2 W0)
-    rho  = lam0 x + d2 x^3 + O(x^5),  d2  = -th1^2 (W0 + (3a - b) lam0) / (16 a)
-    lam1 = lam0 + c2 x^2 + O(x^4),    c2  = 3 d2 + lam0 th1^2 / 2
-    eta  = t0 + b2 x^2 + O(x^4),      b2  = lam0 th1 / 2 = -q0 lam0^3 / (4 W0)
-
-(``th1`` from the normal balance at O(1); ``d2`` from ``(x W1)' = W2 cos th`` at O(x^2).)
-The numerics start at a small ``x0`` from this series; tests check that results do not depend on
-``x0``.
-
-Adhesive (locked) zone (docs/physics.md, 'The locked zone')
------------------------------------------------------------
-On ``[0, x*]`` the deformed radius is prescribed, ``rho = rho_lock(x)``, and only the vertical
-equation holds, with the spring acting in tension and compression (``q = p - k (eta - l)``)::
-
-    (x W1 eta'/lam1)' = -q rho_lock rho_lock'.
-
-All functions here are plain scalar functions compiled by numba so that the integrator can call
-them; they are equally callable from Python.
+Boundary conditions (eqs. 13, 20-23): ``rho(0) = 0``, ``th(0) = 0``, ``rho(1/beta) = 1`` and
+``eta(1/beta) = 0`` ('Boundary conditions and unknowns'). All functions are scalar functions
+compiled by numba so that the integrator can call them; they are equally callable from Python.
 """
 from __future__ import annotations
 
@@ -194,7 +147,13 @@ def rhs_free(x, rho, eta, lam1, th, p, alpha, k, l, spring):
 
 @njit(cache=True)
 def pole_series(x0, lam0, t0, q0, alpha):
-    """State ``(rho, eta, lam1, th)`` at ``x0`` from the pole series (module docstring).
+    """State ``(rho, eta, lam1, th)`` at ``x0`` from the pole series (docs/physics.md, 'The pole
+    start'): with ``W0, a = W11, b = W12`` at ``(lam0, lam0)``::
+
+        th   = th1 x,             th1 = -q0 lam0^2 / (2 W0)
+        rho  = lam0 x + d2 x^3,   d2  = -th1^2 (W0 + (3a - b) lam0) / (16 a)
+        lam1 = lam0 + c2 x^2,     c2  = 3 d2 + lam0 th1^2 / 2
+        eta  = t0 + b2 x^2,       b2  = lam0 th1 / 2
 
     ``q0`` is the net normal load at the pole. Truncation errors are ``O(x0^3)`` in ``th`` and
     ``O(x0^4)`` in ``eta`` and ``lam1``.
