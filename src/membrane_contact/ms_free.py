@@ -45,7 +45,8 @@ from .integrator import CONTACT_FRICTIONLESS, free_step, store_row
 from .jit import njit
 from .layouts import (SEGMENT_DECAYS, cell_grid, free_layout, grid_cell, grid_u, segment_cells,
                       stable_substeps, substeps)
-from .newton import PENETRATION_SCALES
+from .newton import (LOWT_HEIGHT, LOWT_STRAIN, PENETRATION_SCALES, low_tension_rel,
+                     strain_scale)
 from .physics import pole_series
 from .types import BREAKDOWN, OK
 
@@ -176,8 +177,10 @@ def _free_fd_step(v, seg, jc, fix, t0, p, k, l, contact):
 
 @njit(cache=True)
 def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contact, nodes, x0,
-                     gs):
-    """Banded forward-difference Jacobian of :func:`free_ms_residual` (module docstring)."""
+                     gs, hs):
+    """Banded forward-difference Jacobian of :func:`free_ms_residual` (module docstring); a
+    column's step is bounded by ``hs[c]`` where ``hs`` is not empty and ``hs[c] > 0`` (the
+    low-tension scales, :func:`low_tension_steps`)."""
     M = y.shape[0]
     ab = np.zeros((kl + ku + 1, M))
     none = np.zeros((0, 4))
@@ -195,6 +198,8 @@ def free_ms_jacobian(y, r, kl, ku, fix, fv, joints, nseg, n, alpha, k, l, contac
         for jc in range(ncol):
             c = c0 + jc
             hj = _free_fd_step(y[c], seg, jc, fix, t0, p, k, l, contact)
+            if hs.shape[0] > 0 and hs[c] > 0.0:
+                hj = min(hj, hs[c])
             yp = y.copy()
             yp[c] += hj
             st, a0, a1, a2, a3, xs, rs = _free_map(yp, seg, fix, fv, joints, nseg, n, alpha, k,
@@ -313,8 +318,10 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
         st, r, _, _ = free_ms_residual(yy, *args, none)
         return st, r
 
+    hs = low_tension_steps(fix, z, y, nseg, beta)
+
     def J(yy, r, kl, ku):
-        return free_ms_jacobian(yy, r, kl, ku, *args)
+        return free_ms_jacobian(yy, r, kl, ku, *args, hs)
 
     # round-off floor: the RK4 steps of the longest segment
     steps = int(np.max(np.diff(np.append(joints, gs[n]))))
@@ -327,6 +334,34 @@ def solve_free(fix, z, case_args, nodes, n, x0, lam, beta, guess, tol, max_iter,
     samples = (us, Zs) if sd == OK else None
     # shots in units of whole-interval integrations
     return FreeSolve(st, zz, it, res, evals / max(1, nseg) + it, nseg, out, xs, rs, samples)
+
+
+def low_tension_steps(fix, z, y, nseg, beta):
+    """Bounds on the difference steps of the columns of :func:`free_ms_jacobian` on the
+    low-tension scales (docs/physics.md, 'The low-tension regime'), as the single shot's
+    (:func:`~.solvers.low_tension_scales`, the same rule on ``z = (lam0, t0, p)``): an empty
+    array (the plain steps, bit for bit) where the strain scale ``e`` is at least
+    :data:`~.newton.LOWT_STRAIN` and the pole height at least :data:`~.newton.LOWT_HEIGHT`;
+    else ``rel`` (:func:`~.newton.low_tension_rel`) times each unknown's own scale: ``e`` for
+    ``lam0`` and the joint stretches, ``t0`` for the pole and joint heights (in frictionless
+    contact the penetration's bound of ``_free_fd_step`` still applies), ``p``, and
+    ``max(|T|, t0)`` for the joint ``T = th/x`` (a cap's ``th ~ -2 t0 x``). The plain steps
+    ``1e-7 max(1, |y|)`` are 3000 times the pressure ``3e-11`` of the onset at ``l = 1e-4``
+    and 10 times its strain ``1e-8``."""
+    lam0, t0, p = float(z[0]), abs(float(z[1])), abs(float(z[2]))
+    e = strain_scale(beta, lam0, t0)
+    if not (e < LOWT_STRAIN or t0 < LOWT_HEIGHT) or t0 == 0.0 or p == 0.0:
+        return np.zeros(0)
+    rel = low_tension_rel(e)
+    own = [rel * e, rel * t0, rel * p]
+    scal = [own[j] for j in range(3) if j != fix]
+    hs = np.empty(y.size)
+    hs[0:2] = scal
+    for q in range(1, nseg):
+        b = 2 + 6 * (q - 1)  # the joint (lam2, eta, lam1, T), then the scalars' copies
+        hs[b:b + 4] = (rel * e, rel * t0, rel * e, rel * max(abs(float(y[b + 3])), t0))
+        hs[b + 4:b + 6] = scal
+    return hs
 
 
 def single_samples(z, lam, case_args, nodes, n, x0):

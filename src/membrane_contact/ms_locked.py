@@ -48,6 +48,7 @@ from .jit import njit
 from .layouts import (FINE_DECAYS, SUBSTEP_COARSE, SUBSTEP_DECAY, local_rate, locked_layout,
                       stable_substeps)
 from .locked import edge_state, lock_eval, lock_march, locked_pole, outer_zone, set_trial
+from .newton import LOWT_STRAIN, low_tension_rel, strain_scale
 from .physics import dw_dlam1
 from .types import BREAKDOWN, OK
 
@@ -393,6 +394,40 @@ def _locked_scales(size, m, nseg, starts, x_edge, lam, alpha, stiff, lm_eval):
     return D, hs
 
 
+def low_tension_steps(kind, y, hs, m, nseg, pf, beta, k, l):
+    """The difference steps ``hs`` of :func:`locked_ms_jacobian` on the low-tension scales
+    (docs/physics.md, 'The low-tension regime'): ``hs`` itself (the same object: the plain
+    arithmetic) where the strain scale ``e`` (:func:`~.newton.strain_scale` of the stretch
+    unknown ``s`` and ``t0``) is at least :data:`~.newton.LOWT_STRAIN`, or the substrate is not
+    a Winkler one; else each column's step bounded by ``rel`` (:func:`~.newton.low_tension_rel`)
+    times its unknown's own scale, as the single shot's (:func:`~.adhesive.low_tension_scales`):
+    the pole height and the joint heights the smaller of ``t0`` and the penetration ``d =
+    max(|t0 - l|, p/k)``, the pressure ``p``, the stretch ``e``, the joint forces ``Y = V/x^2``
+    the larger of ``|Y|`` and ``p`` (the plateau's ``V ~ p x^2 / 2``); ``x*`` keeps its step.
+    At ``l = 1e-3``, ``k = 50`` the plain steps are ``1e-7``: 3 times the pressure ``3e-8`` and
+    a sixth of the strain ``6.5e-7``, and the Newton stalled at residuals ``1e-9``."""
+    t0 = abs(float(y[0]))
+    s_edge = float(y[1] if kind == FIXED else y[2])
+    p = float(y[1]) if kind == NODE else pf
+    e = strain_scale(beta, s_edge, t0)
+    if not e < LOWT_STRAIN or t0 == 0.0 or p <= 0.0 or not 0.0 < k < math.inf:
+        return hs
+    rel = low_tension_rel(e)
+    height = rel * min(t0, max(abs(t0 - l), p / k))
+    scal = [height, rel * e] if kind == FIXED else [height, rel * p if kind == NODE else 0.0,
+                                                     rel * e]
+    target = np.zeros(y.size)
+    for q in range(nseg):
+        b = 0 if q == 0 else m + (2 + m) * (q - 1) + 2  # the scalar copies of segment q
+        target[b:b + m] = scal
+        if q > 0:  # the joint (eta, Y) before them
+            target[b - 2] = height
+            target[b - 1] = rel * max(abs(float(y[b - 1])), p)
+    base = 1e-7 * np.maximum(1.0, np.abs(y))
+    low = np.where(target > 0.0, np.minimum(hs * base, target) / base, hs)
+    return low
+
+
 def fixed_zone_guess(hist, layout, p, S, m, nseg):
     """The Newton vector of a fixed-zone state at pressure ``p`` (a deflation step, the full
     zone between peel pressures) from the last converged states of the same zone and layout
@@ -476,6 +511,7 @@ def solve_locked(kind, S, pf, xf, lm_arrays, case_args, h, n, x0, cells, msub, p
             npts, n, x0, _substep_plan(msub, lam, h, xK, x_edge, fr.size > 0))
     stiff = bool(fr.size) or msub > 1  # sub-stepped cells: k >~ 1e4 (k <= 1e3: no scaling)
     D, hs = _scales_of(jac, layout, y.size, m, nseg, starts, x_edge, lam, alpha, stiff, lm_eval)
+    hs = low_tension_steps(kind, y, hs, m, nseg, float(pf), beta, k, l)
     # round-off floor per row: the RK4 steps behind it (a segment; the end rows add the tail)
     steps = np.full(y.size, float(min(n, cells) * msub if fr.size == 0 else msub))
     steps[y.size - m:] += _tail_steps(x_edge, h, n)

@@ -110,6 +110,24 @@ ROUNDOFF_CAP = 1e4  # ... and below ROUNDOFF_CAP * tol (k = 1e6: the ulp of t0 t
 EPS = 2.220446049250313e-16
 
 
+LOWT_STRAIN = 1e-4  #: below this strain scale the Newtons run on low-tension scales
+LOWT_HEIGHT = 1e-3  #: ... and below this pole height (a pre-stretched, linear membrane)
+
+
+def strain_scale(beta: float, lam0: float, t0: float) -> float:
+    """The strain scale of a state near the flat one: the pre-stretch ``beta - 1``, the pole's
+    stretch beyond it and the slope's share ``t0^2`` (docs/physics.md, 'The low-tension
+    regime')."""
+    return max(beta - 1.0, abs(lam0 - beta), t0 * t0)
+
+
+def low_tension_rel(e: float) -> float:
+    """The relative difference step on the strain scale ``e``: ``max(1e-7, 1e-8 / sqrt(e))``,
+    at most ``1e-3``; it balances the residual's round-off, ``~1e-16/e`` relative, against its
+    curvature on the scale ``e`` (docs/physics.md, 'The low-tension regime')."""
+    return min(1e-3, max(1e-7, 1e-8 / math.sqrt(e)))
+
+
 PENETRATION_SCALES = 1e4  # the pole height's difference step spans at most this many penetrations
 
 

@@ -30,7 +30,8 @@ import numpy as np
 from . import integrator as itg
 from . import stiff
 from .bisection import paper_free
-from .newton import free_residual, newton_free
+from .newton import (LOWT_HEIGHT, LOWT_STRAIN, free_residual, low_tension_rel, newton_free,
+                     strain_scale)
 from .physics import stress_resultants
 from .types import (NUM_INTEGRATION, NUM_STIFF, OK, Case, Kind, Profile, Settings, SolveError,
                     State, status_message)
@@ -40,16 +41,7 @@ STIFF_K = 1e3  #: from this k on a predicted pole height is bounded by the penet
 PENETRATION_BOUND = 10.0  #: ... a predicted t0 - l beyond this many p/k is reset to p/k
 ONSET_OVERSHOOT = 0.05  #: ... and a step from out of contact lands this fraction past the onset
 T0_HALVINGS = 200  # paper method: cap on the bisection on t0 that lands on a pressure
-LOWT_STRAIN = 1e-4  #: below this strain scale the free Newton runs on low-tension scales
-LOWT_HEIGHT = 1e-3  #: ... and below this pole height (a pre-stretched, linear membrane)
 PLAIN_SCALES = np.array([0.0, 0.0, 0.0, 1.0, 1.0])  #: newton_free's plain steps and residual
-
-
-def strain_scale(beta: float, lam0: float, t0: float) -> float:
-    """The strain scale of a state near the flat one: the pre-stretch ``beta - 1``, the pole's
-    stretch beyond it and the slope's share ``t0^2`` (docs/physics.md, 'The low-tension
-    regime')."""
-    return max(beta - 1.0, abs(lam0 - beta), t0 * t0)
 
 
 def low_tension_scales(beta: float, z) -> np.ndarray:
@@ -66,7 +58,7 @@ def low_tension_scales(beta: float, z) -> np.ndarray:
     e = strain_scale(beta, lam0, t0)
     if not (e < LOWT_STRAIN or t0 < LOWT_HEIGHT) or t0 == 0.0 or p == 0.0:
         return PLAIN_SCALES
-    rel = min(1e-3, max(1e-7, 1e-8 / math.sqrt(e)))
+    rel = low_tension_rel(e)
     return np.array([rel * e, rel * t0, rel * p, 1.0 / e, 1.0 / t0])
 
 
