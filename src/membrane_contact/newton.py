@@ -474,13 +474,16 @@ class DenseNewton(NamedTuple):
     failure: str | None = None
 
 
-def _fd_jacobian(fun, z, r, typ, explain):
-    """Forward-difference Jacobian of ``fun`` at ``z`` (step ``1e-7 max(typ_j, |z_j|)``; backward
-    where the forward shot fails): ``(J, None)``, or ``(None, failure)`` where both fail."""
+def _fd_jacobian(fun, z, r, typ, explain, steps=None):
+    """Forward-difference Jacobian of ``fun`` at ``z`` (step ``1e-7 max(typ_j, |z_j|)``, or
+    ``steps[j]`` where given and positive; backward where the forward shot fails): ``(J,
+    None)``, or ``(None, failure)`` where both fail."""
     m = z.size
     J = np.empty((m, m))
     for j in range(m):
         dz = 1e-7 * max(typ[j], abs(z[j]))
+        if steps is not None and steps[j] > 0.0:
+            dz = float(steps[j])
         zp = z.copy()
         zp[j] += dz
         stp, rp = fun(zp)
@@ -495,7 +498,7 @@ def _fd_jacobian(fun, z, r, typ, explain):
 
 
 def newton_dense(fun, z, tol, max_iter, lower=None, upper=None, typ=None,
-                 explain=status_message) -> DenseNewton:
+                 explain=status_message, steps=None, weights=None) -> DenseNewton:
     """Damped Newton on ``fun(z) -> (status, r)`` (as many residuals as unknowns).
 
     Forward-difference Jacobian (step ``1e-7 max(typ_j, |z_j|)``, ``typ`` the unknowns' typical
@@ -505,9 +508,22 @@ def newton_dense(fun, z, tol, max_iter, lower=None, upper=None, typ=None,
     bounds ``lower``, ``upper``. Accepted when the max-norm is below ``tol`` or, when the line
     search can lower it no further or the iterations run out, at the round-off floor
     (:func:`at_roundoff`). ``explain(status)`` words a failed shot's status.
+
+    ``steps``, ``weights`` (the low-tension scales of the rigid states,
+    :func:`membrane_contact.rigid.free_zone.low_tension_scales`; None: the plain arithmetic):
+    difference steps of the unknowns (where positive) and weights of the residuals, as in
+    :func:`newton_free`: Newton runs on the weighted residual; the round-off cap of
+    :func:`at_roundoff` applies to the unweighted one, and the residual returned is unweighted.
     """
     z = np.array(z, dtype=float)
     typ = np.ones(z.size) if typ is None else np.asarray(typ, dtype=float)
+    raw = {}  # weighted: the unweighted max-norm of each residual evaluated
+    if weights is not None:
+        fun = _weighted(fun, np.asarray(weights, dtype=float), raw)
+
+    def plain(zz, res_):
+        return raw.get(zz.tobytes(), res_) if raw else res_
+
     st, r = fun(z)
     if st != OK:
         return DenseNewton(z, 0, math.inf, f"the shot from the initial guess {z} fails "
@@ -516,12 +532,12 @@ def newton_dense(fun, z, tol, max_iter, lower=None, upper=None, typ=None,
     J, note, it = None, "iteration limit", 0
     for it in range(max_iter + 1):
         if res < tol:
-            return DenseNewton(z, it, res)
+            return DenseNewton(z, it, plain(z, res))
         if it == max_iter:
             break
-        J, failure = _fd_jacobian(fun, z, r, typ, explain)
+        J, failure = _fd_jacobian(fun, z, r, typ, explain, steps)
         if J is None:
-            return DenseNewton(z, it, res, failure)
+            return DenseNewton(z, it, plain(z, res), failure)
         try:
             step = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
@@ -541,13 +557,24 @@ def newton_dense(fun, z, tol, max_iter, lower=None, upper=None, typ=None,
                 break
             lam *= 0.5
         else:
-            if at_roundoff(J, np.ascontiguousarray(r, dtype=float), z, res, tol):
-                return DenseNewton(z, it, res)
+            if at_roundoff(J, np.ascontiguousarray(r, dtype=float), z, plain(z, res), tol):
+                return DenseNewton(z, it, plain(z, res))
             note = "the line search finds no decrease"
             break
         z, r, res = zt, rt, float(np.max(np.abs(rt)))
     if res < tol or (J is not None and at_roundoff(J, np.ascontiguousarray(r, dtype=float), z,
-                                                     res, tol)):
-        return DenseNewton(z, it, res)
-    return DenseNewton(z, it, res, f"Newton stopped after {it} iterations at {z} (residual "
-                                   f"{res:.3g}: {note})")
+                                                     plain(z, res), tol)):
+        return DenseNewton(z, it, plain(z, res))
+    return DenseNewton(z, it, plain(z, res), f"Newton stopped after {it} iterations at {z} "
+                                             f"(residual {plain(z, res):.3g}: {note})")
+
+
+def _weighted(fun, w, raw):
+    """``fun`` with its residual weighted by ``w``; ``raw`` records the unweighted max-norm of
+    each point evaluated (keyed by its bytes)."""
+    def fw(zz):
+        st, r = fun(zz)
+        r = np.asarray(r, dtype=float)
+        raw[zz.tobytes()] = float(np.max(np.abs(r))) if st == OK else math.inf
+        return st, r * w
+    return fw

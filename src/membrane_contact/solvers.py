@@ -132,9 +132,22 @@ class MembraneSolver:
     @property
     def stiff(self) -> bool:
         """Frictionless contact on a stiff substrate (``k >= STIFF_K``, fast method): in contact
-        the pole height is pinned by the penetration ``t0 - l ~ p/k``."""
+        the pole height is pinned by the penetration ``t0 - l ~ p/k``. Stiff is relative to the
+        membrane's tension: where the onset is in the low-tension regime (its strain scale
+        ``e = max(beta - 1, l^2)`` below ``LOWT_STRAIN``), the tension there, ``12 (1 + alpha)
+        e``, divides ``k`` (docs/physics.md, 'Close substrates': ``k = 50`` at ``l = 1e-4`` is
+        as stiff as ``k = 4e8`` under a tension of 1)."""
         c = self.case
-        return c.contact == "frictionless" and self.settings.method != "paper" and c.k >= STIFF_K
+        return (c.contact == "frictionless" and self.settings.method != "paper"
+                and self.relative_stiffness >= STIFF_K)
+
+    @property
+    def relative_stiffness(self) -> float:
+        """``k`` relative to the membrane's tension at the onset (:attr:`stiff`): ``k`` itself
+        outside the low-tension regime."""
+        c = self.case
+        e = strain_scale(c.beta, c.beta, c.l)
+        return c.k if not e < LOWT_STRAIN else c.k / (12.0 * (1.0 + c.alpha) * e)
 
     #: the path model of :func:`membrane_contact.continuation.trace`: its unknowns, the scale of
     #: the pole height in the step metric, the height of the onset event
@@ -224,7 +237,7 @@ class MembraneSolver:
         it on a very stiff frictionless substrate: there the penetration ``t0 - l`` is a few ulps
         of ``t0`` times the contact zone's amplification, and the rigid model is the limit."""
         c = self.case
-        if c.contact != "frictionless" or not c.k >= STIFF_K or math.isinf(c.k):
+        if c.contact != "frictionless" or not self.relative_stiffness >= STIFF_K or math.isinf(c.k):
             return err
         pen = cur.t0 - c.l
         return SolveError(f"{err} [the path stopped at p={cur.p:.6g} with a penetration t0 - l = "

@@ -24,7 +24,8 @@ import numpy as np
 from ..continuation import physical_stop
 from ..jit import njit
 from ..locked import rk4_free
-from ..newton import DenseNewton, newton_dense
+from ..newton import (LOWT_HEIGHT, LOWT_STRAIN, DenseNewton, low_tension_rel, newton_dense,
+                      strain_scale)
 from ..physics import stress_resultants
 from ..solvers import MembraneSolver
 from ..types import AXIS, BREAKDOWN, OK, Profile, SolveError, State, stop
@@ -151,12 +152,41 @@ def typ_p(z, j):
     return typ
 
 
-def solve(fun, guess, settings, what, case, lower=None, upper=None, typ=None) -> DenseNewton:
+#: the kinds of unknown of a rigid state (:func:`low_tension_scales`)
+STRETCH, PRESSURE, EXTENT, ANGLE = "stretch", "pressure", "extent", "angle"
+
+
+def low_tension_scales(case, z, kinds, p):
+    """``(steps, weights)`` of :func:`~membrane_contact.newton.newton_dense` for the rigid state
+    of unknowns ``z`` of the ``kinds`` (:data:`STRETCH` ... :data:`ANGLE`) at the pressure
+    ``p``, or ``(None, None)`` (the plain arithmetic) where the strain scale ``e``
+    (:func:`~membrane_contact.newton.strain_scale` of the stretch unknown and the height ``l``)
+    is at least :data:`~membrane_contact.newton.LOWT_STRAIN` and ``l`` at least
+    :data:`~membrane_contact.newton.LOWT_HEIGHT`. Else, as for the free membrane
+    (:func:`membrane_contact.solvers.low_tension_scales`): difference steps ``rel`` times the
+    unknowns' own scales (a stretch ``e``, the pressure ``p``, an angle ``max(|th|, sqrt(e))``;
+    the extent keeps its plain step) and the clamp residual ``(rho(1/beta) - 1, eta(1/beta))``
+    weighted by ``(1/e, 1/l)``. At ``l = 1e-4`` the plain steps ``1e-7`` are ten times the strain
+    ``1e-8`` (docs/physics.md, 'The low-tension regime')."""
+    stretch = [float(v) for v, kd in zip(z, kinds) if kd == STRETCH]
+    e = strain_scale(case.beta, stretch[0] if stretch else case.beta, case.l)
+    if not (e < LOWT_STRAIN or case.l < LOWT_HEIGHT) or not p > 0.0:
+        return None, None
+    rel = low_tension_rel(e)
+    own = {STRETCH: lambda v: rel * e, PRESSURE: lambda v: rel * p, EXTENT: lambda v: 0.0,
+           ANGLE: lambda v: rel * max(abs(v), math.sqrt(e))}
+    steps = np.array([own[kd](float(v)) for v, kd in zip(z, kinds)])
+    return steps, np.array([1.0 / e, 1.0 / case.l])
+
+
+def solve(fun, guess, settings, what, case, lower=None, upper=None, typ=None,
+          scales=(None, None)) -> DenseNewton:
     """The unknowns of one state: :func:`membrane_contact.newton.newton_dense` on the residual
-    ``fun`` from ``guess`` at the settings' tolerance; a :class:`RigidError` without reason (a
-    numerical failure) naming the case and ``what`` where it fails."""
+    ``fun`` from ``guess`` at the settings' tolerance (``scales``: its ``(steps, weights)``,
+    :func:`low_tension_scales`); a :class:`RigidError` without reason (a numerical failure)
+    naming the case and ``what`` where it fails."""
     r = newton_dense(fun, guess, settings.residual_tol, settings.newton_max_iter, lower, upper,
-                     typ, REASON.__getitem__)
+                     typ, REASON.__getitem__, *scales)
     if r.failure is not None:
         raise RigidError(f"{case.describe()}: {what}: {r.failure}")
     return r

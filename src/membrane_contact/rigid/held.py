@@ -23,7 +23,8 @@ from ..fixed_zone import Edge, FixedState
 from ..integrator import find_root
 from ..physics import dw_dlam1, strain_energy
 from ..types import AXIS, Case
-from .free_zone import RigidError, clamp, grid_profile, rigid_stop, shoot_from, solve
+from .free_zone import (ANGLE, STRETCH, RigidError, clamp, grid_profile, low_tension_scales,
+                        rigid_stop, shoot_from, solve)
 from .march import SUBSTRATE, AdhesiveInflation, RigidLockedMap, edge_at_pressure
 
 TH_CROSS = 1e-8  #: th+ above this at a held edge: the free part rises above the plane
@@ -108,7 +109,8 @@ def fixed_zone_state(locked_map: RigidLockedMap, p, guess, x_edge=None) -> Fixed
     re, sm = float(lm(xe)[0]), float(lm.slope(xe)[0])
     r = solve(lambda z: clamp(shoot_from(case, n, xe, re, z[0], z[1], p)), guess, lm.settings,
               f"fixed-zone state p={p:.6g} x*={xe:.6g}", case,
-              lower=np.array([1e-6, -math.pi]), upper=np.array([np.inf, math.pi]))
+              lower=np.array([1e-6, -math.pi]), upper=np.array([np.inf, math.pi]),
+              scales=low_tension_scales(case, guess, (STRETCH, ANGLE), float(p)))
     lam1p, thp = float(r.z[0]), float(r.z[1])
     Pi = lm.energy(0.0, xe) + shoot_from(case, n, xe, re, lam1p, thp, p)[3]
     G, edge = edge_G(case.alpha, xe, re, sm, lam1p, thp)

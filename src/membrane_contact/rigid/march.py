@@ -26,8 +26,8 @@ from ..fixed_zone import STEP_FLOOR, Step
 from ..integrator import find_root
 from ..physics import strain_energy
 from ..types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, ContactRun, Kind, State
-from .free_zone import (RigidError, clamp, clamp_residual, grid_profile, onset_profile,
-                        rigid_stop, shoot_from, solve, stopped)
+from .free_zone import (PRESSURE, STRETCH, RigidError, clamp, clamp_residual, grid_profile,
+                        low_tension_scales, onset_profile, rigid_stop, shoot_from, solve, stopped)
 from .path import frictionless_path
 
 SUBSTRATE = ("rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge line force in "
@@ -163,7 +163,8 @@ def inflation_slope(case, settings, x_star, r_star, guess):
     ``rho'`` continuous) and ``rho(x*) = r``; ``guess = (s, p)``."""
     n = settings.n
     z = solve(lambda z: clamp(shoot_from(case, n, x_star, r_star, z[0], 0.0, z[1])), guess,
-              settings, f"adhesive inflation state x*={x_star:.6g}", case).z
+              settings, f"adhesive inflation state x*={x_star:.6g}", case,
+              scales=low_tension_scales(case, guess, (STRETCH, PRESSURE), float(guess[1]))).z
     return float(z[0]), float(z[1])
 
 

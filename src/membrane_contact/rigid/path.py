@@ -25,8 +25,9 @@ from ..fixed_zone import STEP_FLOOR
 from ..integrator import find_root
 from ..physics import strain_energy
 from ..types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Profile, State
-from .free_zone import (RigidError, clamp, grid_profile, onset_profile, rigid_stop, shoot_from,
-                        solve, stopped, typ_p)
+from .free_zone import (EXTENT, PRESSURE, STRETCH, RigidError, clamp, grid_profile,
+                        low_tension_scales, onset_profile, rigid_stop, shoot_from, solve, stopped,
+                        typ_p)
 
 
 class FrictionlessState(NamedTuple):
@@ -72,8 +73,10 @@ def solve_fixed(case, settings, fix, value, guess) -> FrictionlessState:
         u = np.insert(z, fix, value)
         return clamp(_shot(case, settings.n, u[0], u[1], u[2]))
 
+    kinds = [kd for j, kd in enumerate((STRETCH, EXTENT, PRESSURE)) if j != fix]
+    p = value if fix == 2 else float(guess[1])
     r = solve(fun, guess, settings, f"frictionless state {UNKNOWNS[fix]}={value:.6g}", case,
-              lower, upper, typ)
+              lower, upper, typ, low_tension_scales(case, guess, kinds, p))
     u = np.insert(r.z, fix, value)
     return _state(case, settings, u[0], u[1], value if fix == 2 else u[2], r.iterations,
                   r.residual)
