@@ -408,5 +408,26 @@ def onset_state(case, settings) -> State:
         _, pts = free_path(case, settings, [], factor * p_cap)
         if pts[-1].kind == Kind.ONSET:
             return pts[-1].state
-    raise SolveError(f"{case.describe()}: no contact onset below p={32.0 * p_cap:.6g}",
-                     limit=NUM_SEARCH)
+    raise _no_onset(case, pts, 32.0 * p_cap)
+
+
+def _no_onset(case, pts, p_end) -> SolveError:
+    """Why the free path ``pts`` (traced towards ``p_end``) ends short of the substrate: past a
+    pressure maximum (the path fell from it by more than ``1e-3`` of it and ended at
+    ``t0_limit`` or ``LAM_LIMIT`` of :func:`trace_inflation`), ``pressure_maximum``: under
+    pressure control the membrane never reaches the onset, it snaps through at the maximum
+    (neo-Hookean, ``beta = 5``: ``p_max = 4.0`` at ``t0 = 1.0``, and the path passes ``lam0 =
+    25`` at ``t0 = 1.98`` before ``l = 2``); else the numerical limit of the search."""
+    ps = np.array([q.state.p for q in pts])
+    j = int(np.argmax(ps))
+    last = pts[-1].state
+    if 0 < j < ps.size - 1 and last.p < (1.0 - 1e-3) * ps[j]:
+        top = pts[j].state
+        return stop(PRESSURE_MAXIMUM, case.describe(),
+                    f"the free path's pressure maximum p={top.p:.6g} (at t0={top.t0:.6g}) lies "
+                    f"before the contact onset t0=l={case.l:g}: past it the path falls to "
+                    f"p={last.p:.6g} at t0={last.t0:.6g}, lam0={last.lam0:.6g} without reaching "
+                    f"the substrate; under pressure control the membrane snaps through at the "
+                    f"maximum (a smaller gap l reaches contact)")
+    return SolveError(f"{case.describe()}: no contact onset below p={p_end:.6g}",
+                      limit=NUM_SEARCH)

@@ -179,6 +179,18 @@ def low_tension_scales(case, z, kinds, p):
     return steps, np.array([1.0 / e, 1.0 / case.l])
 
 
+def pressure_tol(case, p) -> float:
+    """The tolerance of a landing on the listed pressure ``p`` (the Illinois iteration on
+    ``x*``): ``1e-13 max(1, |p|)``, relative (``1e-13 |p|``) where the case's onset is in the
+    low-tension regime (strain scale ``max(beta - 1, l^2)`` below
+    :data:`~membrane_contact.newton.LOWT_STRAIN` or ``l`` below
+    :data:`~membrane_contact.newton.LOWT_HEIGHT`): at ``l = 1e-4`` the onset pressure is
+    ``3e-11``, and an absolute ``1e-13`` landed ``rho*`` 2.4e-4 off (against 4e-7 at ``l =
+    1e-3`` and n doubled)."""
+    low = strain_scale(case.beta, case.beta, case.l) < LOWT_STRAIN or case.l < LOWT_HEIGHT
+    return 1e-13 * (abs(p) if low else max(1.0, abs(p)))
+
+
 def solve(fun, guess, settings, what, case, lower=None, upper=None, typ=None,
           scales=(None, None)) -> DenseNewton:
     """The unknowns of one state: :func:`membrane_contact.newton.newton_dense` on the residual

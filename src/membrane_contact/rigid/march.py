@@ -27,7 +27,8 @@ from ..integrator import find_root
 from ..physics import strain_energy
 from ..types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, ContactRun, Kind, State
 from .free_zone import (PRESSURE, STRETCH, RigidError, clamp, clamp_residual, grid_profile,
-                        low_tension_scales, onset_profile, rigid_stop, shoot_from, solve, stopped)
+                        low_tension_scales, onset_profile, pressure_tol, rigid_stop, shoot_from,
+                        solve, stopped)
 from .path import frictionless_path
 
 SUBSTRATE = ("rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge line force in "
@@ -174,7 +175,7 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
     ``x_path``, ``p_path``: the edge march in march order (increasing ``x*``; ``p_path`` need not
     be monotonic, the first bracketing interval is taken). The Illinois iteration on ``x*`` in
     that interval, each value ``p(x*)`` the state :func:`inflation_slope` at ``(x*, r(x*))`` on
-    the locked map, to ``|p(x*) - p| <= 1e-13 max(1, |p|)``.
+    the locked map, to ``|p(x*) - p| <=`` :func:`~.free_zone.pressure_tol`.
     """
     x_path, p_path = np.asarray(x_path, dtype=float), np.asarray(p_path, dtype=float)
     d = p_path - p
@@ -194,7 +195,7 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
         return p_ - p, s_
 
     x, s = find_root(gap, float(x_path[j]), float(x_path[j + 1]), float(d[j]), float(d[j + 1]),
-                     1e-13 * max(1.0, abs(p)))
+                     pressure_tol(lm.case, p))
     return float(x), float(s)
 
 

@@ -26,8 +26,8 @@ from ..integrator import find_root
 from ..physics import strain_energy
 from ..types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Profile, State
 from .free_zone import (EXTENT, PRESSURE, STRETCH, RigidError, clamp, grid_profile,
-                        low_tension_scales, onset_profile, rigid_stop, shoot_from, solve, stopped,
-                        typ_p)
+                        low_tension_scales, onset_profile, pressure_tol, rigid_stop, shoot_from,
+                        solve, stopped, typ_p)
 
 
 class FrictionlessState(NamedTuple):
@@ -86,7 +86,7 @@ def _between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
     """The state at pressure ``p`` between the path states ``a`` and ``b``: Newton at fixed ``p``
     from the interpolated guess, or, where that fails (``p`` near a maximum of the path), the
     Illinois iteration on ``x*`` in its bracket with states at fixed ``x*``, to ``|p(x*) - p| <=
-    1e-13 max(1, |p|)``. The state returned carries ``p`` exactly."""
+    tol`` (:func:`~.free_zone.pressure_tol`). The state returned carries ``p`` exactly."""
     f = (p - a.p) / (b.p - a.p) if b.p != a.p else 0.5
     sa, sb = a.x_star, b.x_star
     try:
@@ -102,7 +102,7 @@ def _between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
         g["z"] = (st.lam0, st.p)
         return st.p - p, st
 
-    tol = 1e-13 * max(1.0, abs(p))
+    tol = pressure_tol(case, p)
     _, st = find_root(gap, sa, sb, a.p - p, b.p - p, tol)
     if st is None or abs(st.p - p) > 10.0 * tol:
         raise RigidError(f"{case.describe()}: frictionless state p={p:.6g}: no root of "
