@@ -135,7 +135,7 @@ class MembraneSolver:
         the pole height is pinned by the penetration ``t0 - l ~ p/k``. Stiff is relative to the
         membrane's tension: where the onset is in the low-tension regime (its strain scale
         ``e = max(beta - 1, l^2)`` below ``LOWT_STRAIN``), the tension there, ``12 (1 + alpha)
-        e``, divides ``k`` (docs/physics.md, 'Close substrates': ``k = 50`` at ``l = 1e-4`` is
+        e``, divides ``k`` (docs/physics.md, 'The low-tension regime': ``k = 50`` at ``l = 1e-4`` is
         as stiff as ``k = 4e8`` under a tension of 1)."""
         c = self.case
         return (c.contact == "frictionless" and self.settings.method != "paper"
