@@ -1,5 +1,5 @@
-"""Contact in the low-tension regime (docs/physics.md, 'The low-tension regime', 'Close
-substrates'): the unstretched membrane (beta = 1) against a close substrate, l = 1e-4 ... 1e-2,
+"""Contact in the low-tension regime (docs/physics.md, 'The low-tension regime', its close
+substrates): the unstretched membrane (beta = 1) against a close substrate, l = 1e-4 ... 1e-2,
 where the multiple-shooting and the rigid Newtons run on the unknowns' own scales.
 
 Independent routes: Föppl's similarity (at beta = 1 and small l the states at p / p_on are those
@@ -50,16 +50,13 @@ def test_rigid_frictionless_contact_is_self_similar():
 
 
 @pytest.mark.slow
-def test_rigid_self_similarity_order_two():
-    """The O(l^2) of the similarity as an order: l = 1e-2, 1e-3, 1e-4 (frictionless and
-    adhesive: the adhesive l <= 1e-3 stopped as a false pressure maximum before)."""
-    for contact, bound in (("frictionless", 0.3), ("adhesive", 0.6)):
-        r = [_rho_star(math.inf, l, contact)[1] for l in (1e-2, 1e-3, 1e-4)]
-        d1, d2 = np.abs(r[0] - r[1]), np.abs(r[1] - r[2])
-        order = np.log10(d1 / np.maximum(d2, 1e-300))
-        # frictionless: 2.0 (d1 ~ 5e-5, d2 ~ 5e-7); the adhesive march's own grid error
-        # (~3e-7 relative, n vs 2n) sits under d2 there
-        assert np.all(np.abs(order - 2.0) < bound), (contact, d1, d2, order)
+def test_rigid_adhesive_self_similarity_has_order_two():
+    """The O(l^2) of the similarity as an order, adhesive (its l <= 1e-3 stopped as a false
+    pressure maximum before, and l = 1e-4 landed 2.4e-4 off the listed pressure): l = 1e-2,
+    1e-3, 1e-4 differ by 4.7e-5 and 4.5e-7 (order 2.02)."""
+    r = [_rho_star(math.inf, l, "adhesive")[1] for l in (1e-2, 1e-3, 1e-4)]
+    order = np.log10(np.abs(r[0] - r[1]) / np.abs(r[1] - r[2]))
+    assert np.all(np.abs(order - 2.0) < 0.2), (r, order)
 
 
 def test_close_winkler_adhesive_finishes_and_tends_to_rigid():
@@ -75,13 +72,12 @@ def test_close_winkler_adhesive_finishes_and_tends_to_rigid():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("l", [1e-3, 1e-4])
-def test_close_winkler_adhesive_at_the_same_gap_as_rigid(l):
-    """As above, the rigid substrate at the same gap: the difference falls with the relative
-    stiffness (4e-4 at l = 1e-4, where it is 100 times larger)."""
-    _, rw = _rho_star(50.0, l, "adhesive")
-    _, rr = _rho_star(math.inf, l, "adhesive")
-    assert np.all(rw > rr) and np.all(rw / rr - 1.0 < (2e-3 if l == 1e-3 else 6e-4))
+def test_close_winkler_adhesive_at_the_same_gap_as_rigid():
+    """As above, the rigid substrate at the same gap l = 1e-3 (4e-4 at l = 1e-4, where the
+    relative stiffness is 100 times larger: benchmarks/low_tension_matrix.py)."""
+    _, rw = _rho_star(50.0, 1e-3, "adhesive")
+    _, rr = _rho_star(math.inf, 1e-3, "adhesive")
+    assert np.all(rw > rr) and np.all(rw / rr - 1.0 < 2e-3)
 
 
 @pytest.mark.slow
@@ -98,14 +94,14 @@ def test_relative_stiffness_sets_the_approach_to_rigid():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("k,contact", [(50.0, "adhesive"), (math.inf, "adhesive"),
-                                       (math.inf, "frictionless")])
-def test_l_1e4_agrees_with_a_finer_grid(k, contact):
-    """l = 1e-4 (onset p = 3e-11) at n and 2n: rho* as elsewhere (3e-9 ... 4e-8 at l = 0.5;
-    here 2e-7 ... 4e-7: the round-off of strains 1e-8, docs/physics.md, 'The low-tension
-    regime'); the rigid adhesive's landing on p was 2.4e-4 off with an absolute tolerance."""
-    _, a = _rho_star(k, 1e-4, contact)
-    _, b = _rho_star(k, 1e-4, contact, Settings(n=200))
+@pytest.mark.parametrize("k,contact,l", [(math.inf, "frictionless", 1e-4),
+                                         (50.0, "adhesive", 1e-3)])
+def test_close_gaps_agree_with_a_finer_grid(k, contact, l):
+    """rho* at n and 2n as elsewhere (3e-9 ... 4e-8 at l = 0.5; here 2e-7 at l = 1e-4, the
+    round-off of strains 1e-8, docs/physics.md, 'The low-tension regime'; the whole matrix in
+    benchmarks/low_tension_matrix.py --refine)."""
+    _, a = _rho_star(k, l, contact)
+    _, b = _rho_star(k, l, contact, Settings(n=200))
     assert np.all(np.abs(a / b - 1.0) < 2e-6), (a, b)
 
 

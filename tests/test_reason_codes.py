@@ -61,8 +61,10 @@ def test_requests_the_run_cannot_serve():
     assert err.reason == types.NOTHING
 
 
-def test_close_substrate_adhesive_march_names_its_numerical_limit():
-    """The adhesive march at l = 1e-3, k = 50, beta = 1 (a substrate stiff against the tiny
-    tension; still open, docs/physics.md 'The low-tension regime') stops with a code."""
-    err = _error(Case(0.1, 1.0, 50.0, 1e-3, "adhesive", "close"), Settings(), [1.25e-7])
-    assert err.reason in types.LIMITS and "may go on" in str(err)
+def test_close_substrate_frictionless_names_its_numerical_limit():
+    """The frictionless path at l = 1e-4, k = 50, beta = 1 (a substrate 4e8 times stiffer than
+    the tiny tension; still open, docs/physics.md 'The low-tension regime') stops with the
+    stiff-substrate code and the rigid remedy. (The adhesive march at l = 1e-3 that stood here
+    finishes now: tests/test_low_tension_contact.py.)"""
+    err = _error(Case(0.1, 1.0, 50.0, 1e-4, "frictionless", "close"), Settings(), [1.25e-10])
+    assert err.reason == types.NUM_STIFF and "k: .inf" in str(err)
