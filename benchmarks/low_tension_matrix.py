@@ -27,6 +27,7 @@ import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -75,6 +76,25 @@ def rel_diff(a, b) -> float:
     return worst
 
 
+@contextmanager
+def time_limit():
+    """SIGALRM after ``--stage-timeout`` seconds (none if 0)."""
+    if TIMEOUT["s"]:
+        signal.signal(signal.SIGALRM, _alarm)
+        signal.alarm(TIMEOUT["s"])
+    try:
+        yield
+    finally:
+        if TIMEOUT["s"]:
+            signal.alarm(0)
+
+
+def _record(out, name, outcome, t_start, message):
+    """A stage that did not finish: its outcome (reason code), CPU s and message; None."""
+    out[name] = (outcome, time.process_time() - t_start, None, message)
+    return None
+
+
 def run_stages(alpha: float, k: float | None, l: float | None, n: int, stages):
     """``{stage: (outcome, cpu_s, quantities or None, message)}`` of one case at grid ``n``."""
     s = Settings(n=n)
@@ -84,23 +104,18 @@ def run_stages(alpha: float, k: float | None, l: float | None, n: int, stages):
     def stage(name, fun):
         t = time.process_time()
         try:
-            if TIMEOUT["s"]:
-                signal.signal(signal.SIGALRM, _alarm)
-                signal.alarm(TIMEOUT["s"])
-            ds = fun()
-            out[name] = ("ok", time.process_time() - t, _listed(ds, None if name == "free" else
-                                                              (l if name != "peel" else None)), "")
-            return ds
+            with time_limit():
+                ds = fun()
         except SolveError as err:
-            out[name] = (err.reason or "-", time.process_time() - t, None, str(err)[:300])
+            return _record(out, name, err.reason or "-", t, str(err)[:300])
         except StageTimeout as err:
-            out[name] = ("timeout", time.process_time() - t, None, str(err))
+            return _record(out, name, "timeout", t, str(err))
         except Exception as err:  # noqa: BLE001 - the table records every failure
-            out[name] = (type(err).__name__, time.process_time() - t, None, str(err)[:300])
-        finally:
-            if TIMEOUT["s"]:
-                signal.alarm(0)
-        return None
+            return _record(out, name, type(err).__name__, t, str(err)[:300])
+        out[name] = ("ok", time.process_time() - t,
+                     _listed(ds, l if name in ("frictionless", "adhesive", "deflation") else None),
+                     "")
+        return ds
 
     if k is None:
         stage("free", lambda: inflate(Case(alpha, 1.0, 0.0, 1.0, "none", "free"), s, FREE_P))
