@@ -26,8 +26,9 @@ from ..fixed_zone import STEP_FLOOR, Step
 from ..integrator import find_root
 from ..physics import strain_energy
 from ..types import AXIS, CLAMPED_EDGE, PRESSURE_MAXIMUM, ContactRun, Kind, State
-from .free_zone import (RigidError, clamp, clamp_residual, grid_profile, onset_profile,
-                        rigid_stop, shoot_from, solve, stopped)
+from .free_zone import (PRESSURE, STRETCH, RigidError, clamp, clamp_residual, grid_profile,
+                        low_tension_scales, onset_profile, pressure_tol, rigid_stop, shoot_from,
+                        solve, stopped)
 from .path import frictionless_path
 
 SUBSTRATE = ("rigid (k = inf): flat zone eta = l; sigma = -p on the zone, the edge line force in "
@@ -163,7 +164,8 @@ def inflation_slope(case, settings, x_star, r_star, guess):
     ``rho'`` continuous) and ``rho(x*) = r``; ``guess = (s, p)``."""
     n = settings.n
     z = solve(lambda z: clamp(shoot_from(case, n, x_star, r_star, z[0], 0.0, z[1])), guess,
-              settings, f"adhesive inflation state x*={x_star:.6g}", case).z
+              settings, f"adhesive inflation state x*={x_star:.6g}", case,
+              scales=low_tension_scales(case, guess, (STRETCH, PRESSURE), float(guess[1]))).z
     return float(z[0]), float(z[1])
 
 
@@ -173,7 +175,7 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
     ``x_path``, ``p_path``: the edge march in march order (increasing ``x*``; ``p_path`` need not
     be monotonic, the first bracketing interval is taken). The Illinois iteration on ``x*`` in
     that interval, each value ``p(x*)`` the state :func:`inflation_slope` at ``(x*, r(x*))`` on
-    the locked map, to ``|p(x*) - p| <= 1e-13 max(1, |p|)``.
+    the locked map, to ``|p(x*) - p| <=`` :func:`~.free_zone.pressure_tol`.
     """
     x_path, p_path = np.asarray(x_path, dtype=float), np.asarray(p_path, dtype=float)
     d = p_path - p
@@ -193,7 +195,7 @@ def edge_at_pressure(lm: RigidLockedMap, p, x_path, p_path):
         return p_ - p, s_
 
     x, s = find_root(gap, float(x_path[j]), float(x_path[j + 1]), float(d[j]), float(d[j + 1]),
-                     1e-13 * max(1.0, abs(p)))
+                     pressure_tol(lm.case, p))
     return float(x), float(s)
 
 

@@ -25,7 +25,8 @@ from ..fixed_zone import STEP_FLOOR
 from ..integrator import find_root
 from ..physics import strain_energy
 from ..types import CLAMPED_EDGE, PRESSURE_MAXIMUM, Profile, State
-from .free_zone import (RigidError, clamp, grid_profile, onset_profile, rigid_stop, shoot_from,
+from .free_zone import (EXTENT, PRESSURE, STRETCH, RigidError, clamp, grid_profile,
+                        low_tension_scales, onset_profile, pressure_tol, rigid_stop, shoot_from,
                         solve, stopped, typ_p)
 
 
@@ -72,8 +73,10 @@ def solve_fixed(case, settings, fix, value, guess) -> FrictionlessState:
         u = np.insert(z, fix, value)
         return clamp(_shot(case, settings.n, u[0], u[1], u[2]))
 
+    kinds = [kd for j, kd in enumerate((STRETCH, EXTENT, PRESSURE)) if j != fix]
+    p = value if fix == 2 else float(guess[1])
     r = solve(fun, guess, settings, f"frictionless state {UNKNOWNS[fix]}={value:.6g}", case,
-              lower, upper, typ)
+              lower, upper, typ, low_tension_scales(case, guess, kinds, p))
     u = np.insert(r.z, fix, value)
     return _state(case, settings, u[0], u[1], value if fix == 2 else u[2], r.iterations,
                   r.residual)
@@ -83,7 +86,7 @@ def _between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
     """The state at pressure ``p`` between the path states ``a`` and ``b``: Newton at fixed ``p``
     from the interpolated guess, or, where that fails (``p`` near a maximum of the path), the
     Illinois iteration on ``x*`` in its bracket with states at fixed ``x*``, to ``|p(x*) - p| <=
-    1e-13 max(1, |p|)``. The state returned carries ``p`` exactly."""
+    tol`` (:func:`~.free_zone.pressure_tol`). The state returned carries ``p`` exactly."""
     f = (p - a.p) / (b.p - a.p) if b.p != a.p else 0.5
     sa, sb = a.x_star, b.x_star
     try:
@@ -99,7 +102,7 @@ def _between(case, settings, a: FrictionlessState, b: FrictionlessState, p):
         g["z"] = (st.lam0, st.p)
         return st.p - p, st
 
-    tol = 1e-13 * max(1.0, abs(p))
+    tol = pressure_tol(case, p)
     _, st = find_root(gap, sa, sb, a.p - p, b.p - p, tol)
     if st is None or abs(st.p - p) > 10.0 * tol:
         raise RigidError(f"{case.describe()}: frictionless state p={p:.6g}: no root of "
