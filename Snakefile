@@ -27,9 +27,7 @@ except mcconfig.ConfigError as err:
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/grid.smk"
-include: "workflow/rules/inflation.smk"
-include: "workflow/rules/deflation.smk"
-include: "workflow/rules/peel.smk"
+include: "workflow/rules/solve.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/products.smk"
 include: "workflow/rules/benchmark.smk"

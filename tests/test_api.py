@@ -41,7 +41,7 @@ def test_lazy_table_is_followed_by_the_code_tracking():
     from membrane_contact import sources
 
     assert set(membrane_contact.__all__) == set(membrane_contact._LAZY)
-    files = {p.name for p in sources.closure([ROOT / "workflow" / "scripts" / "run_stage.py"])}
+    files = {p.name for p in sources.closure([ROOT / "workflow" / "scripts" / "run_figure.py"])}
     assert {"runs.py", "types.py", "adhesive.py", "newton.py", "locked.py"} <= files
     for name, module in membrane_contact._LAZY.items():
         assert getattr(membrane_contact, name).__module__ == f"membrane_contact.{module}"

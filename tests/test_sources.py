@@ -25,8 +25,8 @@ def test_plotting_adapter_tracks_no_solver_code():
 
 
 def test_solver_adapter_tracks_the_physics_through_the_lazy_api():
-    got = _names(sources.closure([ROOT / "workflow/scripts/run_stage.py"]))
-    # run_stage imports `from membrane_contact import ...` (lazy names): followed via _LAZY
+    got = _names(sources.closure([ROOT / "workflow/scripts/run_figure.py"]))
+    # run_figure imports `from membrane_contact import ...` (lazy names): followed via _LAZY
     assert {"runs.py", "physics.py", "integrator.py", "jit.py"} <= got
 
 

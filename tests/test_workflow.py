@@ -60,18 +60,17 @@ def planned(out: str) -> dict[str, list[str]]:
 
 
 def runs_of(jobs) -> set[str]:
-    """Solve jobs of a plan as '<figure>/<stage>' (one job computes a figure's runs of a stage)."""
-    return {"/".join(Path(o).parts[-2:]) for r in ("inflation", "deflation", "peel")
-            for o in jobs.get(r, [])}
+    """Solve jobs of a plan as '<figure>' (one job computes all runs of a figure, every stage)."""
+    return {Path(o).name for o in jobs.get("solve", [])}
 
 
 def test_dry_run_fig07_plans_only_fig07_runs(wf):
     res = smk(wf, "-n", "results/figures/fig07.pdf")
     assert res.returncode == 0, res.stderr
     jobs = planned(res.stdout)
-    assert runs_of(jobs) == {"fig07/inflation"}
+    assert runs_of(jobs) == {"fig07"}
     assert jobs["figure"] == ["results/figures/fig07.pdf"]
-    assert set(jobs) == {"numba_cache", "inflation", "figure"}
+    assert set(jobs) == {"numba_cache", "solve", "figure"}
     assert jobs["numba_cache"] == ["results/grid/numba-free.txt"]  # no adhesive kernels needed
     # the runs of that job: Fig 7's two panels, both beta = 1 (no beta = 2 run)
     sys.path.insert(0, str(wf / "src"))
@@ -90,9 +89,8 @@ def test_dry_run_all_plans_every_figure(wf):
     assert res.returncode == 0, res.stderr
     jobs = planned(res.stdout)
     assert len(jobs["figure"]) == 12 and jobs["grid"] == ["results/grid/runs.json"]
-    assert {"fig05/inflation", "fig05/deflation", "fig11/inflation", "fig11/peel",
-            "fig06/inflation"} <= runs_of(jobs)
-    assert jobs["deflation"].count("results/runs/fig05/deflation") == 1
+    assert runs_of(jobs) == {f"fig{i:02d}" for i in range(1, 13)}  # inflation, deflation, peel
+    assert jobs["solve"].count("results/runs/fig05") == 1
     assert sorted(jobs["numba_cache"]) == ["results/grid/numba-adhesive.txt",
                                            "results/grid/numba-free.txt"]
     assert jobs["paper_comparison"] == ["results/paper_comparison.md"]
@@ -121,11 +119,11 @@ def test_profiles(wf):
     res = smk(wf, "-n", "results/figures/fig07.pdf")
     assert res.returncode == 0, res.stderr
     assert "workflow specific profile profiles/default" in res.stderr
-    assert runs_of(planned(res.stdout)) == {"fig07/inflation"}
+    assert runs_of(planned(res.stdout)) == {"fig07"}
     res = smk(wf, "-n", "--profile", "profiles/slurm", "--executor", "local",
               "results/figures/fig07.pdf")
     assert res.returncode == 0, res.stderr
-    assert runs_of(planned(res.stdout)) == {"fig07/inflation"}
+    assert runs_of(planned(res.stdout)) == {"fig07"}
 
 
 # the first case in the fast loop (the workflow's config-error path); the others are the same
@@ -183,7 +181,7 @@ def test_edit_fig07_entry_reruns_only_fig07(built_workflow, tmp_path):
               "--configfile", "edited.yaml")
     assert res.returncode == 0, res.stderr
     jobs = planned(res.stdout)
-    assert runs_of(jobs) == {"fig07/inflation"}  # Fig 7's runs only; Fig 3 untouched
+    assert runs_of(jobs) == {"fig07"}  # Fig 7's runs only; Fig 3 untouched
     assert jobs["figure"] == ["results/figures/fig07.pdf"]
 
     # a caption (plotting-only) edit reruns the figure, no solve
@@ -204,7 +202,7 @@ def test_edit_fig07_entry_reruns_only_fig07(built_workflow, tmp_path):
     with open(wf / "src/membrane_contact/solvers.py", "a") as fh:
         fh.write("# edited\n")
     jobs = planned(smk(wf, "-n", "results/figures/fig07.pdf").stdout)
-    assert runs_of(jobs) == {"fig07/inflation"}
+    assert runs_of(jobs) == {"fig07"}
 
 
 @pytest.mark.slow
@@ -239,7 +237,7 @@ def _fake_complete_run(wf, *targets):
     assert outs
     for o in outs:
         p = wf / o
-        if re.fullmatch(r"results/runs/\w+/\w+", o):
+        if re.fullmatch(r"results/runs/\w+", o):
             p.mkdir(parents=True, exist_ok=True)
         else:
             p.parent.mkdir(parents=True, exist_ok=True)
@@ -278,8 +276,8 @@ def test_code_inputs_follow_the_imports(wf):
 
     _edit(pkg / "physics.py")  # every solve, the kernels, and what reads the runs
     jobs = planned(smk(wf, "-n").stdout)
-    assert {"numba_cache", "inflation", "deflation", "peel", "figure",
-            "paper_comparison"} <= set(jobs)
+    assert {"numba_cache", "solve", "figure", "paper_comparison"} <= set(jobs)
+    assert len(jobs["solve"]) == n_fig
     assert "grid" not in jobs  # the run table imports no solver code
 
 

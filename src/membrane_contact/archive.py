@@ -291,7 +291,7 @@ def archived_runs(root, fig: str) -> dict:
     """Run name -> dataset for every archived dataset of figure ``fig``."""
     from . import datasets
 
-    return {f.stem: datasets.read(f) for f in sorted((Path(root) / "results/runs" / fig).glob("*/*.nc"))}
+    return datasets.read_runs([Path(root) / "results/runs" / fig])
 
 
 def render(path, figures: Iterable[str] | None = None, out=None, exts=("pdf", "png"),

@@ -314,24 +314,15 @@ def runs_for(config: Mapping, targets: Iterable[str] | None = None) -> dict[str,
 
 
 def stage_runs(config: Mapping, fig: str, stage: str) -> dict[str, dict]:
-    """The runs of figure ``fig`` at one ``stage`` (one workflow job computes them together)."""
+    """The runs of figure ``fig`` at one ``stage`` (the workflow's solve job of ``fig`` computes
+    every stage of :func:`figure_runs`, in the order of ``STAGES``)."""
     return {n: r for n, r in figure_runs(config, fig).items() if r["stage"] == stage}
-
-
-def figure_stages(config: Mapping, fig: str) -> list[str]:
-    """The stages figure ``fig`` has runs at, in pipeline order."""
-    have = {r["stage"] for r in figure_runs(config, fig).values()}
-    return [s for s in STAGES if s in have]
 
 
 def kernel_parts(config: Mapping, fig: str) -> list[str]:
     """The numba kernel parts (membrane_contact.warmup) the runs of figure ``fig`` use."""
     adhesive = any(r["case"]["contact"] == "adhesive" for r in figure_runs(config, fig).values())
     return ["free", "adhesive"] if adhesive else ["free"]
-
-
-def figures_with_stage(config: Mapping, stage: str) -> list[str]:
-    return [f for f in config["figures"] if stage in figure_stages(config, f)]
 
 
 def figure_spec(config: Mapping, fig: str) -> dict:

@@ -218,6 +218,12 @@ def read(path) -> xr.Dataset:
         return ds.load()
 
 
+def read_runs(dirs) -> dict[str, xr.Dataset]:
+    """The run datasets under each figure's run directory (``results/runs/{fig}``, one
+    subdirectory per stage), by run name."""
+    return {f.stem: read(f) for d in dirs for f in sorted(Path(d).glob("*/*.nc"))}
+
+
 def listed(ds: xr.Dataset) -> xr.Dataset:
     """The states at the listed pressures (``kind == Kind.LISTED``), in path order."""
     return ds.isel(step=np.flatnonzero(ds["kind"].values == Kind.LISTED))

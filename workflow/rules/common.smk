@@ -38,16 +38,9 @@ def json_arg(obj):
     return json.dumps(mcconfig.canonical(obj), sort_keys=True)
 
 
-def figures_with(stage):
-    """Wildcard constraint matching exactly the figures that have runs at ``stage``."""
-    figs = mcconfig.figures_with_stage(CFG, stage)
-    return "|".join(figs) if figs else "(?!x)x"
-
-
 def target_run_dirs():
-    """The run-dataset directories of the default targets (results/runs/{fig}/{stage})."""
-    return [f"results/runs/{fig}/{stage}" for fig in CFG["targets"]
-            for stage in mcconfig.figure_stages(CFG, fig)]
+    """The run directories of the default targets (results/runs/{fig}, one job each)."""
+    return [f"results/runs/{fig}" for fig in CFG["targets"]]
 
 
 def target_figures():

@@ -8,8 +8,7 @@ rule figure:
     input:
         adapter=f"{SCRIPTS}/figure.py",
         code=code_of("workflow/scripts/figure.py"),
-        runs=lambda wc: expand("results/runs/{fig}/{stage}", fig=wc.fig,
-                               stage=mcconfig.figure_stages(CFG, wc.fig)),
+        runs="results/runs/{fig}",
     output:
         pdf="results/figures/{fig}.pdf",
         png=report("results/figures/{fig}.png", caption="../report/figure.rst",

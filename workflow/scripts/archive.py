@@ -6,7 +6,7 @@ from membrane_contact.workflow_io import logger
 
 sm = snakemake  # noqa: F821
 with logger(sm.log[0]) as log:
-    files = {str(f): f for d in sm.input.runs for f in sorted(Path(d).glob("*.nc"))}
+    files = {str(f): f for d in sm.input.runs for f in sorted(Path(d).glob("*/*.nc"))}
     files.update({f: f for f in [*sm.input.figures, sm.input.comparison,
                                  sm.input.validation, sm.input.table,
                                  *sm.input.studies]})

@@ -10,12 +10,12 @@ from membrane_contact.claims import paper_comparison, to_markdown
 from membrane_contact.workflow_io import logger
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-ap.add_argument("--runs", nargs="+", required=True, help="run-dataset directories")
+ap.add_argument("--runs", nargs="+", required=True, help="run directories (results/runs/{fig})")
 ap.add_argument("--out", required=True)
 ap.add_argument("--log", required=True)
 a = ap.parse_args()
 with logger(a.log) as log:
-    runs = {f.stem: datasets.read(f) for d in a.runs for f in sorted(Path(d).glob("*.nc"))}
+    runs = datasets.read_runs(a.runs)
     rows = paper_comparison(runs)
     Path(a.out).write_text(to_markdown(rows))
     log(f"{len(runs)} datasets, {len(rows)} rows: "
