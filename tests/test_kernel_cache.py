@@ -195,3 +195,33 @@ def test_cache_root_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     monkeypatch.setattr(jit.numba.config, "CACHE_DIR", "")
     assert jit.cache_root() == tmp_path / "xdg" / "membrane-contact" / "numba"
+
+
+def test_warmup_marker_skips_only_a_part_already_warmed_into_this_cache(tmp_path, monkeypatch):
+    """``warmup.compile_kernels`` runs its part (here: the free part's three inflations, recorded
+    instead of solved) unless this cache directory (one per kernel-source digest) carries the
+    part's marker; a new digest directory (edited kernels) runs it again, and a process whose
+    sources changed while it ran leaves no marker (its kernels were not saved either)."""
+    import membrane_contact
+    from membrane_contact import warmup
+
+    calls = []
+    monkeypatch.setattr(membrane_contact, "inflate", lambda *a, **k: calls.append(a[0].k))
+    digest_dir = {"now": tmp_path / "digest-a"}
+    monkeypatch.setattr(jit, "cache_dir", lambda: digest_dir["now"])
+    digest_dir["now"].mkdir()
+    quiet = lambda *_: None  # noqa: E731
+
+    warmup.compile_kernels("free", log=quiet)
+    assert len(calls) == 3 and list(digest_dir["now"].glob("warm-free-*"))
+    warmup.compile_kernels("free", log=quiet)  # marked: nothing called
+    assert len(calls) == 3
+    digest_dir["now"] = tmp_path / "digest-b"  # edited kernel sources: a new directory
+    digest_dir["now"].mkdir()
+    monkeypatch.setattr(jit, "sources_unchanged", lambda: False)  # ... edited again mid-run
+    warmup.compile_kernels("free", log=quiet)
+    assert len(calls) == 6 and not list(digest_dir["now"].glob("warm-*"))
+    warmup.compile_kernels("free", log=quiet)  # still unmarked: runs again
+    assert len(calls) == 9
+    with pytest.raises(ValueError, match="unknown kernel part 'rigid'"):
+        warmup.compile_kernels("rigid", log=quiet)

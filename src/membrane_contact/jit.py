@@ -49,7 +49,8 @@ from numba.core.dispatcher import Dispatcher
 from . import sources
 
 ENV_VAR = "MEMBRANE_CONTACT_CACHE_DIR"
-__all__ = ["njit", "cache_root", "cache_dir", "kernel_modules", "kernel_digest", "ENV_VAR"]
+__all__ = ["njit", "cache_root", "cache_dir", "kernel_modules", "kernel_digest", "sources_unchanged",
+           "ENV_VAR"]
 
 
 def cache_root() -> Path:
@@ -127,6 +128,12 @@ def cache_dir() -> Path:
 
 
 _stale_warned = False
+
+
+def sources_unchanged() -> bool:
+    """True if the sources on disk still have the digest this process was keyed by (kernels
+    compiled now are saved to :func:`cache_dir`)."""
+    return _sources_unchanged()
 
 
 def _sources_unchanged() -> bool:

@@ -6,12 +6,21 @@ Without this, the first jobs of a fresh clone each compile the same kernels at t
 
 The cache is :mod:`membrane_contact.jit`'s: one directory per digest of the kernel sources
 (``python -m membrane_contact.jit`` prints it), so after any edit of them this compiles into a new
-directory, and with unchanged sources it only loads.
+directory, and with unchanged sources it only loads. A part that compiled (or loaded) completely
+leaves a marker ``warm-<part>-<hash of this file>`` in that directory (keyed, like the kernels,
+by the digest of the kernel sources and the numba version, and by what this module warms); with
+the marker present the part is done without calling
+any kernel (a warm cache and an empty ``results/`` cost the job its imports only, not the
+numba target set-up and the loading of every kernel of the part, ~1.7 s of CPU each). A kernel
+missing from a marked cache (files deleted by hand, or a cluster node of another CPU type sharing
+the cache) is compiled by the first job that calls it.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import time
+from pathlib import Path
 
 PARTS = ("free", "adhesive")
 
@@ -66,20 +75,36 @@ def compile_kernels(part: str, log=print) -> float:
     multiple, and the rigid frictionless model) or
     ``adhesive`` (adhesive inflation, deflation and peeling). The paper method compiles on its
     first use (it is not the default)."""
-    from . import Case, Settings, inflate
-    from .jit import cache_dir
+    from .jit import cache_dir, sources_unchanged
 
+    if part not in PARTS:
+        raise ValueError(f"unknown kernel part {part!r} (known: {', '.join(PARTS)})")
     tic = time.perf_counter()
+    what = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]  # what this warms
+    marker = cache_dir() / f"warm-{part}-{what}"
+    if marker.is_file():
+        wall = time.perf_counter() - tic
+        log(f"numba kernels ({part}) already in the cache ({wall:.2f} s; cache {cache_dir()})")
+        return wall
+    _compile(part)
+    wall = time.perf_counter() - tic
+    log(f"numba kernels ({part}) compiled or loaded in {wall:.2f} s (cache {cache_dir()})")
+    if sources_unchanged():  # else nothing was saved (membrane_contact.jit): no marker
+        try:
+            marker.write_text(f"{part} kernels compiled or loaded in {wall:.2f} s\n")
+        except OSError:  # a read-only cache: the jobs load what is there
+            pass
+    return wall
+
+
+def _compile(part: str) -> None:
+    from . import Case, Settings, inflate
+
     quiet = lambda *_: None  # noqa: E731
     s = Settings(n=16)
     if part == "free":
         # a moderate, a stiff (multiple shooting) and a rigid substrate
         for k in (50.0, 1e5, math.inf):
             inflate(Case(0.1, 1.0, k, 0.5, "frictionless", "warm"), s, [2.5], log=quiet)
-    elif part == "adhesive":
-        _adhesive_kernels()
     else:
-        raise ValueError(f"unknown kernel part {part!r} (known: {', '.join(PARTS)})")
-    wall = time.perf_counter() - tic
-    log(f"numba kernels ({part}) compiled or loaded in {wall:.2f} s (cache {cache_dir()})")
-    return wall
+        _adhesive_kernels()
