@@ -40,6 +40,19 @@ include: "workflow/rules/validation.smk"
 localrules: all, grid, paper_comparison, archive, archive_verify, fits
 
 
+onstart:
+    # Snakemake's job-rate limiter (--max-jobs-per-timespan, default 100/1s) re-evaluates the
+    # scheduling one timespan after every scheduling pass, also after the passes that these
+    # re-evaluations and every finished job start: one more chain of passes per finished job,
+    # each pass checking the whole DAG, and the last timer holds the process up to 1 s after the
+    # last job. A local run starts at most --cores jobs at once, far below the limit: off there
+    # (Snakemake's own state for dry runs and --touch), kept for the cluster executors
+    # (profiles/slurm). Measured: Snakemake's own CPU in a warm full run 5.0 -> 2.7 s, the
+    # single-figure rerun 1.2 s less wall time (benchmarks/README.md, issue 23).
+    if workflow.local_exec and hasattr(workflow.scheduler, "job_rate_limiter"):
+        workflow.scheduler.job_rate_limiter = None
+
+
 rule all:
     input:
         "results/grid/runs.json",
