@@ -49,8 +49,11 @@ onstart:
     # (Snakemake's own state for dry runs and --touch), kept for the cluster executors
     # (profiles/slurm). Measured: Snakemake's own CPU in a warm full run 5.0 -> 2.7 s, the
     # single-figure rerun 1.2 s less wall time (benchmarks/README.md, issue 23).
-    if workflow.local_exec and hasattr(workflow.scheduler, "job_rate_limiter"):
-        workflow.scheduler.job_rate_limiter = None
+    # (an undocumented attribute of Snakemake 9's scheduler: looked up defensively, so that a
+    # Snakemake without it runs with its limiter rather than failing)
+    scheduler = getattr(workflow, "scheduler", None)
+    if getattr(workflow, "local_exec", False) and hasattr(scheduler, "job_rate_limiter"):
+        scheduler.job_rate_limiter = None
 
 
 rule all:
