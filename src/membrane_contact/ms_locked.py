@@ -19,20 +19,17 @@ their carried ``(x*, s)`` into the locked map (:func:`~.locked.set_trial`) befor
 
 Segments
 --------
-A segment is :func:`~.locked.shoot_locked` between two joints, with sub-steps
-(:func:`~.locked.lock_march`): fine near the edge, coarse on the plateau more than
-``FINE_DECAYS`` decay lengths inside it. With one segment and one sub-step per cell the kernels
-take exactly the single shot's steps (tests/test_hard_cases.py checks bitwise equality).
+A segment is :func:`~.locked.shoot_locked` between two joints, sub-stepped by
+:func:`~.locked.lock_march` (fine near the edge, coarse on the plateau ``FINE_DECAYS`` decay
+lengths inside it); one segment, one sub-step a cell: exactly the single shot's steps.
 
-Joint guesses
--------------
-From the neighbouring state's nodal profile (:func:`locked_joint_values`) where the joints are
-nodes; on split cells the edge layer of the linearised equation (:func:`layer_guess`); for a
-fixed zone solved before on the same layout, the extrapolation in ``p`` of its last states
-(:func:`fixed_zone_guess`). Rows and difference steps are scaled to the edge layer
-(:func:`_locked_scales`).
+Joint guesses: the neighbour's nodal profile at nodes (:func:`locked_joint_values`), the edge
+layer of the linearised equation on split cells (:func:`layer_guess`), for a fixed zone the
+extrapolation in ``p`` of its last states (:func:`fixed_zone_guess`). Rows and difference steps
+are scaled to the edge layer (:func:`_locked_scales`), or to the low-tension scales
+(:func:`low_tension_steps`).
 
-Imports: :mod:`~.banded`, :mod:`~.integrator`, :mod:`~.layouts`, :mod:`~.locked`,
+Imports: :mod:`~.banded`, :mod:`~.integrator`, :mod:`~.layouts`, :mod:`~.locked`, :mod:`~.newton`,
 :mod:`~.physics`.
 """
 from __future__ import annotations
@@ -396,16 +393,12 @@ def _locked_scales(size, m, nseg, starts, x_edge, lam, alpha, stiff, lm_eval):
 
 def low_tension_steps(kind, y, hs, m, nseg, pf, beta, k, l):
     """The difference steps ``hs`` of :func:`locked_ms_jacobian` on the low-tension scales
-    (docs/physics.md, 'The low-tension regime'): ``hs`` itself (the same object: the plain
-    arithmetic) where the strain scale ``e`` (:func:`~.newton.strain_scale` of the stretch
-    unknown ``s`` and ``t0``) is at least :data:`~.newton.LOWT_STRAIN`, or the substrate is not
-    a Winkler one; else each column's step bounded by ``rel`` (:func:`~.newton.low_tension_rel`)
-    times its unknown's own scale, as the single shot's (:func:`~.adhesive.low_tension_scales`):
-    the pole height and the joint heights the smaller of ``t0`` and the penetration ``d =
-    max(|t0 - l|, p/k)``, the pressure ``p``, the stretch ``e``, the joint forces ``Y = V/x^2``
-    the larger of ``|Y|`` and ``p`` (the plateau's ``V ~ p x^2 / 2``); ``x*`` keeps its step.
-    At ``l = 1e-3``, ``k = 50`` the plain steps are ``1e-7``: 3 times the pressure ``3e-8`` and
-    a sixth of the strain ``6.5e-7``, and the Newton stalled at residuals ``1e-9``."""
+    (docs/physics.md, 'The low-tension regime'): ``hs`` itself (the plain arithmetic) off the
+    regime (strain scale ``e`` of ``s`` and ``t0`` at least :data:`~.newton.LOWT_STRAIN`) or off
+    a Winkler substrate; else each column's step at most ``rel`` (:func:`~.newton.low_tension_rel`)
+    times its unknown's scale, as in the single shot: heights the smaller of ``t0`` and the
+    penetration ``max(|t0 - l|, p/k)``, ``p``, the stretch ``e``, joint forces ``Y`` the larger
+    of ``|Y|`` and ``p``; ``x*`` keeps its step."""
     t0 = abs(float(y[0]))
     s_edge = float(y[1] if kind == FIXED else y[2])
     p = float(y[1]) if kind == NODE else pf
@@ -414,8 +407,7 @@ def low_tension_steps(kind, y, hs, m, nseg, pf, beta, k, l):
         return hs
     rel = low_tension_rel(e)
     height = rel * min(t0, max(abs(t0 - l), p / k))
-    scal = [height, rel * e] if kind == FIXED else [height, rel * p if kind == NODE else 0.0,
-                                                     rel * e]
+    scal = [height, rel * e] if kind == FIXED else [height, rel * p * (kind == NODE), rel * e]
     target = np.zeros(y.size)
     for q in range(nseg):
         b = 0 if q == 0 else m + (2 + m) * (q - 1) + 2  # the scalar copies of segment q
