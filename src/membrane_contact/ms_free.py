@@ -45,8 +45,7 @@ from .integrator import CONTACT_FRICTIONLESS, free_step, store_row
 from .jit import njit
 from .layouts import (SEGMENT_DECAYS, cell_grid, free_layout, grid_cell, grid_u, segment_cells,
                       stable_substeps, substeps)
-from .newton import (LOWT_HEIGHT, LOWT_STRAIN, PENETRATION_SCALES, low_tension_rel,
-                     strain_scale)
+from .newton import PENETRATION_SCALES, low_tension, low_tension_rel, strain_scale
 from .physics import pole_series
 from .types import BREAKDOWN, OK
 
@@ -350,7 +349,7 @@ def low_tension_steps(fix, z, y, nseg, beta):
     and 10 times its strain ``1e-8``."""
     lam0, t0, p = float(z[0]), abs(float(z[1])), abs(float(z[2]))
     e = strain_scale(beta, lam0, t0)
-    if not (e < LOWT_STRAIN or t0 < LOWT_HEIGHT) or t0 == 0.0 or p == 0.0:
+    if not low_tension(e, t0) or t0 == 0.0 or p == 0.0:
         return np.zeros(0)
     rel = low_tension_rel(e)
     own = [rel * e, rel * t0, rel * p]

@@ -121,6 +121,14 @@ def strain_scale(beta: float, lam0: float, t0: float) -> float:
     return max(beta - 1.0, abs(lam0 - beta), t0 * t0)
 
 
+def low_tension(e: float, height: float) -> bool:
+    """Whether a state of strain scale ``e`` (:func:`strain_scale`) and pole or gap height
+    ``height`` is in the low-tension regime, where the Newtons run on the low-tension scales:
+    ``e < LOWT_STRAIN`` (a near-flat membrane) or ``height < LOWT_HEIGHT`` (a pre-stretched,
+    linear one; docs/physics.md, 'The low-tension regime')."""
+    return e < LOWT_STRAIN or height < LOWT_HEIGHT
+
+
 def low_tension_rel(e: float) -> float:
     """The relative difference step on the strain scale ``e``: ``max(1e-7, 1e-8 / sqrt(e))``,
     at most ``1e-3``; it balances the residual's round-off, ``~1e-16/e`` relative, against its

@@ -30,7 +30,7 @@ import numpy as np
 from . import integrator as itg
 from . import stiff
 from .bisection import paper_free
-from .newton import (LOWT_HEIGHT, LOWT_STRAIN, free_residual, low_tension_rel, newton_free,
+from .newton import (LOWT_STRAIN, free_residual, low_tension, low_tension_rel, newton_free,
                      strain_scale)
 from .physics import stress_resultants
 from .types import (NUM_INTEGRATION, NUM_STIFF, OK, Case, Kind, Profile, Settings, SolveError,
@@ -48,7 +48,7 @@ def low_tension_scales(beta: float, z) -> np.ndarray:
     """``(h_lam0, h_t0, h_p, w_rho, w_eta)`` of :func:`~.newton.newton_free` for the state
     ``z = (lam0, t0, p)``: :data:`PLAIN_SCALES` where the strain scale ``e``
     (:func:`strain_scale`) is at least :data:`LOWT_STRAIN` and the pole height at least
-    :data:`LOWT_HEIGHT`; else difference steps relative to the unknowns' own scales (``e``,
+    :data:`~.newton.LOWT_HEIGHT`; else difference steps relative to the unknowns' own scales (``e``,
     ``t0``, ``p``) and the residuals weighted by ``1/e`` (the radial one, a strain) and ``1/t0``
     (the height: with a pre-stretch, ``t0 ~ p`` and the plain absolute tolerance would measure a
     height of ``1e-10`` to 1 %). The relative step ``max(1e-7, 1e-8 / sqrt(e))`` (at most 1e-3)
@@ -56,7 +56,7 @@ def low_tension_scales(beta: float, z) -> np.ndarray:
     ``e`` (docs/physics.md, 'The low-tension regime')."""
     lam0, t0, p = float(z[0]), abs(float(z[1])), abs(float(z[2]))
     e = strain_scale(beta, lam0, t0)
-    if not (e < LOWT_STRAIN or t0 < LOWT_HEIGHT) or t0 == 0.0 or p == 0.0:
+    if not low_tension(e, t0) or t0 == 0.0 or p == 0.0:
         return PLAIN_SCALES
     rel = low_tension_rel(e)
     return np.array([rel * e, rel * t0, rel * p, 1.0 / e, 1.0 / t0])

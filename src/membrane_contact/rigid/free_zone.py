@@ -24,8 +24,7 @@ import numpy as np
 from ..continuation import physical_stop
 from ..jit import njit
 from ..locked import rk4_free
-from ..newton import (LOWT_HEIGHT, LOWT_STRAIN, DenseNewton, low_tension_rel, newton_dense,
-                      strain_scale)
+from ..newton import DenseNewton, low_tension, low_tension_rel, newton_dense, strain_scale
 from ..physics import stress_resultants
 from ..solvers import MembraneSolver
 from ..types import AXIS, BREAKDOWN, OK, Profile, SolveError, State, stop
@@ -170,7 +169,7 @@ def low_tension_scales(case, z, kinds, p):
     ``1e-8`` (docs/physics.md, 'The low-tension regime')."""
     stretch = [float(v) for v, kd in zip(z, kinds) if kd == STRETCH]
     e = strain_scale(case.beta, stretch[0] if stretch else case.beta, case.l)
-    if not (e < LOWT_STRAIN or case.l < LOWT_HEIGHT) or not p > 0.0:
+    if not low_tension(e, case.l) or not p > 0.0:
         return None, None
     rel = low_tension_rel(e)
     own = {STRETCH: lambda v: rel * e, PRESSURE: lambda v: rel * p, EXTENT: lambda v: 0.0,
@@ -187,7 +186,7 @@ def pressure_tol(case, p) -> float:
     :data:`~membrane_contact.newton.LOWT_HEIGHT`): at ``l = 1e-4`` the onset pressure is
     ``3e-11``, and an absolute ``1e-13`` landed ``rho*`` 2.4e-4 off (against 4e-7 at ``l =
     1e-3`` and n doubled)."""
-    low = strain_scale(case.beta, case.beta, case.l) < LOWT_STRAIN or case.l < LOWT_HEIGHT
+    low = low_tension(strain_scale(case.beta, case.beta, case.l), case.l)
     return 1e-13 * (abs(p) if low else max(1.0, abs(p)))
 
 
