@@ -49,8 +49,8 @@ from numba.core.dispatcher import Dispatcher
 from . import sources
 
 ENV_VAR = "MEMBRANE_CONTACT_CACHE_DIR"
-__all__ = ["njit", "cache_root", "cache_dir", "kernel_modules", "kernel_digest", "sources_unchanged",
-           "ENV_VAR"]
+__all__ = ["njit", "cache_root", "cache_dir", "kernel_modules", "kernel_digest",
+           "sources_unchanged", "ENV_VAR"]
 
 
 def cache_root() -> Path:
@@ -131,13 +131,8 @@ _stale_warned = False
 
 
 def sources_unchanged() -> bool:
-    """True if the sources on disk still have the digest this process was keyed by (kernels
-    compiled now are saved to :func:`cache_dir`)."""
-    return _sources_unchanged()
-
-
-def _sources_unchanged() -> bool:
-    """True if the sources on disk still have the digest this process was keyed by."""
+    """True if the sources on disk still have the digest this process was keyed by (only then
+    are kernels compiled now saved to :func:`cache_dir`)."""
     global _stale_warned
     try:
         fresh = _current_digest() == kernel_digest()
@@ -237,7 +232,7 @@ class _DigestFunctionCache(caching.FunctionCache):
             source_stamp=self._impl.locator.get_source_stamp())
 
     def _save_overload(self, sig, data):
-        if self._enabled and _sources_unchanged():
+        if self._enabled and sources_unchanged():
             super()._save_overload(sig, data)
 
 
