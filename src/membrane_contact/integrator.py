@@ -185,7 +185,7 @@ def bad_state(z0, z1, z2, z3):
     return not (z0 > 0.0 and z2 > 0.0 and math.isfinite(z1) and math.isfinite(z3))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def free_step(i, u, u_end, z0, z1, z2, z3, p, alpha, k, l, contact, spring, x_star, rho_star):
     """One RK4 step from ``(u, z)`` towards ``u_end`` in cell ``i`` (in the first cell at most
     ``u`` long: the graded entry), split at a contact-edge crossing inside it (frictionless:

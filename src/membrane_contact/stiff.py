@@ -180,7 +180,7 @@ class StiffState:
             s = solver.settings
             self._shot_args = (solver.case_args, solver.nodes, s.n, solver.x0)
         self._undone = False
-        self._pending.append(_SingleShot(np.array(z, dtype=float), lam, self._shot_args))
+        self._pending.append(_SingleShot(z.copy(), lam, self._shot_args))  # z: float (3,)
         if len(self._pending) > PENDING:
             del self._pending[0]
 
