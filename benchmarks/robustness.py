@@ -59,15 +59,17 @@ P_LOW, P_FLOOR, P_DEFLATE_EDGES = (1e-8, 1e-5, 1e-3), 1e-12, 1e-3
 P_FRICTIONLESS, P_ADHESIVE, P_DEFLATE, P_PEEL, N_EXTENT = 2.0, 1.5, 0.05, (0.3, 0.95), 10
 
 
-STAGE_TIMEOUT = {"s": 0}  # seconds a stage may take (--stage-timeout; 0: no limit)
+STAGE_TIMEOUT = {"s": 0}  # CPU seconds a stage may take (--stage-timeout; 0: no limit)
 
 
 class StageTimeout(Exception):
-    """A stage ran longer than ``--stage-timeout`` (recorded as failed, message ``timeout``)."""
+    """A stage used more than ``--stage-timeout`` CPU seconds (recorded as failed, message
+    ``timeout``). CPU, not wall time (``ITIMER_PROF``): on a shared machine the same stage gets
+    the same limit whatever else runs, and a paused sweep (SIGSTOP) loses nothing."""
 
 
 def _timed_out(signum, frame):
-    raise StageTimeout(f"timeout: the stage ran longer than {STAGE_TIMEOUT['s']} s")
+    raise StageTimeout(f"timeout: the stage used more than {STAGE_TIMEOUT['s']} s of CPU")
 
 
 def reason_of(err: BaseException) -> str:
@@ -92,8 +94,8 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STA
         tic = time.perf_counter()
         try:
             if STAGE_TIMEOUT["s"]:
-                signal.signal(signal.SIGALRM, _timed_out)
-                signal.alarm(STAGE_TIMEOUT["s"])
+                signal.signal(signal.SIGPROF, _timed_out)
+                signal.setitimer(signal.ITIMER_PROF, STAGE_TIMEOUT["s"])
             value = fun()
             out[name] = ("ok", "", "", time.perf_counter() - tic)
             states[name] = states_of(value)
@@ -102,12 +104,14 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STA
             code = reason_of(err)
             out[name] = ("stopped" if err.physical else "failed", code, str(err),
                          time.perf_counter() - tic)
+        except StageTimeout as err:  # the sweep's limit, not the solver's: its own code
+            out[name] = ("failed", "timeout", str(err), time.perf_counter() - tic)
         except Exception as err:  # noqa: BLE001 - a map records every failure
             out[name] = ("failed", "", f"{type(err).__name__}: {err}\n"
                          + traceback.format_exc(limit=3), time.perf_counter() - tic)
         finally:
             if STAGE_TIMEOUT["s"]:
-                signal.alarm(0)
+                signal.setitimer(signal.ITIMER_PROF, 0)
         return None
 
     def onset():
@@ -187,7 +191,9 @@ def sweep(cases, jobs=1, log=print, edges=False):
         for i, c in enumerate(cases):
             r = one(c)
             results.append(r)
-            log(f"{i + 1}/{len(cases)} {c}: " + " ".join(f"{k}={v[0]}" for k, v in r[1].items()))
+            log(f"{i + 1}/{len(cases)} {c}: "
+                + " ".join(f"{k}={v[0]}{'(' + v[1] + ')' if v[1] else ''}"
+                           for k, v in r[1].items()))
     return results
 
 
@@ -310,9 +316,13 @@ def main(argv=None):
                     help="the 288-case grid of the edges users try, with the low-pressure stage")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--stage-timeout", type=int, default=0,
-                    help="seconds a stage may take before it is recorded as failed (0: no limit)")
+                    help="CPU seconds a stage may take before it is recorded as failed (0: no "
+                         "limit)")
     ap.add_argument("--sample", type=int, default=0,
                     help="a seeded random sample of this many cases of the grid (0: all)")
+    ap.add_argument("--shuffle", action="store_true",
+                    help="run the cases in a seeded random order (a sweep stopped early has "
+                         "logged a random sample)")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -322,6 +332,9 @@ def main(argv=None):
     if a.sample:
         import random
         cases = sorted(random.Random(0).sample(cases, min(a.sample, len(cases))))
+    if a.shuffle:  # any prefix of the log is then a random sample of the grid
+        import random
+        random.Random(1).shuffle(cases)
     ds = to_dataset(sweep(cases, a.jobs, edges=a.edges))
     ds.attrs["grid"] = "edges" if a.edges else "quick" if a.quick else "box"
     ds.attrs["wall_time_s"] = time.perf_counter() - tic
