@@ -72,6 +72,19 @@ def _timed_out(signum, frame):
     raise StageTimeout(f"timeout: the stage used more than {STAGE_TIMEOUT['s']} s of CPU")
 
 
+def _timed_out_in(err: BaseException) -> bool:
+    """Whether ``err`` is the stage limit, or was caused by it: the signal can arrive while a
+    compiled kernel returns, and numba then raises a ``SystemError`` whose cause is the
+    :class:`StageTimeout`."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, StageTimeout):
+            return True
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__
+    return False
+
+
 def reason_of(err: BaseException) -> str:
     """The reason code of a stopped stage (``""`` if the error carries none)."""
     return str(getattr(err, "reason", None) or "")
@@ -104,9 +117,11 @@ def run_case(alpha, beta, k, l, settings: Settings | None = None, stages=BOX_STA
             code = reason_of(err)
             out[name] = ("stopped" if err.physical else "failed", code, str(err),
                          time.perf_counter() - tic)
-        except StageTimeout as err:  # the sweep's limit, not the solver's: its own code
-            out[name] = ("failed", "timeout", str(err), time.perf_counter() - tic)
         except Exception as err:  # noqa: BLE001 - a map records every failure
+            if _timed_out_in(err):  # the sweep's limit, not the solver's: its own code
+                out[name] = ("failed", "timeout", f"timeout ({type(err).__name__}: {err})",
+                             time.perf_counter() - tic)
+                return None
             out[name] = ("failed", "", f"{type(err).__name__}: {err}\n"
                          + traceback.format_exc(limit=3), time.perf_counter() - tic)
         finally:
