@@ -10,6 +10,19 @@ SRC = str(Path(workflow.basedir) / "src")
 sys.path.insert(0, SRC)
 os.environ.update(PYTHONPATH=os.pathsep.join([SRC, *filter(None, [os.environ.get("PYTHONPATH")])]))
 from membrane_contact import config as mcconfig
+from membrane_contact import jobserver
+
+# One pre-imported job server per local run (membrane_contact.jobserver, README "Job server"):
+# started now, in the main process of a run that executes (not a dry run, not --lint), so that
+# its imports overlap the parse and the planning; given to the jobs (MC_JOBSERVER) in onstart
+# once the run is known to be local (a cluster executor gets none); MC_JOBSERVER=0 turns it off.
+JOBSERVER = None
+if (os.environ.get(jobserver.ENV_VAR) != "0" and workflow.is_main_process
+        and not workflow.output_settings.dryrun and getattr(workflow, "check_envvars", False)):
+    JOBSERVER = jobserver.start()
+    import atexit
+
+    atexit.register(jobserver.stop, JOBSERVER)  # a run that never starts (nothing to do, --list)
 
 configfile: "config/config.yaml"
 
@@ -54,6 +67,21 @@ onstart:
     scheduler = getattr(workflow, "scheduler", None)
     if getattr(workflow, "local_exec", False) and hasattr(scheduler, "job_rate_limiter"):
         scheduler.job_rate_limiter = None
+    if JOBSERVER is not None and getattr(workflow, "local_exec", False):
+        os.environ[jobserver.ENV_VAR] = JOBSERVER.address  # the shell jobs inherit it
+    elif JOBSERVER is not None:
+        jobserver.stop(JOBSERVER)
+        os.environ[jobserver.ENV_VAR] = "0"
+
+
+onsuccess:
+    if JOBSERVER is not None:
+        jobserver.stop(JOBSERVER)
+
+
+onerror:
+    if JOBSERVER is not None:
+        jobserver.stop(JOBSERVER)
 
 
 rule all:

@@ -19,6 +19,9 @@ ARCHIVE = archive_name()  # membrane-contact-<version>
 # or run: job, ~1.3 s each measured here, which doubled the full run; a shell job costs only the
 # interpreter it starts.
 SCRIPTS = os.path.relpath(Path(workflow.basedir) / "workflow" / "scripts")
+# every adapter runs through the launcher: in a process forked from the run's job server
+# (membrane_contact.jobserver) when there is one, else in the launcher's own process
+LAUNCH = f"{SCRIPTS}/launch.py"
 
 
 def code_of(*entries):

@@ -6,6 +6,7 @@
 
 rule figure:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/figure.py",
         code=code_of("workflow/scripts/figure.py"),
         runs="results/runs/{fig}",
@@ -23,5 +24,6 @@ rule figure:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --spec {params.spec:q} --runs {input.runs:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --spec {params.spec:q} --runs {input.runs:q}"
         " --pdf {output.pdf:q} --png {output.png:q} --log {log:q}"

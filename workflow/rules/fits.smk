@@ -6,6 +6,7 @@ FITS = fit_specs(CFG)
 
 rule fit:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/fit.py",
         code=code_of("workflow/scripts/fit.py"),
         data=lambda wc: CFG["fits"][wc.fit]["data"],
@@ -26,7 +27,8 @@ rule fit:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --name {wildcards.fit} --spec {params.spec:q} --nc {output.nc:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --name {wildcards.fit} --spec {params.spec:q} --nc {output.nc:q}"
         " --pdf {output.pdf:q} --png {output.png:q} --corner {output.corner_pdf:q}"
         " {output.corner_png:q} --md {output.md:q} --log {log:q}"
 

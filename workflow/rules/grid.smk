@@ -1,6 +1,7 @@
 # Stage 0: the set of runs the target figures need (a record), and the one-time numba compile.
 rule grid:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/grid.py",
         code=code_of("workflow/scripts/grid.py"),
     output:
@@ -12,11 +13,13 @@ rule grid:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --runs {params.runs:q} --out {output:q} --log {log:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --runs {params.runs:q} --out {output:q} --log {log:q}"
 
 
 rule numba_cache:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/numba_cache.py",
         code=code_of("workflow/scripts/numba_cache.py"),
     output:
@@ -32,4 +35,5 @@ rule numba_cache:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} {wildcards.part} --out {output:q} --log {log:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " {wildcards.part} --out {output:q} --log {log:q}"

@@ -4,6 +4,7 @@
 
 rule paper_comparison:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/paper_comparison.py",
         code=code_of("workflow/scripts/paper_comparison.py"),
         runs=target_run_dirs(),
@@ -15,7 +16,8 @@ rule paper_comparison:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --runs {input.runs:q} --out {output:q} --log {log:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --runs {input.runs:q} --out {output:q} --log {log:q}"
 
 
 rule archive:

@@ -7,6 +7,7 @@
 
 rule solve:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/run_figure.py",
         code=code_of("workflow/scripts/run_figure.py"),
         compiled=lambda wc: expand("results/grid/numba-{part}.txt",
@@ -23,5 +24,6 @@ rule solve:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --runs {params.runs:q} --solver {params.solver:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --runs {params.runs:q} --solver {params.solver:q}"
         " --out {output:q} --log {log:q}"

@@ -7,6 +7,7 @@
 
 rule study_chunk:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/study_chunk.py",
         code=code_of("workflow/scripts/study_chunk.py"),
         compiled=expand("results/grid/numba-{part}.txt", part=["free", "adhesive"]),
@@ -26,12 +27,14 @@ rule study_chunk:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --task {params.task:q} --points {params.points:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --task {params.task:q} --points {params.points:q}"
         " --solver {params.solver:q} --out {output:q} --log {log:q}"
 
 
 rule study:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/study_gather.py",
         code=code_of("workflow/scripts/study_gather.py"),
         chunks=lambda wc: expand("results/studies/{study}/chunks/{chunk}.nc", study=wc.study,
@@ -50,7 +53,8 @@ rule study:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --name {wildcards.study} --study {params.study:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --name {wildcards.study} --study {params.study:q}"
         " --chunks {input.chunks:q} --nc {output.nc:q} --pdf {output.pdf:q} --png {output.png:q}"
         " --log {log:q}"
 

@@ -5,6 +5,7 @@
 
 rule validation:
     input:
+        launcher=LAUNCH,
         adapter=f"{SCRIPTS}/validation.py",
         code=code_of("workflow/scripts/validation.py"),
         compiled=expand("results/grid/numba-{part}.txt", part=["free", "adhesive"]),
@@ -18,4 +19,5 @@ rule validation:
     conda:
         "../envs/membrane-contact.yaml"
     shell:
-        "python {input.adapter:q} --solver {params.solver:q} --out {output:q} --log {log:q}"
+        "python {input.launcher:q} {input.adapter:q}"
+        " --solver {params.solver:q} --out {output:q} --log {log:q}"
