@@ -36,6 +36,7 @@ if __name__ == "__main__":  # the package directory would shadow the standard li
     _HERE = os.path.dirname(os.path.realpath(__file__))
     sys.path[:] = [p for p in sys.path if os.path.realpath(p or ".") != _HERE]
 
+import gc  # noqa: E402
 import json  # noqa: E402
 import selectors  # noqa: E402
 import signal  # noqa: E402
@@ -96,34 +97,38 @@ def keyed(env) -> dict:
     return {k: v for k, v in env.items() if k.startswith(KEYED)}
 
 
-def preimport() -> None:
-    """Import what the jobs import, and set up what their first use costs."""
-    import numpy  # noqa: F401
-    import scipy.integrate  # noqa: F401
-    import scipy.interpolate  # noqa: F401
-    import scipy.linalg.lapack  # noqa: F401
-    import scipy.optimize  # noqa: F401
-    import scipy.special  # noqa: F401
-    import numba
-    from numba.core.registry import cpu_target
+# What the jobs import, in the order of need: the solver side first (every job may start once it
+# is in), then the plotting side, one step at a time between jobs (a job forked before a step
+# imports that library itself, as a fresh interpreter does).
+SOLVER_SIDE = ("numpy", "numba", "numba target", "scipy.linalg.lapack", "scipy.integrate",
+               "scipy.interpolate", "scipy.optimize", "scipy.special", "pandas", "xarray",
+               "netCDF4", "xarray engines", "yaml")
+PLOTTING_SIDE = ("matplotlib Agg", "matplotlib.pyplot", "matplotlib.backends.backend_pdf",
+                 "matplotlib mathtext")
 
-    # what numba does at a process's first kernel call (its CPU target: the lowering registries,
-    # numba.np.arraymath with its BLAS check importing scipy.linalg, the typing templates), and
-    # the code generator of a first compilation
-    numba.njit(cache=False)(lambda x: x + 1.0)(1.0)
-    cpu_target.target_context.refresh()
-    cpu_target.typing_context.refresh()
-    import netCDF4  # noqa: F401
-    import pandas  # noqa: F401
-    import xarray
-    import yaml  # noqa: F401
 
-    xarray.backends.list_engines()  # the backend entry points (read once per process)
-    import matplotlib
+def preimport(step: str) -> None:
+    """Import one library of :data:`SOLVER_SIDE` or :data:`PLOTTING_SIDE`, or set up what its
+    first use costs every process (by module name: this module holds no kernel and imports no
+    package code, and :mod:`membrane_contact.jit`'s scan of import statements must not take it
+    for a kernel module)."""
+    from importlib import import_module
 
-    matplotlib.use("Agg")  # as membrane_contact.plotting does
-    import matplotlib.backends.backend_agg  # noqa: F401
-    import matplotlib.pyplot  # noqa: F401  (with the font cache: matplotlib.font_manager)
+    if step == "numba target":  # what numba does at a process's first kernel call: its CPU
+        # target's lowering and typing registries (numba.np.arraymath, its BLAS check importing
+        # scipy.linalg, the typing templates) and the code generator of a first compilation
+        import_module("numba").njit(cache=False)(lambda x: x + 1.0)(1.0)
+        registry = import_module("numba.core.registry")
+        registry.cpu_target.target_context.refresh()
+        registry.cpu_target.typing_context.refresh()
+    elif step == "xarray engines":
+        import_module("xarray").backends.list_engines()  # the entry points, read once a process
+    elif step == "matplotlib Agg":
+        import_module("matplotlib").use("Agg")  # as membrane_contact.plotting does
+    elif step == "matplotlib mathtext":  # the parser of $...$ labels, built at its first use
+        import_module("matplotlib.mathtext").MathTextParser("path").parse("$x$")
+    else:
+        import_module(step)
 
 
 def single_threaded() -> bool:
@@ -185,6 +190,7 @@ def serve(listener, parent):
     sel.register(listener, selectors.EVENT_READ)
     sel.register(wake_r, selectors.EVENT_READ)
     jobs = {}  # pid -> the launcher's connection (None once it is gone)
+    later = list(PLOTTING_SIDE)
     while not (stopping and not jobs):
         if (stopping or os.getppid() != parent) and listener.fileno() >= 0:
             stopping.append(True)
@@ -192,7 +198,10 @@ def serve(listener, parent):
             listener.close()  # launchers still queued get no reply: they run their jobs
             for pid in jobs:
                 _kill(pid)
-        for key, _ in sel.select(POLL):
+        events = sel.select(0 if later and not stopping else POLL)
+        if later and not events and not stopping:
+            preimport(later.pop(0))
+        for key, _ in events:
             if key.fileobj is listener:
                 conn, _ = listener.accept()
                 job = receive(conn)
@@ -200,6 +209,7 @@ def serve(listener, parent):
                 if reason:
                     _decline(conn, job, reason)
                     continue
+                gc.freeze()  # all objects so far: never collected, so their pages stay shared
                 pid = os.fork()
                 if pid == 0:
                     _leave(sel, [listener, conn, *filter(None, jobs.values())], wake_r, wake_w)
@@ -338,7 +348,6 @@ def finish(code: int) -> None:
     unreachable objects), flush stdout and stderr (a failed flush of stdout exits 120, as the
     interpreter does), then ``os._exit``."""
     import atexit
-    import gc
     import threading
 
     for thread in threading.enumerate():
@@ -359,10 +368,8 @@ BASE_PATH = list(sys.path)  # the interpreter's path without a script directory
 
 def main(argv) -> int:
     listener = socket.socket(fileno=int(argv[0]))
-    preimport()
-    import gc
-
-    gc.freeze()  # the imported objects: never collected, so their pages stay shared
+    for step in SOLVER_SIDE:
+        preimport(step)
     job = serve(listener, int(argv[1]))
     if job is not None:
         run_job(job)  # never returns
