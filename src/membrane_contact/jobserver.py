@@ -97,18 +97,18 @@ def keyed(env) -> dict:
     return {k: v for k, v in env.items() if k.startswith(KEYED)}
 
 
-# What the jobs import, in the order of need: the solver side first (every job may start once it
-# is in), then the plotting side, one step at a time between jobs (a job forked before a step
-# imports that library itself, as a fresh interpreter does).
-SOLVER_SIDE = ("numpy", "numba", "numba target", "scipy.linalg.lapack", "scipy.integrate",
-               "scipy.interpolate", "scipy.optimize", "scipy.special", "pandas", "xarray",
-               "netCDF4", "xarray engines", "yaml")
-PLOTTING_SIDE = ("matplotlib Agg", "matplotlib.pyplot", "matplotlib.backends.backend_pdf",
-                 "matplotlib mathtext")
+# What the jobs import, in the order of need: what every solve job needs first (the jobs start
+# once it is in), then the plotting side and the rest of scipy one step at a time between jobs (a
+# job forked before a step imports that library itself, as a fresh interpreter does).
+FIRST = ("numpy", "numba", "numba target", "scipy.linalg.lapack", "pandas", "xarray", "netCDF4",
+         "xarray engines", "yaml")
+LATER = ("matplotlib Agg", "matplotlib.pyplot", "matplotlib.backends.backend_pdf",
+         "matplotlib mathtext", "scipy.interpolate", "scipy.optimize", "scipy.integrate",
+         "scipy.special")
 
 
 def preimport(step: str) -> None:
-    """Import one library of :data:`SOLVER_SIDE` or :data:`PLOTTING_SIDE`, or set up what its
+    """Import one library of :data:`FIRST` or :data:`LATER`, or set up what its
     first use costs every process (by module name: this module holds no kernel and imports no
     package code, and :mod:`membrane_contact.jit`'s scan of import statements must not take it
     for a kernel module)."""
@@ -190,7 +190,7 @@ def serve(listener, parent):
     sel.register(listener, selectors.EVENT_READ)
     sel.register(wake_r, selectors.EVENT_READ)
     jobs = {}  # pid -> the launcher's connection (None once it is gone)
-    later = list(PLOTTING_SIDE)
+    later = list(LATER)
     while not (stopping and not jobs):
         if (stopping or os.getppid() != parent) and listener.fileno() >= 0:
             stopping.append(True)
@@ -368,12 +368,13 @@ BASE_PATH = list(sys.path)  # the interpreter's path without a script directory
 
 def main(argv) -> int:
     listener = socket.socket(fileno=int(argv[0]))
-    for step in SOLVER_SIDE:
+    for step in FIRST:
         preimport(step)
     job = serve(listener, int(argv[1]))
     if job is not None:
         run_job(job)  # never returns
-    return 0
+    sys.stderr.flush()
+    os._exit(0)  # no teardown of every module (~0.2 s): nothing left to finalize
 
 
 if __name__ == "__main__":
