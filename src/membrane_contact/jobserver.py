@@ -1,33 +1,24 @@
 """A pre-imported forking job server for one local Snakemake run.
 
-Every job of the workflow is a process running one adapter of workflow/scripts; on its own each
-pays ~1.3-1.7 s of CPU for the interpreter and the imports (numpy, scipy, numba and its CPU target
-set-up at the first kernel call, xarray with pandas, matplotlib) before 0.5-3 s of work. The
-server imports those third-party libraries once, then forks one child per job; the child takes
-the job's file descriptors 0/1/2, working directory, umask, environment and arguments from the
-launcher (workflow/scripts/launch.py, which the rules run) and runs the adapter as ``__main__``
-by the launcher's own :func:`run_here`, so it behaves as ``python ADAPTER ARGS``. The child's
-exit status (or its signal) goes back to the launcher, which exits with it.
+A job in a fresh interpreter pays for its imports (numpy, scipy, numba and its CPU target,
+xarray with pandas, matplotlib), often more than for its work. The server imports those once and
+forks a child per job, which becomes the process of the job's launcher (workflow/scripts/
+launch.py: its descriptors 0/1/2, working directory, umask, environment, arguments) and runs the
+adapter by the launcher's code, as ``python ADAPTER ARGS`` does; the exit status goes back.
 
-- No stale code: the server never imports this package (only the standard library and
-  third-party code; it runs as a script, its directory dropped from ``sys.path``): every job
-  imports ``membrane_contact`` fresh from the files as they are, after
-  ``importlib.invalidate_caches``.
-- A job the server was not started for runs in the launcher instead (reply ``fallback``): another
-  interpreter (``sys.prefix``, version), or an environment that differs in a variable read at
-  import time by the pre-imported libraries (``PYTHON*``, ``NUMBA_*``, the BLAS/OpenMP thread
-  counts, ``MPL*``, locale, ``HOME``, ``XDG_*``, ``LD_*``, ``TZ``), or a server that is not
-  single-threaded (a fork would copy a lock held by another thread).
-- Fork safety: the server starts with the thread counts Snakemake gives a one-thread shell job
-  (``OMP_NUM_THREADS`` = ``OPENBLAS_NUM_THREADS`` = ... = 1, :data:`THREAD_VARS`): OpenBLAS then
-  starts no threads, so its jobs compute as a one-thread shell job does and the server stays
-  single-threaded (numba starts no threads before a ``parallel`` kernel runs; checked on
-  /proc/self/task before every fork).
-- Lifetime: :func:`start` (the Snakefile, main local process) hands the server a listening socket
-  bound before it starts, so a job never finds the address missing; the server exits on SIGTERM
-  (:func:`stop`) or as soon as its parent process is gone (polled every second), killing the
-  jobs still running. A job whose launcher goes away (Snakemake killed it) is killed (SIGTERM to
-  its process group).
+- No stale code: the server never imports this package (it runs as a script, its directory
+  dropped from ``sys.path``; third-party modules are imported by name, so that
+  :mod:`membrane_contact.jit` does not count this file as a kernel module): every job imports
+  ``membrane_contact`` from the files as they are, after ``importlib.invalidate_caches``.
+- A job the server was not started for runs in the launcher (reply ``fallback``): another
+  interpreter, another value of a variable read at import (:data:`KEYED`), several threads.
+- Fork safety: the server has the thread counts of a one-thread Snakemake shell job
+  (:data:`THREAD_VARS` = 1, as Snakemake sets them): OpenBLAS starts no threads, so the jobs
+  compute as such a job does and the server stays single-threaded (numba starts threads only
+  for ``parallel`` kernels); checked on /proc/self/task before every fork.
+- Lifetime: :func:`start` hands the server a listening socket; it exits on SIGTERM (:func:`stop`)
+  or within :data:`POLL` s of its parent's end, killing its jobs; a job whose launcher is gone
+  (Snakemake killed it) is killed (SIGTERM to its process group).
 """
 import os
 import sys
@@ -36,6 +27,7 @@ if __name__ == "__main__":  # the package directory would shadow the standard li
     _HERE = os.path.dirname(os.path.realpath(__file__))
     sys.path[:] = [p for p in sys.path if os.path.realpath(p or ".") != _HERE]
 
+import contextlib  # noqa: E402
 import gc  # noqa: E402
 import json  # noqa: E402
 import selectors  # noqa: E402
@@ -49,18 +41,30 @@ ENV_VAR = "MC_JOBSERVER"  # the socket's path in a job's environment ("0": no se
 THREAD_VARS = ("OMP_NUM_THREADS", "GOTO_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")  # what Snakemake's shell sets
 KEYED = ("PYTHON", "NUMBA_", "OMP_", "OPENBLAS_", "MKL_", "GOTO_", "VECLIB_", "NUMEXPR_", "MPL",
-         "MATPLOTLIB", "LC_", "LANG", "HOME", "XDG_", "LD_", "TZ")
+         "MATPLOTLIB", "LC_", "LANG", "HOME", "XDG_", "LD_", "TZ")  # prefixes of variable names
 POLL = 1.0  # seconds between checks of the parent process
+# What the jobs import, in the order of need: what every solve job needs (jobs start once it is
+# in), then plotting and the rest of scipy, one step at a time between jobs (a job forked before
+# a step imports that library itself, as a fresh interpreter does).
+FIRST = ("numpy", "numba", "numba target", "scipy.linalg.lapack", "pandas", "xarray", "netCDF4",
+         "xarray engines", "yaml")
+LATER = ("matplotlib Agg", "matplotlib.pyplot", "matplotlib.backends.backend_pdf",
+         "matplotlib mathtext", "scipy.interpolate", "scipy.optimize", "scipy.integrate",
+         "scipy.special")
 
 
 class Server(NamedTuple):
     process: subprocess.Popen
-    address: str  # the socket
-    directory: str  # holding the socket
+    address: str  # the socket, in its own directory
+
+
+class Job(NamedTuple):
+    request: dict  # launcher, adapter, args, cwd, env, umask, prefix, version
+    fds: list  # the launcher's 0, 1, 2
 
 
 def start(threads: int = 1) -> Server:
-    """Start a server for jobs of ``threads`` threads, child of this process (the Snakemake run)."""
+    """A server for jobs of ``threads`` threads, child of this process (the Snakemake run)."""
     directory = tempfile.mkdtemp(prefix="mc-jobserver-")
     address = os.path.join(directory, "socket")
     with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as listener:
@@ -72,11 +76,11 @@ def start(threads: int = 1) -> Server:
             [sys.executable, os.path.abspath(__file__), str(listener.fileno()), str(os.getpid())],
             pass_fds=[listener.fileno()], env=env, stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, start_new_session=True)  # no Ctrl-C from the terminal
-    return Server(process, address, directory)
+    return Server(process, address)
 
 
 def stop(server: Server) -> None:
-    """Stop the server and wait for it (its CPU time, with its jobs', then counts in this
+    """Stop the server and wait for it (so that its CPU time and its jobs' count in this
     process's RUSAGE_CHILDREN)."""
     if server.process.poll() is None:
         server.process.terminate()
@@ -85,11 +89,9 @@ def stop(server: Server) -> None:
     except subprocess.TimeoutExpired:
         server.process.kill()
         server.process.wait()
-    for name in (server.address, server.directory):
-        try:
-            (os.unlink if name == server.address else os.rmdir)(name)
-        except OSError:
-            pass
+    with contextlib.suppress(OSError):
+        os.unlink(server.address)
+        os.rmdir(os.path.dirname(server.address))
 
 
 def keyed(env) -> dict:
@@ -97,26 +99,14 @@ def keyed(env) -> dict:
     return {k: v for k, v in env.items() if k.startswith(KEYED)}
 
 
-# What the jobs import, in the order of need: what every solve job needs first (the jobs start
-# once it is in), then the plotting side and the rest of scipy one step at a time between jobs (a
-# job forked before a step imports that library itself, as a fresh interpreter does).
-FIRST = ("numpy", "numba", "numba target", "scipy.linalg.lapack", "pandas", "xarray", "netCDF4",
-         "xarray engines", "yaml")
-LATER = ("matplotlib Agg", "matplotlib.pyplot", "matplotlib.backends.backend_pdf",
-         "matplotlib mathtext", "scipy.interpolate", "scipy.optimize", "scipy.integrate",
-         "scipy.special")
-
-
 def preimport(step: str) -> None:
-    """Import one library of :data:`FIRST` or :data:`LATER`, or set up what its
-    first use costs every process (by module name: this module holds no kernel and imports no
-    package code, and :mod:`membrane_contact.jit`'s scan of import statements must not take it
-    for a kernel module)."""
+    """One step of :data:`FIRST` or :data:`LATER`: import a module, or set up what its first use
+    costs every process."""
     from importlib import import_module
 
-    if step == "numba target":  # what numba does at a process's first kernel call: its CPU
-        # target's lowering and typing registries (numba.np.arraymath, its BLAS check importing
-        # scipy.linalg, the typing templates) and the code generator of a first compilation
+    if step == "numba target":  # numba's work at a process's first kernel call: the lowering and
+        # typing registries of its CPU target (numba.np.arraymath and its BLAS check importing
+        # scipy.linalg, the typing templates), and the code generator of a first compilation
         import_module("numba").njit(cache=False)(lambda x: x + 1.0)(1.0)
         registry = import_module("numba.core.registry")
         registry.cpu_target.target_context.refresh()
@@ -132,21 +122,14 @@ def preimport(step: str) -> None:
 
 
 def single_threaded() -> bool:
-    try:
+    """One thread in this process (/proc/self/task; without /proc, Python's own threads)."""
+    if os.path.isdir("/proc/self/task"):
         return len(os.listdir("/proc/self/task")) == 1
-    except OSError:  # no /proc: threading's own count (the C libraries' threads unseen)
-        import threading
-
-        return threading.active_count() == 1
-
-
-class Job(NamedTuple):
-    request: dict
-    fds: list
+    return __import__("threading").active_count() == 1
 
 
 def receive(conn):
-    """The launcher's request and its three descriptors (``None``: a broken request)."""
+    """The launcher's :class:`Job` (``None``: a broken request)."""
     conn.settimeout(10)
     try:
         head, fds, _, _ = socket.recv_fds(conn, 8, 3)
@@ -177,12 +160,12 @@ def declined(request, origin) -> str:
 
 
 def serve(listener, parent):
-    """Accept jobs until SIGTERM or the parent's end; returns ``None`` in the server and the
-    :class:`Job` in each forked child."""
+    """Accept jobs until SIGTERM or the parent's end: ``None`` in the server, the :class:`Job`
+    in each forked child."""
     origin = {"keyed": keyed(os.environ), "cwd": os.getcwd()}
     wake_r, wake_w = os.pipe()
     os.set_blocking(wake_w, False)
-    signal.set_wakeup_fd(wake_w)
+    signal.set_wakeup_fd(wake_w)  # a signal (SIGCHLD, SIGTERM) wakes the select
     stopping = []
     signal.signal(signal.SIGCHLD, lambda *_: None)
     signal.signal(signal.SIGTERM, lambda *_: stopping.append(True))
@@ -214,7 +197,7 @@ def serve(listener, parent):
                 if pid == 0:
                     _leave(sel, [listener, conn, *filter(None, jobs.values())], wake_r, wake_w)
                     return job
-                _close_fds(job.fds)
+                list(map(os.close, job.fds))
                 _setpgid(pid)
                 jobs[pid] = conn
                 sel.register(conn, selectors.EVENT_READ, pid)
@@ -232,7 +215,7 @@ def serve(listener, parent):
 
 def _decline(conn, job, reason):
     if job is not None:
-        _close_fds(job.fds)
+        list(map(os.close, job.fds))
         print(f"jobserver: {job.request['adapter']} runs without the server: {reason}",
               file=sys.stderr, flush=True)
     _send(conn, f"fallback {reason}\n".encode())
@@ -240,13 +223,11 @@ def _decline(conn, job, reason):
 
 
 def _send(conn, data):
-    try:
+    with contextlib.suppress(OSError):  # a launcher gone: its job is killed at its EOF
         conn.sendall(data)
-    except OSError:
-        pass  # the launcher is gone; its job (if any) is killed when its socket reads EOF
 
 
-def _alive(conn) -> bool:
+def _alive(conn) -> bool:  # readable: EOF or an error (a launcher sends nothing more)
     try:
         return bool(conn.recv(1, socket.MSG_PEEK | socket.MSG_DONTWAIT))
     except BlockingIOError:
@@ -256,25 +237,17 @@ def _alive(conn) -> bool:
 
 
 def _setpgid(pid):
-    try:  # also in the child (_leave): whichever runs first
+    with contextlib.suppress(OSError):  # in the child and the server: whichever is first
         os.setpgid(pid, pid)
-    except OSError:
-        pass
 
 
 def _kill(pid):
-    try:
+    with contextlib.suppress(OSError):  # the job's whole process group
         os.killpg(pid, signal.SIGTERM)
-    except OSError:
-        pass
-
-
-def _close_fds(fds):
-    for fd in fds:
-        os.close(fd)
 
 
 def _reap(jobs, sel):
+    """Report every finished job to its launcher (``exit N`` or ``signal N``)."""
     while jobs:
         try:
             pid, status = os.waitpid(-1, os.WNOHANG)
@@ -298,75 +271,21 @@ def _leave(sel, sockets, *fds):
     sel.close()
     for s in sockets:
         s.close()
-    _close_fds(fds)
+    list(map(os.close, fds))
     _setpgid(0)  # its own process group: killed as one job
 
 
 def run_job(job: Job) -> None:
-    """In a forked child: become the job's process, run its adapter and exit (:func:`finish`)."""
-    import importlib
-    import io
-    import runpy
-
-    import numpy
-
-    req = job.request
-    for target, fd in enumerate(job.fds):
-        os.dup2(fd, target)
-    _close_fds(job.fds)
-    os.chdir(req["cwd"])
-    os.umask(req["umask"])
-    os.environ.clear()
-    os.environ.update(req["env"])
-    streams = []
-    for fd, old in enumerate((sys.stdin, sys.stdout, sys.stderr)):
-        raw = io.open(fd, "rb" if fd == 0 else "wb", closefd=False)
-        streams.append(io.TextIOWrapper(raw, encoding=old.encoding, errors=old.errors,
-                                        newline="\n", line_buffering=fd > 0 and os.isatty(fd),
-                                        write_through=fd > 0 and old.write_through))
-    sys.stdin, sys.stdout, sys.stderr = sys.__stdin__, sys.__stdout__, sys.__stderr__ = streams
-    tempfile.tempdir = None  # $TMPDIR of the job
-    importlib.invalidate_caches()  # the package's files as they are now
-    numpy.random.seed()  # a fresh process's global generator state
-    sys.path[:] = ["", *BASE_PATH]  # [0]: the adapter's directory, set by run_here
-    launcher = runpy.run_path(req["launcher"], run_name="mc_launch")
-    try:
-        launcher["run_here"](req["adapter"], req["args"])  # prints an uncaught exception
-        code = 0
-    except SystemExit as exc:  # as the interpreter reads it
-        code = exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
-        if not isinstance(exc.code, (int, type(None))):
-            print(exc.code, file=sys.stderr)
-    finish(code)
+    """In a forked child: the launcher's ``run_forked`` makes this the job's process, runs the
+    adapter and exits."""
+    launcher = __import__("runpy").run_path(job.request["launcher"], run_name="mc_launch")
+    launcher["run_forked"](job.request, job.fds, BASE_PATH)
 
 
-def finish(code: int) -> None:
-    """End a job as the interpreter's finalization ends a process, less the teardown of every
-    module (which in a forked child writes the reference counts of all the pre-imported objects:
-    ~0.13 s of CPU per job, most of a small job's cost): wait for the non-daemon threads, run the
-    ``atexit`` callbacks (``logging.shutdown`` among them), collect the garbage (finalizers of
-    unreachable objects), flush stdout and stderr (a failed flush of stdout exits 120, as the
-    interpreter does), then ``os._exit``."""
-    import atexit
-    import threading
-
-    for thread in threading.enumerate():
-        if thread is not threading.main_thread() and not thread.daemon:
-            thread.join()
-    atexit._run_exitfuncs()  # noqa: SLF001 - the interpreter's own exit step, no public name
-    gc.collect()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            code = 120 if stream is sys.stdout and code == 0 else code
-    os._exit(code & 0xFF)
+BASE_PATH = list(sys.path)  # the interpreter's path, without a script's directory
 
 
-BASE_PATH = list(sys.path)  # the interpreter's path without a script directory
-
-
-def main(argv) -> int:
+def main(argv) -> None:
     listener = socket.socket(fileno=int(argv[0]))
     for step in FIRST:
         preimport(step)
@@ -374,8 +293,8 @@ def main(argv) -> int:
     if job is not None:
         run_job(job)  # never returns
     sys.stderr.flush()
-    os._exit(0)  # no teardown of every module (~0.2 s): nothing left to finalize
+    os._exit(0)  # no teardown of every module: nothing is left to finalize
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    main(sys.argv[1:])

@@ -10,8 +10,8 @@ sends its arguments, working directory, environment, umask and file descriptors 
 and exits with the job's status (dying of the job's signal if it was killed by one). Without a
 server (``MC_JOBSERVER`` unset, empty or ``0``; a cluster job; a run by hand), if the socket is
 dead, or if the server declines the job (an environment it was not started for), the adapter
-runs here, by :func:`run_here`, which the server's jobs also use. Nothing outside the standard
-library is imported, so that starting this process costs ~20-30 ms.
+runs here, by :func:`run_here`, which the server's jobs also use (through :func:`run_forked`).
+Nothing outside the standard library is imported, so that starting this process is cheap.
 """
 import os
 import sys
@@ -39,6 +39,70 @@ def run_here(adapter, args):
         exc.__traceback__ = tb or exc.__traceback__  # the interpreter's hook prints this one
         sys.excepthook(type(exc), exc, exc.__traceback__)
         sys.exit(1)
+
+
+def run_forked(request, fds, base_path):
+    """In a process forked from the job server (``membrane_contact.jobserver``): become the
+    launcher's process (its descriptors 0-2, working directory, umask, environment, standard
+    streams as the interpreter makes them, ``sys.path``), run the adapter by :func:`run_here`
+    and end as the interpreter ends a process (:func:`finish`)."""
+    import importlib
+    import io
+    import tempfile
+
+    for target, fd in enumerate(fds):
+        os.dup2(fd, target)
+        os.close(fd)
+    os.chdir(request["cwd"])
+    os.umask(request["umask"])
+    os.environ.clear()
+    os.environ.update(request["env"])
+    streams = []
+    for fd, old in enumerate((sys.stdin, sys.stdout, sys.stderr)):
+        raw = io.open(fd, "rb" if fd == 0 else "wb", closefd=False)
+        streams.append(io.TextIOWrapper(raw, encoding=old.encoding, errors=old.errors,
+                                        newline="\n", line_buffering=fd > 0 and os.isatty(fd),
+                                        write_through=fd > 0 and old.write_through))
+    sys.stdin, sys.stdout, sys.stderr = sys.__stdin__, sys.__stdout__, sys.__stderr__ = streams
+    tempfile.tempdir = None  # $TMPDIR of the job
+    importlib.invalidate_caches()  # the package's files as they are now
+    if "numpy" in sys.modules:
+        sys.modules["numpy"].random.seed()  # a fresh process's global generator state
+    sys.path[:] = ["", *base_path]  # [0]: the adapter's directory, set by run_here
+    try:
+        run_here(request["adapter"], request["args"])  # prints an uncaught exception
+        code = 0
+    except SystemExit as exc:  # as the interpreter reads it
+        code = exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
+        if not isinstance(exc.code, (int, type(None))):
+            print(exc.code, file=sys.stderr)
+    finish(code)
+
+
+def finish(code: int) -> None:
+    """End a forked job as the interpreter's finalization ends a process, less the teardown of
+    every module (in a forked child it writes the reference counts of all the server's
+    pre-imported objects, copying their pages: most of a small job's cost): join the non-daemon
+    threads, run the ``atexit`` callbacks (``logging.shutdown`` among them), collect the garbage,
+    flush stdout (a failed flush exits 120, as the interpreter does) and stderr, ``os._exit``."""
+    import atexit
+    import gc
+    import threading
+
+    for thread in threading.enumerate():
+        if thread is not threading.main_thread() and not thread.daemon:
+            thread.join()
+    atexit._run_exitfuncs()  # noqa: SLF001 - the interpreter's own exit step, no public name
+    gc.collect()
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        code = code or 120
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+    os._exit(code & 0xFF)
 
 
 def request(adapter, args) -> bytes:
