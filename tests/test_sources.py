@@ -39,6 +39,8 @@ def test_closure_matches_what_python_actually_imports(tmp_path):
     for script in sorted((ROOT / "workflow/scripts").glob("*.py")):
         if "snakemake" in script.read_text():  # script: directive adapters need a job object
             continue
+        if script.name == "launch.py":  # the launcher of the adapters: no package code
+            continue
         code = textwrap.dedent(f"""
             import runpy, sys
             sys.argv = ['x', '--help']
