@@ -13,16 +13,22 @@ from membrane_contact import config as mcconfig
 from membrane_contact import jobserver
 
 # One pre-imported job server per local run (membrane_contact.jobserver, README "Job server"):
-# started now, in the main process of a run that executes (not a dry run, not --lint), so that
-# its imports overlap the parse and the planning; given to the jobs (MC_JOBSERVER) in onstart
-# once the run is known to be local (a cluster executor gets none); MC_JOBSERVER=0 turns it off.
+# started now, so that its imports overlap the parse and the planning, in the main process
+# (Snakemake 9: `workflow.is_main_process`, not a job's own Snakemake) of a run that executes
+# (not `-n`: `output_settings.dryrun`; not `--lint`, the one parse without `check_envvars`);
+# given to the jobs (MC_JOBSERVER) in onstart once the executor is known to be local (a cluster
+# executor gets none). MC_JOBSERVER=0 turns it off.
 JOBSERVER = None
 if (os.environ.get(jobserver.ENV_VAR) != "0" and workflow.is_main_process
         and not workflow.output_settings.dryrun and getattr(workflow, "check_envvars", False)):
-    JOBSERVER = jobserver.start()
-    import atexit
+    try:
+        JOBSERVER = jobserver.start()
+    except OSError as err:  # e.g. a $TMPDIR too long for a socket's path: every job on its own
+        print(f"job server not started ({err}); the jobs run without it", file=sys.stderr)
+    else:
+        import atexit
 
-    atexit.register(jobserver.stop, JOBSERVER)  # a run that never starts (nothing to do, --list)
+        atexit.register(jobserver.stop, JOBSERVER)  # a run that never starts (nothing to do)
 
 configfile: "config/config.yaml"
 
