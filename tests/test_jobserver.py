@@ -1,7 +1,7 @@
 """The job server (membrane_contact.jobserver) and its launcher (workflow/scripts/launch.py): a job
 run through the server is indistinguishable from ``python ADAPTER ARGS`` (stdout, stderr, exit
-status), sees every edit of the code it imports, dies with its launcher; the server dies with its
-parent; a dead or foreign server makes the launcher run the job itself. Each job reports the pid
+status), sees every edit of the code it imports, dies with its launcher or its server (and the
+launcher then fails); the server dies with its parent; a dead or foreign server makes the launcher run the job itself. Each job reports the pid
 of its parent process, so that every test knows where the job ran (forked from the server, or in
 the launcher)."""
 import os
@@ -71,17 +71,21 @@ PYTHONPATH = os.pathsep.join(os.path.abspath(p) for p in
                              os.environ.get("PYTHONPATH", "").split(os.pathsep) if p)
 
 
-@pytest.fixture(scope="module")
-def server():
+def _start():
     saved = os.environ.get("PYTHONPATH")
     os.environ["PYTHONPATH"] = PYTHONPATH
     try:
-        srv = jobserver.start()
+        return jobserver.start()
     finally:
         if saved is None:
             del os.environ["PYTHONPATH"]
         else:
             os.environ["PYTHONPATH"] = saved
+
+
+@pytest.fixture(scope="module")
+def server():
+    srv = _start()
     yield srv
     jobserver.stop(srv)
     assert srv.process.returncode == 0
@@ -178,20 +182,37 @@ def _wait_gone(pid, timeout) -> bool:
     return False
 
 
-def test_a_killed_launcher_kills_its_job(server, scripts, tmp_path):
+def _sleeping_job(server, scripts, tmp_path):
+    """A launcher whose job (forked from ``server``) sleeps: ``(launcher process, job pid)``."""
     pidfile, jobfile = tmp_path / "ppid", tmp_path / "job-pid"
     proc = subprocess.Popen([sys.executable, str(LAUNCH), str(scripts / "sleeps.py"),
                              str(pidfile), str(jobfile)], env=job_env(server.address),
-                            cwd=tmp_path)
+                            cwd=tmp_path, stderr=subprocess.PIPE, text=True)
     end = time.monotonic() + 60
     while not jobfile.exists() or not jobfile.read_text():
         assert time.monotonic() < end and proc.poll() is None
         time.sleep(0.05)
     job = int(jobfile.read_text())
     assert int(pidfile.read_text()) == server.process.pid and not _gone(job)
+    return proc, job
+
+
+def test_a_killed_launcher_kills_its_job(server, scripts, tmp_path):
+    proc, job = _sleeping_job(server, scripts, tmp_path)
     proc.kill()
     proc.wait()
     assert _wait_gone(job, 10)
+
+
+def test_a_killed_server_kills_its_jobs_and_fails_them(scripts, tmp_path):
+    srv = _start()
+    try:
+        proc, job = _sleeping_job(srv, scripts, tmp_path)
+        srv.process.kill()  # no SIGTERM handling: as a crash
+        assert _wait_gone(job, 10)
+        assert proc.wait(timeout=10) == 1 and "closed the connection" in proc.stderr.read()
+    finally:
+        jobserver.stop(srv)
 
 
 def test_the_server_exits_when_its_parent_dies(tmp_path):

@@ -279,10 +279,10 @@ def run_job(job: Job) -> None:
     """In a forked child: the launcher's ``run_forked`` makes this the job's process, runs the
     adapter and exits."""
     launcher = __import__("runpy").run_path(job.request["launcher"], run_name="mc_launch")
-    launcher["run_forked"](job.request, job.fds, BASE_PATH)
+    launcher["run_forked"](job.request, job.fds, BASE_PATH, SERVER)
 
 
-BASE_PATH = list(sys.path)  # the interpreter's path, without a script's directory
+BASE_PATH, SERVER = list(sys.path), os.getpid()  # without a script's directory; this process
 
 
 def main(argv) -> None:

@@ -41,8 +41,8 @@ def run_here(adapter, args):
         sys.exit(1)
 
 
-def run_forked(request, fds, base_path):
-    """In a process forked from the job server (``membrane_contact.jobserver``): become the
+def run_forked(request, fds, base_path, server):
+    """In a process forked from the job server (pid ``server``): become the
     launcher's process (its descriptors 0-2, working directory, umask, environment, standard
     streams as the interpreter makes them, ``sys.path``), run the adapter by :func:`run_here`
     and end as the interpreter ends a process (:func:`finish`)."""
@@ -50,6 +50,13 @@ def run_forked(request, fds, base_path):
     import io
     import tempfile
 
+    if sys.platform.startswith("linux"):  # a server that dies (killed, crashed) takes its jobs
+        import ctypes  # (llvmlite's: imported in the server already)
+        import signal
+
+        ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        if os.getppid() != server:  # it died before: the launcher runs the job or fails it
+            os._exit(1)
     for target, fd in enumerate(fds):
         os.dup2(fd, target)
         os.close(fd)
