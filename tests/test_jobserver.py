@@ -218,11 +218,12 @@ def test_a_killed_server_kills_its_jobs_and_fails_them(scripts, tmp_path):
 def test_the_server_exits_when_its_parent_dies(tmp_path):
     parent = subprocess.Popen(
         [sys.executable, "-c", "import sys, time; from membrane_contact import jobserver; "
-         "print(jobserver.start().process.pid, flush=True); time.sleep(120)"],
+         "s = jobserver.start(); print(s.process.pid, s.address, flush=True); time.sleep(120)"],
         stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "src")})
-    pid = int(parent.stdout.readline())
+    pid, address = parent.stdout.readline().split()
     time.sleep(0.5)
-    assert not _gone(pid)
+    assert not _gone(int(pid)) and Path(address).exists()
     parent.send_signal(signal.SIGKILL)  # no onsuccess/onerror, no atexit: a crash
     parent.wait()
-    assert _wait_gone(pid, 30)  # its imports, then at most jobserver.POLL seconds
+    assert _wait_gone(int(pid), 30)  # its imports, then at most jobserver.POLL seconds
+    assert not Path(address).parent.exists()  # it removed its socket

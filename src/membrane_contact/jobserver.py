@@ -65,13 +65,11 @@ class Job(NamedTuple):
 
 def start(threads: int = 1) -> Server:
     """A server for jobs of ``threads`` threads, child of this process (the Snakemake run)."""
-    directory = tempfile.mkdtemp(prefix="mc-jobserver-")
-    address = os.path.join(directory, "socket")
+    address = os.path.join(tempfile.mkdtemp(prefix="mc-jobserver-"), "socket")
     with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as listener:
         listener.bind(address)
         listener.listen(64)
-        env = {k: v for k, v in os.environ.items() if k != ENV_VAR}
-        env.update({v: str(threads) for v in THREAD_VARS})
+        env = {**os.environ, **{v: str(threads) for v in THREAD_VARS}, ENV_VAR: "0"}
         process = subprocess.Popen(
             [sys.executable, os.path.abspath(__file__), str(listener.fileno()), str(os.getpid())],
             pass_fds=[listener.fileno()], env=env, stdin=subprocess.DEVNULL,
@@ -80,8 +78,7 @@ def start(threads: int = 1) -> Server:
 
 
 def stop(server: Server) -> None:
-    """Stop the server and wait for it (so that its CPU time and its jobs' count in this
-    process's RUSAGE_CHILDREN)."""
+    """Stop the server and wait for it (its CPU and its jobs' count in our RUSAGE_CHILDREN)."""
     if server.process.poll() is None:
         server.process.terminate()
     try:
@@ -89,13 +86,17 @@ def stop(server: Server) -> None:
     except subprocess.TimeoutExpired:
         server.process.kill()
         server.process.wait()
+    remove(server.address)
+
+
+def remove(address: str) -> None:
+    """Remove the socket and its directory (by :func:`stop`, and by the server as it exits)."""
     with contextlib.suppress(OSError):
-        os.unlink(server.address)
-        os.rmdir(os.path.dirname(server.address))
+        os.unlink(address)
+        os.rmdir(os.path.dirname(address))
 
 
-def keyed(env) -> dict:
-    """The variables of ``env`` that the pre-imported libraries read when imported."""
+def keyed(env) -> dict:  # the variables the pre-imported libraries read when imported
     return {k: v for k, v in env.items() if k.startswith(KEYED)}
 
 
@@ -121,8 +122,7 @@ def preimport(step: str) -> None:
         import_module(step)
 
 
-def single_threaded() -> bool:
-    """One thread in this process (/proc/self/task; without /proc, Python's own threads)."""
+def single_threaded() -> bool:  # /proc/self/task; without /proc, Python's own threads
     if os.path.isdir("/proc/self/task"):
         return len(os.listdir("/proc/self/task")) == 1
     return __import__("threading").active_count() == 1
@@ -230,10 +230,8 @@ def _send(conn, data):
 def _alive(conn) -> bool:  # readable: EOF or an error (a launcher sends nothing more)
     try:
         return bool(conn.recv(1, socket.MSG_PEEK | socket.MSG_DONTWAIT))
-    except BlockingIOError:
-        return True
-    except OSError:
-        return False
+    except OSError as err:
+        return isinstance(err, BlockingIOError)
 
 
 def _setpgid(pid):
@@ -287,11 +285,13 @@ BASE_PATH, SERVER = list(sys.path), os.getpid()  # without a script's directory;
 
 def main(argv) -> None:
     listener = socket.socket(fileno=int(argv[0]))
+    address = listener.getsockname()
     for step in FIRST:
         preimport(step)
     job = serve(listener, int(argv[1]))
     if job is not None:
         run_job(job)  # never returns
+    remove(address)  # also when the parent is gone without stop()
     sys.stderr.flush()
     os._exit(0)  # no teardown of every module: nothing is left to finalize
 
