@@ -370,3 +370,42 @@ def test_the_joint_guess_predicts_the_edge_to_second_order():
     assert guess.x_star == pytest.approx(x_of(t_new), rel=1e-12)
     secant = x_of(1.5) + (t_new - 1.5) / 0.8 * (x_of(1.5) - x_of(0.7))
     assert abs(secant - x_of(t_new)) > 1e-2
+
+
+def test_a_cell_grid_beyond_memory_is_a_numerical_limit_not_an_allocation():
+    """A contact zone whose decay length needs more sub-step points than one grid may hold
+    (layouts.MAX_GRID_POINTS) stops with numerical_stiff_substrate before anything is allocated;
+    just below the bound the grid is built. Found on the edges grid: alpha 5, beta 1, k 1e9,
+    l 1e-4 (membrane tension ~1e-8 against k = 1e9: ~1e6 sub-steps a cell) asked for an 18-24 GB
+    state array and was killed by the kernel's out-of-memory killer."""
+    from membrane_contact.layouts import MAX_GRID_POINTS, cell_grid
+
+    n = 100
+    assert cell_grid(n, MAX_GRID_POINTS // n)[-1] == MAX_GRID_POINTS
+    with pytest.raises(SolveError) as exc:
+        cell_grid(n, MAX_GRID_POINTS // n + 1)
+    assert exc.value.limit == types.NUM_STIFF and not exc.value.physical
+
+
+def test_a_stiff_substrate_at_vanishing_tension_stops_within_memory():
+    """The edges-grid case that exhausted the memory (alpha 5, beta 1, k 1e9, l 1e-4): its
+    frictionless inflation now stops with the numerical code and its remedy, within 4 GB more
+    address space than the process has (a regression fails with MemoryError, not the machine)."""
+    import os
+    import resource
+
+    case = Case(5.0, 1.0, 1e9, 1e-4, "frictionless", "oom")
+    p_on = contact_onset(case, Settings())
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    with open("/proc/self/statm") as f:  # the address space in use, in pages
+        used = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    cap = used + (4 << 30)
+    resource.setrlimit(resource.RLIMIT_AS, (cap if hard < 0 else min(cap, hard), hard))
+    try:
+        from membrane_contact import inflate
+
+        with pytest.raises(SolveError) as exc:
+            inflate(case, Settings(), [2 * p_on])
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+    assert exc.value.reason == types.NUM_STIFF and "k: .inf" in str(exc.value)

@@ -51,6 +51,7 @@ import numpy as np
 from .jit import njit
 from .locked import lock_eval
 from .physics import dw_dlam1
+from .types import NUM_STIFF, SolveError
 
 GROWTH_SWITCH = 8.0  # lam * x*: e^8 ~ 3e3 amplification, single shooting still reaches 1e-12
 GROWTH_FALLBACK = 4.0  # lam / beta above which a failed single shot is retried by multiple
@@ -201,6 +202,9 @@ def joints_for(n_last: int, cells: int) -> np.ndarray:
 # the cell grid of free and frictionless states (sub-step points)
 
 
+MAX_GRID_POINTS = 1_000_000  #: sub-step points of one cell grid (its dense states: 32 MB)
+
+
 def cell_grid(n, msub, x_sub=math.inf, nodes=None, x_plateau=0.0, lam=0.0):
     """``gs`` (n + 1,) of the cell grid: cell ``i`` (``[x_{i-1}, x_i]``, ``x_{-1} = 0``) has the
     sub-step points ``gs[i] .. gs[i+1] - 1`` (``gs[i]`` is the node ``x_{i-1}``), ``msub`` of
@@ -220,6 +224,11 @@ def cell_grid(n, msub, x_sub=math.inf, nodes=None, x_plateau=0.0, lam=0.0):
             if nodes[i] > x_plateau:
                 break
             per[i] = min(per[i], plateau_substeps(msub, lam, nodes[i - 1], nodes[i]))
+    if int(per.sum()) > MAX_GRID_POINTS:  # the states at every point would not fit in memory
+        raise SolveError(f"the contact zone's decay length needs {msub} RK4 sub-steps per cell, "
+                         f"{int(per.sum())} points on {n} cells (more than {MAX_GRID_POINTS}): "
+                         f"a substrate this stiff against this membrane tension is beyond "
+                         f"multiple shooting", limit=NUM_STIFF)
     return np.concatenate([[0], np.cumsum(per)]).astype(np.int64)
 
 
