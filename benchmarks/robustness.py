@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
+import random
 import signal
 import sys
 import time
@@ -345,10 +346,8 @@ def main(argv=None):
     cases = cases_of(EDGES if a.edges else QUICK if a.quick else GRID, with_rigid=rigid_supported())
     STAGE_TIMEOUT["s"] = a.stage_timeout
     if a.sample:
-        import random
         cases = sorted(random.Random(0).sample(cases, min(a.sample, len(cases))))
     if a.shuffle:  # any prefix of the log is then a random sample of the grid
-        import random
         random.Random(1).shuffle(cases)
     ds = to_dataset(sweep(cases, a.jobs, edges=a.edges))
     ds.attrs["grid"] = "edges" if a.edges else "quick" if a.quick else "box"

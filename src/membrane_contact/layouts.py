@@ -214,7 +214,9 @@ def cell_grid(n, msub, x_sub=math.inf, nodes=None, x_plateau=0.0, lam=0.0):
     The cells that end at or below ``x_plateau`` (the plateau of a contact zone, more than
     ``FINE_DECAYS`` decay lengths inside its edge, where nothing varies on the decay length)
     take :func:`plateau_substeps` at the rate ``lam``, as the plateau of a locked zone does
-    (not the first cell, whose steps in ``u`` are long in ``x`` near the pole)."""
+    (not the first cell, whose steps in ``u`` are long in ``x`` near the pole). A grid of more
+    than :data:`MAX_GRID_POINTS` points is the numerical limit ``numerical_stiff_substrate``
+    (a :class:`~.types.SolveError`, raised before the states are allocated)."""
     per = np.full(n, msub, dtype=np.int64)
     if x_sub < math.inf:
         lo = np.concatenate([[0.0], nodes[:n - 1]])
