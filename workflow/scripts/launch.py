@@ -16,7 +16,7 @@ Nothing outside the standard library is imported, so that starting this process 
 import os
 import sys
 
-ENV_VAR = "MC_JOBSERVER"
+ENV_VAR = "MC_JOBSERVER"  # = membrane_contact.jobserver.ENV_VAR (not imported: stdlib only here)
 
 
 def run_here(adapter, args):
